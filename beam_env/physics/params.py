@@ -1,0 +1,119 @@
+"""Physical parameters of the beam, the payload and the sliding block (SI units).
+
+The paper's data set (Eq 94) is given in cm, kg and N/cm^2; :meth:`BeamParams.paper`
+returns it converted to SI. Every other module works in SI units only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+__all__ = ["BeamParams", "STANDARD_GRAVITY"]
+
+STANDARD_GRAVITY = 9.81  # m/s^2, the value used by the paper's example
+
+
+@dataclass(frozen=True)
+class BeamParams:
+    """Euler-Bernoulli beam with a tip payload and (model 2) a sliding block.
+
+    All fields are SI. The paper's symbols are given in brackets.
+
+    Attributes:
+        length: beam length [l], m (> 0).
+        youngs_modulus: Young's modulus [E], Pa (> 0).
+        area_moment: second moment of area [I], m^4 (> 0).
+        mass_per_length: beam mass per unit length [m], kg/m (> 0).
+        tip_mass: payload carried at the free end [m_p], kg (>= 0).
+        block_mass_per_length: mass per unit length of the sliding block of model 2 [m_b], kg/m (>= 0).
+        block_length: length of the sliding block [delta], m (0 < delta < length).
+        gravity: gravitational acceleration [g], m/s^2 (>= 0).
+        damping_ratio: modal (internal, material) damping ratio applied to every mode, (0 <= zeta < 1).
+
+    Raises:
+        ValueError: naming the field, if a value is not finite or out of its range.
+    """
+
+    length: float = 1.0
+    youngs_modulus: float = 2.1e11
+    area_moment: float = 1.22656e-7
+    mass_per_length: float = 3.0
+    tip_mass: float = 2.0
+    block_mass_per_length: float = 60.0
+    block_length: float = 0.01
+    gravity: float = STANDARD_GRAVITY
+    damping_ratio: float = 0.01
+
+    def __post_init__(self) -> None:
+        positive = ("length", "youngs_modulus", "area_moment", "mass_per_length", "block_length")
+        nonnegative = ("tip_mass", "block_mass_per_length", "gravity", "damping_ratio")
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f"BeamParams.{f.name} must be a real number, got {value!r}")
+            if not math.isfinite(value):
+                raise ValueError(f"BeamParams.{f.name} must be finite, got {value!r}")
+            object.__setattr__(self, f.name, float(value))
+        for name in positive:
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"BeamParams.{name} must be > 0, got {getattr(self, name)!r}")
+        for name in nonnegative:
+            if getattr(self, name) < 0.0:
+                raise ValueError(f"BeamParams.{name} must be >= 0, got {getattr(self, name)!r}")
+        if self.damping_ratio >= 1.0:
+            raise ValueError(
+                f"BeamParams.damping_ratio must be < 1 (underdamped modes), got {self.damping_ratio!r}"
+            )
+        if self.block_length >= self.length:
+            raise ValueError(
+                f"BeamParams.block_length must be < length={self.length!r}, got {self.block_length!r}"
+            )
+
+    # ------------------------------------------------------------------ presets
+    @classmethod
+    def paper(cls, **overrides: float) -> BeamParams:
+        """The numerical example of the paper (Eq 94), converted to SI units.
+
+        l = 100 cm, E = 2.1e7 N/cm^2, I = 12.2656 cm^4, m = 0.03 kg/cm, m_b = 0.6 kg/cm,
+        delta = 1.0 cm, m_p = 2.0 kg (Fig 5; Fig 6 uses ``tip_mass=3.0``).
+        Keyword arguments override single fields.
+        """
+        cm = 1e-2
+        values = dict(
+            length=100.0 * cm,
+            youngs_modulus=2.1e7 / cm**2,
+            area_moment=12.2656 * cm**4,
+            mass_per_length=0.03 / cm,
+            tip_mass=2.0,
+            block_mass_per_length=0.6 / cm,
+            block_length=1.0 * cm,
+            gravity=STANDARD_GRAVITY,
+            damping_ratio=0.01,
+        )
+        unknown = set(overrides) - set(values)
+        if unknown:
+            raise ValueError(f"BeamParams.paper() got unknown field(s) {sorted(unknown)}")
+        values.update(overrides)
+        return cls(**values)
+
+    def replace(self, **changes: float) -> BeamParams:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    # ------------------------------------------------------------ derived values
+    @property
+    def flexural_rigidity(self) -> float:
+        """EI, N m^2."""
+        return self.youngs_modulus * self.area_moment
+
+    @property
+    def frequency_scale(self) -> float:
+        """sqrt(EI / (m l^4)), rad/s: omega = (beta l)^2 times this."""
+        return math.sqrt(self.flexural_rigidity / (self.mass_per_length * self.length**4))
+
+    @property
+    def block_mass(self) -> float:
+        """m_b * delta, kg."""
+        return self.block_mass_per_length * self.block_length

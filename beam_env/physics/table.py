@@ -1,0 +1,433 @@
+"""Exact modes tabulated on a fine x0 grid: the fast path the environments step with.
+
+Computing exact modes for a new x0 costs milliseconds (:mod:`.modes`); an environment that moves
+the support every step needs microseconds. :class:`ModeTable` computes the exact modes once at
+every point of a uniform grid of x0 and everything a step needs from them: frequencies, tip values,
+load participations, the static-correction coefficients at the tip, and the projection matrices
+between neighbouring grid points. The stepper then treats the support or block as sitting at the
+nearest grid point (quantization; no interpolation, so every step is the exact solution for a beam
+with the support at a grid point) and, when it moves by k cells, applies the k projections between
+neighbours in turn: the state follows the support through every intermediate position, which is
+what a physically continuous sweep converges to. The grid spacing (default l / 1000 over the range)
+bounds the position error by half a cell; ``benchmarks/physics_speed.py`` measures what it costs in
+tip deflection against the exact solver.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import modal_step
+from .model import PhysicsOptions
+from .modes import compute_modes, mass_inner_product, static_deflection_parts, validate_x0, x0_limits
+from .params import BeamParams
+
+__all__ = ["ModeTable", "TabulatedStepper", "TABLE_VERSION", "cache_dir"]
+
+TABLE_VERSION = 1
+RENDER_POINTS = 41
+
+
+def cache_dir() -> Path:
+    """Where built tables are cached: ``$BEAM_ENV_CACHE`` or ``~/.cache/beam_env``."""
+    root = os.environ.get("BEAM_ENV_CACHE")
+    if root:
+        return Path(root)
+    return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "beam_env"
+
+
+@dataclass(frozen=True)
+class ModeTable:
+    """Exact modal data of one model on a uniform x0 grid.
+
+    Attributes (G grid points, n modes, R render points):
+        params, kind, n_modes: the model.
+        x0: (G,) grid, m.
+        omega: (G, n) natural frequencies, rad/s.
+        tip: (G, n) mode values at x = l.
+        gamma: (G, n, 2) participations of accel and theta_ddot (``ModeSet.participation``).
+        residual: (G, 2) static-correction coefficients of the tip deflection per unit accel / theta_ddot.
+        block_gamma: (G, n) block participation (model 2; zeros for model 1).
+        p_up: (G-1, n, n) projection from grid point i onto i+1; p_down: from i+1 onto i.
+        render_x: (R,) points for drawing the beam; render_shapes: (G, R, n);
+        render_static: (G, R, 2) static-correction shapes at render_x per unit accel / theta_ddot.
+    """
+
+    params: BeamParams
+    kind: str
+    n_modes: int
+    x0: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    tip: NDArray[np.float64]
+    gamma: NDArray[np.float64]
+    residual: NDArray[np.float64]
+    block_gamma: NDArray[np.float64]
+    p_up: NDArray[np.float64]
+    p_down: NDArray[np.float64]
+    render_x: NDArray[np.float64]
+    render_shapes: NDArray[np.float64]
+    render_static: NDArray[np.float64]
+
+    _ARRAYS = (
+        "x0",
+        "omega",
+        "tip",
+        "gamma",
+        "residual",
+        "block_gamma",
+        "p_up",
+        "p_down",
+        "render_x",
+        "render_shapes",
+        "render_static",
+    )
+
+    @property
+    def spacing(self) -> float:
+        """Grid spacing, m."""
+        return float(self.x0[1] - self.x0[0])
+
+    def index(self, x0: float | NDArray[np.float64]) -> NDArray[np.int64] | int:
+        """Nearest grid index of x0 (clipped to the grid)."""
+        i = np.rint((np.asarray(x0, dtype=float) - self.x0[0]) / self.spacing).astype(np.int64)
+        i = np.clip(i, 0, self.x0.size - 1)
+        return int(i) if i.ndim == 0 else i
+
+    def block_matrices(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(G, n, n) block coupling matrices of the moving-mass option (computed on demand)."""
+        sets = compute_modes(self.params, self.kind, self.x0, self.n_modes)
+        return sets[0].block_matrices()
+
+    def step_matrices(self, h: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(G, n, 2, 2) and (G, n, 2, p + 1) exact step matrices for a step h (see :mod:`.modal_step`)."""
+        return modal_step.oscillator_step(self.omega, self.params.damping_ratio, h)
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def build(
+        cls,
+        params: BeamParams,
+        kind: str,
+        x0_range: tuple[float, float],
+        n_modes: int = 8,
+        n_grid: int = 1001,
+        use_cache: bool = True,
+    ) -> ModeTable:
+        """Compute (or load from the disk cache) the table for x0 in ``x0_range`` (m, inclusive).
+
+        Raises:
+            ValueError: if the range is not inside the model's x0 limits, or n_grid < 2.
+        """
+        lo, hi = (float(v) for v in x0_range)
+        validate_x0(params, kind, np.array([lo, hi]), name="x0_range")
+        if not hi > lo:
+            raise ValueError(f"x0_range must have low < high, got {x0_range!r}")
+        if int(n_grid) != n_grid or n_grid < 2:
+            raise ValueError(f"n_grid must be an integer >= 2, got {n_grid!r}")
+        key = json.dumps(
+            [
+                TABLE_VERSION,
+                asdict(params),
+                kind,
+                lo,
+                hi,
+                int(n_modes),
+                int(n_grid),
+                modal_step.LOBATTO_DEGREE,
+            ],
+            sort_keys=True,
+        )
+        digest = hashlib.sha256(key.encode()).hexdigest()[:20]
+        path = cache_dir() / f"table-{kind}-{digest}.npz"
+        if use_cache and path.exists():
+            try:
+                with np.load(path) as data:
+                    arrays = {name: data[name] for name in cls._ARRAYS}
+                return cls(params, kind, int(n_modes), **arrays)
+            except (OSError, KeyError, ValueError):
+                pass  # a corrupt or stale cache file is rebuilt
+        table = cls._compute(params, kind, lo, hi, int(n_modes), int(n_grid))
+        if use_cache:
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
+                np.savez(tmp, **{name: getattr(table, name) for name in cls._ARRAYS})
+                os.replace(tmp, path)
+            except OSError:
+                pass  # a read-only cache is not an error
+        return table
+
+    @classmethod
+    def _compute(cls, params: BeamParams, kind: str, lo: float, hi: float, n: int, n_grid: int) -> ModeTable:
+        grid = np.linspace(lo, hi, n_grid)
+        sets = compute_modes(params, kind, grid, n)
+        # compute_modes groups by member structure; blocks at the beam's very ends form own groups
+        order = np.concatenate([ms.x0 for ms in sets])
+        if not np.array_equal(np.sort(order), order) or len(sets) != 1:
+            raise ValueError(
+                "x0_range must keep the block off the beam's ends (strictly inside "
+                f"{x0_limits(params, kind)}) so one member structure covers the grid"
+            )
+        ms = sets[0]
+        omega = ms.omega
+        tip = ms.tip()
+        gamma = ms.participation()
+        render_x = np.linspace(0.0, params.length, RENDER_POINTS)
+        unit_tip = np.empty((n_grid, 2))
+        render_static = np.empty((n_grid, RENDER_POINTS, 2))
+        for i, x0 in enumerate(grid):
+            parts = static_deflection_parts(params, kind, float(x0), render_x)  # (2, R)
+            render_static[i] = parts.T
+            unit_tip[i] = parts[:, -1]
+        render_shapes = ms.shape(render_x)  # (G, R, n)
+        # static correction: exact static minus what the kept modes carry statically
+        residual = unit_tip + np.einsum("gn,gnc->gc", tip, gamma / omega[:, :, None] ** 2)
+        render_static = render_static + np.einsum(
+            "grn,gnc->grc", render_shapes, gamma / omega[:, :, None] ** 2
+        )
+        lower, upper = _slice(ms, slice(0, n_grid - 1)), _slice(ms, slice(1, n_grid))
+        p_up = mass_inner_product(upper, lower)
+        p_down = mass_inner_product(lower, upper)
+        return cls(
+            params,
+            kind,
+            n,
+            grid,
+            omega,
+            tip,
+            gamma,
+            residual,
+            ms.block_participation(),
+            p_up,
+            p_down,
+            render_x,
+            render_shapes,
+            render_static,
+        )
+
+
+def _slice(ms, sl: slice):
+    from .modes import MemberChain, ModeSet
+
+    c = ms.chain
+    chain = MemberChain(c.lengths[sl], c.masses, c.starts[sl], c.pinned_node, c.flexural_rigidity, c.tip_mass)
+    return ModeSet(ms.params, ms.kind, ms.x0[sl], ms.omega[sl], ms.coeffs[sl], chain)
+
+
+class TabulatedStepper:
+    """Exact stepping of N beams at once on a :class:`ModeTable`, with a fixed substep h.
+
+    Every method takes the grid index of each beam's support or block (``idx``, shape (N,)) and
+    modal states ``q``, ``qdot`` of shape (N, n); the same code serves one env (N = 1) and the
+    vector envs, so both give identical numbers.
+
+    Args:
+        table: the tabulated modes.
+        h: substep, s (> 0). Loads are sampled at ``t + h * nodes`` inside each substep.
+        options: optional physics (:class:`~beam_env.physics.model.PhysicsOptions`). The centrifugal
+            and moving-mass options recompute the step matrices every substep (slower).
+    """
+
+    def __init__(self, table: ModeTable, h: float, options: PhysicsOptions | None = None) -> None:
+        if not (np.isfinite(h) and h > 0):
+            raise ValueError(f"h must be a finite number > 0, got {h!r}")
+        self.table = table
+        self.h = float(h)
+        self.options = options or PhysicsOptions()
+        if table.kind == "support" and (self.options.coriolis or self.options.moving_mass):
+            raise ValueError("options coriolis and moving_mass apply to kind='mass' only")
+        self.nodes = modal_step.lobatto_nodes()
+        self._phi, self._g = table.step_matrices(self.h)
+        # One substep as two matrix products per beam: z' = A z + B loads, with z = [q, qdot] and
+        # loads = [accel(nodes), theta_ddot(nodes)] flattened (the force -gamma @ loads folded in).
+        n, g_pts = table.n_modes, table.x0.size
+        a = np.zeros((g_pts, 2 * n, 2 * n))
+        k = np.arange(n)
+        for r in range(2):
+            for c in range(2):
+                a[:, r * n + k, c * n + k] = self._phi[:, :, r, c]
+        self._a = a
+        # B[(r, k), (c, j)] = -g[k, r, j] gamma[k, c]
+        b = -np.einsum("gkrj,gkc->grkcj", self._g, table.gamma)
+        self._b = b.reshape(g_pts, 2 * n, -1)
+        self._bc = -np.einsum("gkrj,gk->grkj", self._g, table.block_gamma).reshape(g_pts, 2 * n, -1)
+        self._block_first = self._block_second = None
+        if self.options.moving_mass:
+            self._block_first, self._block_second = table.block_matrices()
+
+    # ------------------------------------------------------------------ state changes
+    def move(
+        self,
+        idx: NDArray[np.int64],
+        target: NDArray[np.int64],
+        q: NDArray[np.float64],
+        qdot: NDArray[np.float64],
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Project each state from grid point idx to target, one neighbouring cell at a time.
+
+        Returns the projected q, qdot and the energy change (N,), J.
+        """
+        idx = np.asarray(idx, dtype=np.int64)
+        target = np.asarray(target, dtype=np.int64)
+        if np.array_equal(idx, target):
+            return q, qdot, np.zeros(idx.shape[0])
+        e0 = self.energy(idx, q, qdot)
+        n = q.shape[1]
+        z = np.stack([q, qdot], axis=2)  # (N, n, 2)
+        cur = idx.copy()
+        steps = int(np.max(np.abs(target - idx)))
+        for _ in range(steps):
+            up = cur < target
+            down = cur > target
+            if up.all():
+                z = self.table.p_up[cur] @ z
+                cur = cur + 1
+            elif down.all():
+                z = self.table.p_down[cur - 1] @ z
+                cur = cur - 1
+            else:
+                if up.any():
+                    z[up] = self.table.p_up[cur[up]] @ z[up]
+                    cur[up] += 1
+                if down.any():
+                    z[down] = self.table.p_down[cur[down] - 1] @ z[down]
+                    cur[down] -= 1
+        q, qdot = z[:, :n, 0], z[:, :n, 1]
+        return q, qdot, self.energy(target, q, qdot) - e0
+
+    def advance(
+        self,
+        idx: NDArray[np.int64],
+        q: NDArray[np.float64],
+        qdot: NDArray[np.float64],
+        accel_nodes: NDArray[np.float64],
+        theta_ddot_nodes: NDArray[np.float64],
+        theta_dot_nodes: NDArray[np.float64] | None = None,
+        x0_dot: NDArray[np.float64] | None = None,
+        x0_ddot: NDArray[np.float64] | None = None,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Advance every beam by one substep h with its support or block at grid point idx.
+
+        Args:
+            accel_nodes, theta_ddot_nodes: (N, p + 1) loads at ``t + h * nodes``.
+            theta_dot_nodes: (N, p + 1), needed by the centrifugal and Coriolis options.
+            x0_dot, x0_ddot: (N,) actuator velocity and acceleration (Coriolis and moving-mass options).
+        """
+        t = self.table
+        opts = self.options
+        if not (opts.centrifugal or opts.moving_mass):
+            n = q.shape[1]
+            z = np.concatenate([q, qdot], axis=1)[:, :, None]
+            loads = np.concatenate([accel_nodes, theta_ddot_nodes], axis=1)[:, :, None]
+            z = self._a[idx] @ z + self._b[idx] @ loads
+            if opts.coriolis:
+                if theta_dot_nodes is None or x0_dot is None:
+                    raise ValueError("the coriolis option needs theta_dot_nodes and x0_dot")
+                z = z + self._bc[idx] @ (2.0 * theta_dot_nodes * np.asarray(x0_dot)[:, None])[:, :, None]
+            return z[:, :n, 0], z[:, n:, 0]
+        gamma = t.gamma[idx]  # (N, n, 2)
+        force = -(
+            gamma[:, :, 0, None] * accel_nodes[:, None, :]
+            + gamma[:, :, 1, None] * theta_ddot_nodes[:, None, :]
+        )
+        if opts.coriolis:
+            if theta_dot_nodes is None or x0_dot is None:
+                raise ValueError("the coriolis option needs theta_dot_nodes and x0_dot")
+            force = (
+                force
+                - t.block_gamma[idx][:, :, None]
+                * (2.0 * theta_dot_nodes * np.asarray(x0_dot)[:, None])[:, None, :]
+            )
+        # slow path: per-beam matrices
+        if opts.centrifugal and theta_dot_nodes is None:
+            raise ValueError("the centrifugal option needs theta_dot_nodes")
+        zeta = t.params.damping_ratio
+        q_out, v_out = np.empty_like(q), np.empty_like(qdot)
+        mid = len(self.nodes) // 2
+        for b in range(q.shape[0]):
+            omega = t.omega[idx[b]]
+            omega2 = omega**2
+            if opts.centrifugal:
+                omega2 = omega2 - theta_dot_nodes[b, mid] ** 2
+                if np.any(omega2 <= 0):
+                    raise ValueError(
+                        "theta_dot exceeds the fundamental frequency: the centrifugal term destabilizes"
+                    )
+            xd = 0.0 if x0_dot is None else float(x0_dot[b])
+            xdd = 0.0 if x0_ddot is None else float(x0_ddot[b])
+            if opts.moving_mass and (xd != 0.0 or xdd != 0.0):
+                gm, hm = self._block_first[idx[b]], self._block_second[idx[b]]
+                stiffness = np.diag(omega2) + xdd * gm + xd**2 * hm
+                damping = np.diag(2.0 * zeta * omega) + 2.0 * xd * gm
+                q_out[b], v_out[b] = modal_step.coupled_step(
+                    q[b], qdot[b], stiffness, damping, self.h, force[b]
+                )
+            else:
+                w = np.sqrt(omega2)
+                phi, g = modal_step.oscillator_step(w, zeta * omega / w, self.h)
+                q_out[b], v_out[b] = modal_step.propagate(q[b], qdot[b], phi, g, force[b])
+        return q_out, v_out
+
+    # ------------------------------------------------------------------ outputs
+    def tip_deflection(
+        self,
+        idx: NDArray[np.int64],
+        q: NDArray[np.float64],
+        accel: NDArray[np.float64],
+        theta_ddot: NDArray[np.float64],
+    ) -> NDArray[np.float64]:
+        """(N,) tip deflection y(l), m, with the static (mode-acceleration) correction."""
+        res = self.table.residual[idx]
+        return np.sum(self.table.tip[idx] * q, axis=1) + res[:, 0] * accel + res[:, 1] * theta_ddot
+
+    def tip_velocity(self, idx: NDArray[np.int64], qdot: NDArray[np.float64]) -> NDArray[np.float64]:
+        """(N,) tip velocity of the kept modes, m/s (the static correction's rate is left out)."""
+        return np.sum(self.table.tip[idx] * qdot, axis=1)
+
+    def energy(
+        self, idx: NDArray[np.int64], q: NDArray[np.float64], qdot: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """(N,) modal energy ``sum (qdot^2 + omega^2 q^2) / 2``, J."""
+        return 0.5 * np.sum(qdot**2 + (self.table.omega[idx] * q) ** 2, axis=1)
+
+    def deflection_curve(
+        self,
+        idx: NDArray[np.int64],
+        q: NDArray[np.float64],
+        accel: NDArray[np.float64],
+        theta_ddot: NDArray[np.float64],
+    ) -> NDArray[np.float64]:
+        """(N, R) deflection at ``table.render_x``, m, with the static correction."""
+        t = self.table
+        rs = t.render_static[idx]
+        return (
+            np.einsum("brn,bn->br", t.render_shapes[idx], q)
+            + rs[:, :, 0] * np.asarray(accel)[:, None]
+            + rs[:, :, 1] * np.asarray(theta_ddot)[:, None]
+        )
+
+    def initial_modal_state(
+        self, idx: NDArray[np.int64], shape_fn=None, velocity_fn=None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(N, n) modal coordinates of an initial shape f1(x) and velocity f2(x) (mass projection).
+
+        ``shape_fn="payload-static"`` is Eq 99 made admissible (see ``BeamModel.initial_state``).
+        """
+        from .model import BeamModel
+
+        model = BeamModel(self.table.params, self.table.kind, self.table.n_modes)
+        idx = np.atleast_1d(np.asarray(idx, dtype=np.int64))
+        states = [
+            model.initial_state(
+                float(self.table.x0[i]), shape="rest" if shape_fn is None else shape_fn, velocity=velocity_fn
+            )
+            for i in idx
+        ]
+        return np.stack([s.q for s in states]), np.stack([s.qdot for s in states])
