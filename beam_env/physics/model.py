@@ -168,6 +168,7 @@ class BeamModel:
         if self.kind == "support" and (self.options.coriolis or self.options.moving_mass):
             raise ValueError("options coriolis and moving_mass apply to kind='mass' only")
         self._modes = lru_cache(maxsize=4096)(self._compute_modes)
+        self._step_matrices = lru_cache(maxsize=4096)(self._compute_step_matrices)
 
     # ------------------------------------------------------------------ static queries
     @property
@@ -204,6 +205,9 @@ class BeamModel:
             gm, hm = ms.block_matrices()
             data = replace(data, block_first=gm[0], block_second=hm[0])
         return data
+
+    def _compute_step_matrices(self, x0: float, dt: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return modal_step.oscillator_step(self._modes(x0).omega, self.params.damping_ratio, dt)
 
     # ------------------------------------------------------------------ states
     def initial_state(
@@ -334,9 +338,11 @@ class BeamModel:
             damping = np.diag(2.0 * zeta * data.omega) + 2.0 * x0_dot * data.block_first
             q, qdot = modal_step.coupled_step(state.q, state.qdot, stiffness, damping, dt, force)
         else:
-            omega_eff = np.sqrt(omega2)
-            zeta_eff = zeta * data.omega / omega_eff if opts.centrifugal else zeta
-            phi, g = modal_step.oscillator_step(omega_eff, zeta_eff, dt)
+            if opts.centrifugal:
+                omega_eff = np.sqrt(omega2)
+                phi, g = modal_step.oscillator_step(omega_eff, zeta * data.omega / omega_eff, dt)
+            else:
+                phi, g = self._step_matrices(state.x0, float(dt))
             q, qdot = modal_step.propagate(state.q, state.qdot, phi, g, force)
         new = BeamState(state.t + dt, state.x0, q, qdot)
         info = StepInfo(self.tip_deflection(new, excitation), self.energy(new), de)
@@ -349,15 +355,24 @@ class BeamModel:
         n_steps: int,
         excitation: Excitation,
         x0_path: Callable[[float], float] | None = None,
+        x0_dot_path: Callable[[float], float] | None = None,
+        x0_ddot_path: Callable[[float], float] | None = None,
     ) -> tuple[BeamState, NDArray[np.float64]]:
-        """Run n_steps; x0_path(t_start_of_step) gives x0 for each step (None: fixed).
+        """Run n_steps of the quasistatic procedure.
+
+        ``x0_path(t)`` gives x0 for the step that starts at t, evaluated at the step's middle
+        ``t + dt/2`` (None: fixed); ``x0_dot_path`` and ``x0_ddot_path`` give the actuator's velocity
+        and acceleration there (used by the Coriolis and moving-mass options).
 
         Returns the final state and the tip deflection after each step, shape (n_steps,).
         """
         tips = np.empty(int(n_steps))
         for i in range(int(n_steps)):
-            x0 = None if x0_path is None else x0_path(state.t)
-            state, info = self.step(state, dt, excitation, x0=x0)
+            mid = state.t + 0.5 * dt
+            x0 = None if x0_path is None else x0_path(mid)
+            xd = 0.0 if x0_dot_path is None else x0_dot_path(mid)
+            xdd = 0.0 if x0_ddot_path is None else x0_ddot_path(mid)
+            state, info = self.step(state, dt, excitation, x0=x0, x0_dot=xd, x0_ddot=xdd)
             tips[i] = info.tip_deflection
         return state, tips
 

@@ -278,6 +278,8 @@ class TabulatedStepper:
         target = np.asarray(target, dtype=np.int64)
         if np.array_equal(idx, target):
             return q, qdot, np.zeros(idx.shape[0])
+        if idx.shape[0] == 1:
+            return self._move_one(int(idx[0]), int(target[0]), q, qdot)
         e0 = self.energy(idx, q, qdot)
         n = q.shape[1]
         z = np.stack([q, qdot], axis=2)  # (N, n, 2)
@@ -301,6 +303,22 @@ class TabulatedStepper:
                     cur[down] -= 1
         q, qdot = z[:, :n, 0], z[:, :n, 1]
         return q, qdot, self.energy(target, q, qdot) - e0
+
+    def _move_one(
+        self, i: int, j: int, q: NDArray[np.float64], qdot: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """:meth:`move` for a single beam (the same products, without the batch bookkeeping)."""
+        z = np.stack((q[0], qdot[0]), axis=1)  # (n, 2)
+        w = self.table.omega
+        e0 = 0.5 * (z[:, 1] @ z[:, 1] + (w[i] * z[:, 0]) @ (w[i] * z[:, 0]))
+        if j > i:
+            for c in range(i, j):
+                z = self.table.p_up[c] @ z
+        else:
+            for c in range(i, j, -1):
+                z = self.table.p_down[c - 1] @ z
+        e1 = 0.5 * (z[:, 1] @ z[:, 1] + (w[j] * z[:, 0]) @ (w[j] * z[:, 0]))
+        return z[None, :, 0], z[None, :, 1], np.array([e1 - e0])
 
     def advance(
         self,

@@ -1,0 +1,119 @@
+"""Convergence of the quasistatic procedure (Eqs 90-93) to a continuously moving support or block.
+
+    python benchmarks/convergence.py        # writes benchmarks/results/convergence.json
+
+The exact modal solver holds x0 fixed inside each step and projects the state when x0 changes
+(docs/physics.md). The reference is the FEM (beam_env/physics/fem.py) with the support constraint
+y(x0(t), t) = 0 (or the block's mass) moving continuously, integrated at a fine time step. The
+support and the block sweep x0(t) = 0.5 + 0.1 sin(2 pi 2 t) m (1.26 m/s peak) for 0.25 s under
+gravity and an arm maneuver; damping 1 %. Both the plain model and the block's Coriolis and
+moving-mass options (model 2) are measured against the FEM with the same terms. The error is the
+largest difference in tip deflection over the run, relative to the FEM's peak; the order is the
+log2 ratio of the errors of successive halvings of dt.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from beam_env.physics import BeamModel, BeamParams, Excitation, PhysicsOptions
+from beam_env.physics.fem import BeamFEM
+from beam_env.physics.linkage import PointToPointMotion
+
+OUT = Path(__file__).resolve().parent / "results" / "convergence.json"
+
+PARAMS = BeamParams.paper()
+T_END = 0.25
+AMPLITUDE, FREQUENCY, CENTER = 0.1, 2.0, 0.5
+MANEUVER = PointToPointMotion(0.0, 0.8, 0.3, t_start=0.0)
+
+
+def path(t):
+    return CENTER + AMPLITUDE * np.sin(2 * np.pi * FREQUENCY * t)
+
+
+def path_dot(t):
+    return AMPLITUDE * 2 * np.pi * FREQUENCY * np.cos(2 * np.pi * FREQUENCY * t)
+
+
+def path_ddot(t):
+    return -AMPLITUDE * (2 * np.pi * FREQUENCY) ** 2 * np.sin(2 * np.pi * FREQUENCY * t)
+
+
+def accel(t):
+    return PARAMS.gravity * np.cos(MANEUVER.angle(t))
+
+
+EXCITATION = Excitation(accel=accel, theta_ddot=MANEUVER.accel, theta_dot=MANEUVER.rate, theta=MANEUVER.angle)
+
+
+def fem_reference(
+    kind: str, options: PhysicsOptions, times: np.ndarray, dt: float, n_elements: int
+) -> np.ndarray:
+    fem = BeamFEM(PARAMS, kind, x0=path(0.0), n_elements=n_elements, conforming=False)
+    sim = fem.simulate_moving(
+        times,
+        path,
+        path_dot,
+        path_ddot,
+        accel_fn=accel,
+        theta_ddot_fn=MANEUVER.accel,
+        theta_dot_fn=MANEUVER.rate,
+        dt=dt,
+        coriolis=options.coriolis,
+        moving_mass=options.moving_mass,
+    )
+    return sim.tip
+
+
+def modal_run(kind: str, options: PhysicsOptions, dt: float) -> np.ndarray:
+    model = BeamModel(PARAMS, kind, n_modes=8, options=options)
+    state = model.initial_state(path(0.0), "rest")
+    n = int(round(T_END / dt))
+    _, tips = model.simulate(state, dt, n, EXCITATION, path, path_dot, path_ddot)
+    return tips
+
+
+def study(kind: str, options: PhysicsOptions, dts: list[float], fem_dt: float, n_elements: int) -> dict:
+    coarse = max(dts)
+    times = np.arange(0.0, T_END + 1e-12, coarse)
+    ref = fem_reference(kind, options, times, fem_dt, n_elements)
+    peak = float(np.abs(ref).max())
+    errors = []
+    for dt in dts:
+        tips = modal_run(kind, options, dt)
+        every = int(round(coarse / dt))
+        errors.append(float(np.abs(tips[every - 1 :: every] - ref[1:]).max() / peak))
+    orders = [float(np.log2(a / b)) for a, b in zip(errors, errors[1:], strict=False)]
+    return {"dt_s": dts, "max_error_over_peak": errors, "observed_order": orders, "fem_peak_m": peak}
+
+
+def main() -> None:
+    dts = [4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4]
+    cases = {
+        "support": ("support", PhysicsOptions()),
+        "mass": ("mass", PhysicsOptions()),
+        "mass+coriolis+moving_mass": ("mass", PhysicsOptions(coriolis=True, moving_mass=True)),
+    }
+    results = {
+        "command": "python benchmarks/convergence.py",
+        "setup": {
+            "path": f"x0(t) = {CENTER} + {AMPLITUDE} sin(2 pi {FREQUENCY} t) m",
+            "maneuver": "theta: quintic rest-to-rest 0 -> 0.8 rad in 0.3 s",
+            "t_end_s": T_END,
+            "fem": "60 Hermite elements, non-conforming moving constraint or block, trapezoidal dt = 1e-5 s",
+        },
+    }
+    for name, (kind, options) in cases.items():
+        results[name] = study(kind, options, dts, fem_dt=1e-5, n_elements=60)
+        print(name, json.dumps(results[name]))
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text(json.dumps(results, indent=2) + "\n")
+    print(f"wrote {OUT}")
+
+
+if __name__ == "__main__":
+    main()
