@@ -5,11 +5,12 @@
 The exact modal solver holds x0 fixed inside each step and projects the state when x0 changes
 (docs/physics.md). The reference is the FEM (beam_env/physics/fem.py) with the support constraint
 y(x0(t), t) = 0 (or the block's mass) moving continuously, integrated at a fine time step. The
-support and the block sweep x0(t) = 0.5 + 0.1 sin(2 pi 2 t) m (1.26 m/s peak) for 0.25 s under
+support and the block sweep x0(t) = 0.5 + 0.1 sin(2 pi 5 t) m (3.1 m/s peak) for 0.1 s under
 gravity and an arm maneuver; damping 1 %. Both the plain model and the block's Coriolis and
 moving-mass options (model 2) are measured against the FEM with the same terms. The error is the
-largest difference in tip deflection over the run, relative to the FEM's peak; the order is the
-log2 ratio of the errors of successive halvings of dt.
+largest difference in tip deflection over the run, relative to the FEM's peak. The comparison
+with the FEM flattens at the FEM's own error; the order is measured by self-convergence: the log2
+ratio of the differences between successive halvings of dt.
 """
 
 from __future__ import annotations
@@ -26,9 +27,9 @@ from beam_env.physics.linkage import PointToPointMotion
 OUT = Path(__file__).resolve().parent / "results" / "convergence.json"
 
 PARAMS = BeamParams.paper()
-T_END = 0.25
-AMPLITUDE, FREQUENCY, CENTER = 0.1, 2.0, 0.5
-MANEUVER = PointToPointMotion(0.0, 0.8, 0.3, t_start=0.0)
+T_END = 0.1
+AMPLITUDE, FREQUENCY, CENTER = 0.1, 5.0, 0.5
+MANEUVER = PointToPointMotion(0.0, 0.3, 0.1, t_start=0.0)
 
 
 def path(t):
@@ -78,21 +79,34 @@ def modal_run(kind: str, options: PhysicsOptions, dt: float) -> np.ndarray:
 
 
 def study(kind: str, options: PhysicsOptions, dts: list[float], fem_dt: float, n_elements: int) -> dict:
+    """Errors against the FEM, and self-convergence between successive halvings of dt.
+
+    The FEM comparison flattens at the FEM's own error (its mesh and time step); the differences
+    between successive modal runs, sampled at common times, need no reference and give the order.
+    """
     coarse = max(dts)
     times = np.arange(0.0, T_END + 1e-12, coarse)
     ref = fem_reference(kind, options, times, fem_dt, n_elements)
     peak = float(np.abs(ref).max())
-    errors = []
+    sampled = []
     for dt in dts:
         tips = modal_run(kind, options, dt)
         every = int(round(coarse / dt))
-        errors.append(float(np.abs(tips[every - 1 :: every] - ref[1:]).max() / peak))
-    orders = [float(np.log2(a / b)) for a, b in zip(errors, errors[1:], strict=False)]
-    return {"dt_s": dts, "max_error_over_peak": errors, "observed_order": orders, "fem_peak_m": peak}
+        sampled.append(tips[every - 1 :: every])
+    errors = [float(np.abs(a - ref[1:]).max() / peak) for a in sampled]
+    diffs = [float(np.abs(a - b).max() / peak) for a, b in zip(sampled, sampled[1:], strict=False)]
+    orders = [float(np.log2(a / b)) for a, b in zip(diffs, diffs[1:], strict=False)]
+    return {
+        "dt_s": dts,
+        "error_vs_fem_over_peak": errors,
+        "self_difference_over_peak": diffs,
+        "self_convergence_order": orders,
+        "fem_peak_m": peak,
+    }
 
 
 def main() -> None:
-    dts = [4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4]
+    dts = [2e-3, 1e-3, 5e-4, 2.5e-4]
     cases = {
         "support": ("support", PhysicsOptions()),
         "mass": ("mass", PhysicsOptions()),
@@ -102,13 +116,13 @@ def main() -> None:
         "command": "python benchmarks/convergence.py",
         "setup": {
             "path": f"x0(t) = {CENTER} + {AMPLITUDE} sin(2 pi {FREQUENCY} t) m",
-            "maneuver": "theta: quintic rest-to-rest 0 -> 0.8 rad in 0.3 s",
+            "maneuver": "theta: quintic rest-to-rest 0 -> 0.3 rad in 0.1 s",
             "t_end_s": T_END,
-            "fem": "60 Hermite elements, non-conforming moving constraint or block, trapezoidal dt = 1e-5 s",
+            "fem": "30 Hermite elements, non-conforming moving constraint or block, trapezoidal dt = 2e-5 s",
         },
     }
     for name, (kind, options) in cases.items():
-        results[name] = study(kind, options, dts, fem_dt=1e-5, n_elements=60)
+        results[name] = study(kind, options, dts, fem_dt=2e-5, n_elements=30)
         print(name, json.dumps(results[name]))
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(results, indent=2) + "\n")
