@@ -213,6 +213,13 @@ class ModeTable:
         )
 
 
+def _modal_energy(
+    omega: NDArray[np.float64], q: NDArray[np.float64], qdot: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """(N,) ``sum (qdot^2 + omega^2 q^2) / 2``: the one expression every energy output uses."""
+    return 0.5 * (qdot**2 + (omega * q) ** 2).sum(axis=1)
+
+
 def _slice(ms, sl: slice):
     from .modes import MemberChain, ModeSet
 
@@ -234,6 +241,9 @@ class TabulatedStepper:
         options: optional physics (:class:`~beam_env.physics.model.PhysicsOptions`). The centrifugal
             and moving-mass options recompute the step matrices every substep (slower).
     """
+
+    MAX_JUMP = 8
+    """Moves of up to this many grid cells are applied as one precomputed product."""
 
     def __init__(self, table: ModeTable, h: float, options: PhysicsOptions | None = None) -> None:
         if not (np.isfinite(h) and h > 0):
@@ -258,6 +268,13 @@ class TabulatedStepper:
         b = -np.einsum("gkrj,gkc->grkcj", self._g, table.gamma)
         self._b = b.reshape(g_pts, 2 * n, -1)
         self._bc = -np.einsum("gkrj,gk->grkj", self._g, table.block_gamma).reshape(g_pts, 2 * n, -1)
+        # jump[k][i]: the product of the k neighbouring projections from grid point i to i + k
+        # (up) and from i + k to i (down), so a move of up to MAX_JUMP cells is one product
+        self._jump_up = [np.zeros((0, n, n)), table.p_up]
+        self._jump_down = [np.zeros((0, n, n)), table.p_down]
+        for k in range(2, min(self.MAX_JUMP, g_pts - 1) + 1):
+            self._jump_up.append(table.p_up[k - 1 :] @ self._jump_up[k - 1][: g_pts - k])
+            self._jump_down.append(self._jump_down[k - 1][: g_pts - k] @ table.p_down[k - 1 :])
         self._block_first = self._block_second = None
         if self.options.moving_mass:
             self._block_first, self._block_second = table.block_matrices()
@@ -270,55 +287,44 @@ class TabulatedStepper:
         q: NDArray[np.float64],
         qdot: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        """Project each state from grid point idx to target, one neighbouring cell at a time.
+        """Project each state from grid point idx to target through every cell in between.
 
-        Returns the projected q, qdot and the energy change (N,), J.
+        The projections between neighbouring cells are applied in order (up to ``MAX_JUMP`` of them
+        as one precomputed product). Returns the projected q, qdot and the energy change (N,), J.
         """
+        if len(idx) == 1:  # one beam: the same products, with plain integers for the bookkeeping
+            i, j = int(idx[0]), int(target[0])
+            if i == j:
+                return q, qdot, np.zeros(1)
+            e0 = self.energy(idx, q, qdot)
+            z = np.stack([q, qdot], axis=2)[0]
+            while i != j:
+                k = max(-self.MAX_JUMP, min(self.MAX_JUMP, j - i))
+                z = (self._jump_up[k][i] if k > 0 else self._jump_down[-k][i + k]) @ z
+                i += k
+            q1, v1 = z[None, :, 0], z[None, :, 1]
+            return q1, v1, self.energy(target, q1, v1) - e0
         idx = np.asarray(idx, dtype=np.int64)
         target = np.asarray(target, dtype=np.int64)
         if np.array_equal(idx, target):
             return q, qdot, np.zeros(idx.shape[0])
-        if idx.shape[0] == 1:
-            return self._move_one(int(idx[0]), int(target[0]), q, qdot)
         e0 = self.energy(idx, q, qdot)
-        n = q.shape[1]
         z = np.stack([q, qdot], axis=2)  # (N, n, 2)
         cur = idx.copy()
-        steps = int(np.max(np.abs(target - idx)))
-        for _ in range(steps):
-            up = cur < target
-            down = cur > target
-            if up.all():
-                z = self.table.p_up[cur] @ z
-                cur = cur + 1
-            elif down.all():
-                z = self.table.p_down[cur - 1] @ z
-                cur = cur - 1
+        while True:
+            step = np.clip(target - cur, -self.MAX_JUMP, self.MAX_JUMP)
+            if not step.any():
+                break
             else:
-                if up.any():
-                    z[up] = self.table.p_up[cur[up]] @ z[up]
-                    cur[up] += 1
-                if down.any():
-                    z[down] = self.table.p_down[cur[down] - 1] @ z[down]
-                    cur[down] -= 1
-        q, qdot = z[:, :n, 0], z[:, :n, 1]
+                for k in np.unique(step):
+                    if k == 0:
+                        continue
+                    sel = step == k
+                    mats = self._jump_up[k][cur[sel]] if k > 0 else self._jump_down[-k][cur[sel] + k]
+                    z[sel] = mats @ z[sel]
+            cur = cur + step
+        q, qdot = z[:, :, 0], z[:, :, 1]
         return q, qdot, self.energy(target, q, qdot) - e0
-
-    def _move_one(
-        self, i: int, j: int, q: NDArray[np.float64], qdot: NDArray[np.float64]
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        """:meth:`move` for a single beam (the same products, without the batch bookkeeping)."""
-        z = np.stack((q[0], qdot[0]), axis=1)  # (n, 2)
-        w = self.table.omega
-        e0 = 0.5 * (z[:, 1] @ z[:, 1] + (w[i] * z[:, 0]) @ (w[i] * z[:, 0]))
-        if j > i:
-            for c in range(i, j):
-                z = self.table.p_up[c] @ z
-        else:
-            for c in range(i, j, -1):
-                z = self.table.p_down[c - 1] @ z
-        e1 = 0.5 * (z[:, 1] @ z[:, 1] + (w[j] * z[:, 0]) @ (w[j] * z[:, 0]))
-        return z[None, :, 0], z[None, :, 1], np.array([e1 - e0])
 
     def advance(
         self,
@@ -340,6 +346,13 @@ class TabulatedStepper:
         """
         t = self.table
         opts = self.options
+        if not (opts.centrifugal or opts.moving_mass or opts.coriolis) and q.shape[0] == 1:
+            n = q.shape[1]
+            i = int(idx[0])
+            z = self._a[i] @ np.concatenate((q[0], qdot[0])) + self._b[i] @ np.concatenate(
+                (accel_nodes[0], theta_ddot_nodes[0])
+            )
+            return z[None, :n], z[None, n:]
         if not (opts.centrifugal or opts.moving_mass):
             n = q.shape[1]
             z = np.concatenate([q, qdot], axis=1)[:, :, None]
@@ -403,17 +416,42 @@ class TabulatedStepper:
     ) -> NDArray[np.float64]:
         """(N,) tip deflection y(l), m, with the static (mode-acceleration) correction."""
         res = self.table.residual[idx]
-        return np.sum(self.table.tip[idx] * q, axis=1) + res[:, 0] * accel + res[:, 1] * theta_ddot
+        return (self.table.tip[idx] * q).sum(axis=1) + res[:, 0] * accel + res[:, 1] * theta_ddot
 
     def tip_velocity(self, idx: NDArray[np.int64], qdot: NDArray[np.float64]) -> NDArray[np.float64]:
         """(N,) tip velocity of the kept modes, m/s (the static correction's rate is left out)."""
-        return np.sum(self.table.tip[idx] * qdot, axis=1)
+        return (self.table.tip[idx] * qdot).sum(axis=1)
+
+    def outputs(
+        self,
+        idx: NDArray[np.int64],
+        q: NDArray[np.float64],
+        qdot: NDArray[np.float64],
+        accel: NDArray[np.float64],
+        theta_ddot: NDArray[np.float64],
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """(tip deflection, tip velocity, energy), each (N,), with shared table reads.
+
+        The same expressions as :meth:`tip_deflection`, :meth:`tip_velocity` and :meth:`energy`,
+        bit for bit; one beam reads its table rows by slicing, which is cheaper than gathering.
+        """
+        t = self.table
+        if idx.shape[0] == 1:
+            sl = slice(int(idx[0]), int(idx[0]) + 1)
+            tip, res, omega = t.tip[sl], t.residual[sl], t.omega[sl]
+        else:
+            tip, res, omega = t.tip[idx], t.residual[idx], t.omega[idx]
+        y = (tip * q).sum(axis=1) + res[:, 0] * accel + res[:, 1] * theta_ddot
+        v = (tip * qdot).sum(axis=1)
+        return y, v, _modal_energy(omega, q, qdot)
 
     def energy(
         self, idx: NDArray[np.int64], q: NDArray[np.float64], qdot: NDArray[np.float64]
     ) -> NDArray[np.float64]:
         """(N,) modal energy ``sum (qdot^2 + omega^2 q^2) / 2``, J."""
-        return 0.5 * np.sum(qdot**2 + (self.table.omega[idx] * q) ** 2, axis=1)
+        if len(idx) == 1:
+            return _modal_energy(self.table.omega[int(idx[0]) : int(idx[0]) + 1], q, qdot)
+        return _modal_energy(self.table.omega[idx], q, qdot)
 
     def deflection_curve(
         self,

@@ -1,0 +1,46 @@
+"""beam_env: Gymnasium environments of a flexible beam on a four-bar-linkage arm.
+
+Importing the package registers the environments (the physics lives in :mod:`beam_env.physics`,
+which needs neither gymnasium nor anything registered here)::
+
+    import gymnasium as gym
+    env = gym.make("beam_env:beam_env/SlidingMassBeam-v0")      # the prefix imports beam_env
+    vec = gym.make_vec("beam_env/MovableSupportBeam-v0", num_envs=256)  # native vector env
+
+=================================  ======================================  ==============
+id                                 model                                    class
+=================================  ======================================  ==============
+``beam_env/MovableSupportBeam-v0`` model 1: movable pin support (Eqs 14-21)  MovableSupportBeamEnv
+``beam_env/SlidingMassBeam-v0``    model 2: sliding block (Eqs 71-89)        SlidingMassBeamEnv
+=================================  ======================================  ==============
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+ENV_IDS = ("beam_env/MovableSupportBeam-v0", "beam_env/SlidingMassBeam-v0")
+
+
+def _register() -> None:
+    from gymnasium.envs.registration import register, registry
+
+    entries = (
+        (ENV_IDS[0], "movable_support:MovableSupportBeamEnv", "vector:MovableSupportBeamVectorEnv"),
+        (ENV_IDS[1], "sliding_mass:SlidingMassBeamEnv", "vector:SlidingMassBeamVectorEnv"),
+    )
+    for env_id, entry, vector_entry in entries:
+        if env_id in registry:
+            continue
+        # No max_episode_steps: the env truncates itself at the scenario's horizon (which depends
+        # on the scenario and dt), so no TimeLimit wrapper is added.
+        register(
+            id=env_id,
+            entry_point=f"beam_env.envs.{entry}",
+            vector_entry_point=f"beam_env.envs.{vector_entry}",
+        )
+
+
+_register()
+
+__all__ = ["ENV_IDS", "__version__"]

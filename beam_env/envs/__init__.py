@@ -1,0 +1,22 @@
+"""Gymnasium environments of both models of the paper, their vector versions and scenarios."""
+
+from .base import BeamEnv
+from .movable_support import MovableSupportBeamEnv
+from .scenarios import DEFAULT_SCENARIO, SCENARIOS, Episode, Scenario, get_scenario, register_scenario
+from .sliding_mass import SlidingMassBeamEnv
+from .vector import BeamVectorEnv, MovableSupportBeamVectorEnv, SlidingMassBeamVectorEnv
+
+__all__ = [
+    "DEFAULT_SCENARIO",
+    "SCENARIOS",
+    "BeamEnv",
+    "BeamVectorEnv",
+    "Episode",
+    "MovableSupportBeamEnv",
+    "MovableSupportBeamVectorEnv",
+    "Scenario",
+    "SlidingMassBeamEnv",
+    "SlidingMassBeamVectorEnv",
+    "get_scenario",
+    "register_scenario",
+]

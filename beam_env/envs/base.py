@@ -1,0 +1,1096 @@
+"""The machinery both environments share: a batch of N beams stepped as arrays, and the single env.
+
+:class:`BeamBatch` owns everything that changes in an episode (modal state, grid index, actuator,
+time, the episode draw and its precomputed loads) for N beams and steps them with
+:class:`beam_env.physics.table.TabulatedStepper`. The single environment (:class:`BeamEnv`) is a
+batch of one; the vector environments (:mod:`.vector`) are batches of N. Both make the same
+stepper calls on arrays (N = 1 or N); a batch of one keeps its bookkeeping (actuator, grid index,
+reward, observation) on Python floats with the same IEEE operations in the same order, which is
+faster and gives the same numbers, so "the vector env equals N single envs" holds bit for bit
+(``tests/envs/test_determinism.py`` checks it).
+
+One control step of length ``dt`` (see :class:`BeamEnv` for the reasons behind the defaults):
+
+1. the action is mapped onto the commanded x0 (clipped into ``x0_bounds``);
+2. the actuator moves toward it with at most ``actuator_speed`` (and ``actuator_accel``), giving its
+   position at the ``n_substeps + 1`` substep boundaries;
+3. in every substep of length ``h = dt / n_substeps`` the support or block is moved (the state is
+   projected cell by cell, ``TabulatedStepper.move``) to the grid point nearest the actuator's
+   position at the substep's midpoint, held there (the paper's quasistatic procedure, Eqs 90-93),
+   and the state advanced exactly under the loads sampled at the substep's Lobatto nodes;
+4. the outputs (tip deflection with the static correction, energy) are taken at the step's end.
+
+The maneuver does not depend on the actions, so the loads at every node time are computed ahead,
+``CHUNK_STEPS`` control steps at a time, from the episode's arm motion.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections import deque
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from beam_env.physics import BeamParams, PhysicsOptions
+from beam_env.physics.modes import x0_limits
+from beam_env.physics.params import STANDARD_GRAVITY
+from beam_env.physics.table import ModeTable, TabulatedStepper
+
+from .scenarios import DEFAULT_SCENARIO, Episode, Scenario, get_scenario, reference_deflection
+
+__all__ = [
+    "BeamBatch",
+    "BeamConfig",
+    "BeamEnv",
+    "CHUNK_STEPS",
+    "OBS_BOUND",
+    "OBS_NAMES",
+    "build_table",
+]
+
+CHUNK_STEPS = 200
+"""Control steps whose loads are computed at once (per beam)."""
+
+OBS_BOUND = 1.0e4
+"""Finite bound of the observation entries that have no natural bound (they are clipped there)."""
+
+OBS_NAMES = (
+    "tip_deflection",
+    "tip_velocity",
+    "x0",
+    "x0_dot",
+    "cos_theta",
+    "sin_theta",
+    "theta_dot",
+    "theta_ddot",
+    "time_left",
+)
+_BOUNDED = (2, 3, 4, 5, 8)  # entries with natural bounds
+_TIME_LEFT = 8
+
+
+# ---------------------------------------------------------------------- cached physics
+@lru_cache(maxsize=64)
+def build_table(
+    params: BeamParams, kind: str, x0_bounds: tuple[float, float], n_modes: int, n_grid: int
+) -> ModeTable:
+    """The mode table of one model and payload (cached in-process; ModeTable caches on disk)."""
+    return ModeTable.build(params, kind, x0_range=x0_bounds, n_modes=n_modes, n_grid=n_grid)
+
+
+@lru_cache(maxsize=64)
+def _stepper(
+    params: BeamParams,
+    kind: str,
+    x0_bounds: tuple[float, float],
+    n_modes: int,
+    n_grid: int,
+    h: float,
+    options: PhysicsOptions,
+) -> TabulatedStepper:
+    return TabulatedStepper(build_table(params, kind, x0_bounds, n_modes, n_grid), h, options=options)
+
+
+@lru_cache(maxsize=65536)
+def _payload_static_state(
+    stepper: TabulatedStepper, index: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Eq 99 made admissible at grid point ``index``, in the stepper's modes (cached; steppers are
+    themselves cached per model, so the key is stable)."""
+    q, qdot = stepper.initial_modal_state(np.array([index]), "payload-static")
+    q.setflags(write=False)
+    qdot.setflags(write=False)
+    return q[0], qdot[0]
+
+
+# ---------------------------------------------------------------------- configuration
+def _number(name: str, value: Any, *, positive: bool = True, finite: bool = True) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    v = float(value)
+    if (
+        math.isnan(v)
+        or (finite and not math.isfinite(v))
+        or (positive and not v > 0)
+        or (not positive and v < 0)
+    ):
+        raise ValueError(
+            f"{name} must be a {'finite ' if finite else ''}number "
+            f"{'> 0' if positive else '>= 0'}, got {value!r}"
+        )
+    return v
+
+
+@dataclass(frozen=True)
+class BeamConfig:
+    """Validated keywords of an environment (everything but the render mode)."""
+
+    kind: str
+    scenario: Scenario
+    params: BeamParams
+    dt: float
+    n_substeps: int
+    x0_bounds: tuple[float, float]
+    actuator_speed: float
+    actuator_accel: float
+    horizon: float
+    n_steps: int
+    effort_weight: float
+    observe_modes: bool
+    y_ref: float
+    n_modes: int
+    n_grid: int
+    options: PhysicsOptions
+
+    @classmethod
+    def make(
+        cls,
+        kind: str,
+        default_bounds: tuple[float, float],
+        scenario: str | Scenario = DEFAULT_SCENARIO,
+        params: BeamParams | None = None,
+        dt: float = 0.005,
+        n_substeps: int = 1,
+        x0_bounds: tuple[float, float] | None = None,
+        actuator_speed: float | None = None,
+        actuator_accel: float | None = None,
+        horizon: float | None = None,
+        effort_weight: float = 0.0,
+        observe_modes: bool = False,
+        y_ref: float | None = None,
+        n_modes: int = 8,
+        n_grid: int = 1001,
+        options: PhysicsOptions | None = None,
+    ) -> BeamConfig:
+        sc = get_scenario(scenario)
+        if params is None:
+            params = BeamParams.paper()
+        if not isinstance(params, BeamParams):
+            raise ValueError(f"params must be a BeamParams, got {type(params).__name__}")
+        dt = _number("dt", dt)
+        if isinstance(n_substeps, bool) or int(n_substeps) != n_substeps or n_substeps < 1:
+            raise ValueError(f"n_substeps must be an integer >= 1, got {n_substeps!r}")
+        n_substeps = int(n_substeps)
+        length = params.length
+        if x0_bounds is None:
+            x0_bounds = (default_bounds[0] * length, default_bounds[1] * length)
+        try:
+            lo, hi = (float(v) for v in x0_bounds)
+        except (TypeError, ValueError):
+            raise ValueError(f"x0_bounds must be a pair (low, high) in metres, got {x0_bounds!r}") from None
+        lim_lo, lim_hi = x0_limits(params, kind)
+        inside = (lim_lo < lo if kind == "support" else lim_lo <= lo) and (
+            hi < lim_hi if kind == "support" else hi <= lim_hi
+        )
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi and inside):
+            raise ValueError(
+                f"x0_bounds must satisfy {lim_lo!r} {'<' if kind == 'support' else '<='} low < high "
+                f"{'<' if kind == 'support' else '<='} {lim_hi!r} (m) for kind={kind!r}, got {x0_bounds!r}"
+            )
+        speed = sc.actuator_speed if actuator_speed is None else _number("actuator_speed", actuator_speed)
+        accel = (
+            sc.actuator_accel
+            if actuator_accel is None
+            else _number("actuator_accel", actuator_accel, finite=False)
+        )
+        horizon = sc.horizon if horizon is None else _number("horizon", horizon)
+        n_steps = int(round(horizon / dt))
+        if n_steps < 1 or abs(n_steps * dt - horizon) > 1e-9 * max(horizon, 1.0):
+            raise ValueError(f"horizon={horizon!r} must be a whole number (>= 1) of steps dt={dt!r}")
+        effort_weight = _number("effort_weight", effort_weight, positive=False)
+        if not isinstance(observe_modes, (bool, np.bool_)):
+            raise ValueError(f"observe_modes must be a bool, got {observe_modes!r}")
+        if isinstance(n_modes, bool) or int(n_modes) != n_modes or n_modes < 1:
+            raise ValueError(f"n_modes must be an integer >= 1, got {n_modes!r}")
+        if isinstance(n_grid, bool) or int(n_grid) != n_grid or n_grid < 2:
+            raise ValueError(f"n_grid must be an integer >= 2, got {n_grid!r}")
+        if options is None:
+            options = sc.options
+        if not isinstance(options, PhysicsOptions):
+            raise ValueError(f"options must be a PhysicsOptions, got {options!r}")
+        if kind == "support" and (options.coriolis or options.moving_mass):
+            raise ValueError("options coriolis and moving_mass apply to the sliding-mass model only")
+        if y_ref is None:
+            y_ref = reference_deflection(params, sc.reference_payload_mass(params))
+        y_ref = _number("y_ref", y_ref)
+        return cls(
+            kind,
+            sc,
+            params,
+            dt,
+            n_substeps,
+            (lo, hi),
+            speed,
+            accel,
+            horizon,
+            n_steps,
+            effort_weight,
+            bool(observe_modes),
+            y_ref,
+            int(n_modes),
+            int(n_grid),
+            options,
+        )
+
+    @property
+    def h(self) -> float:
+        """Substep, s."""
+        return self.dt / self.n_substeps
+
+    @property
+    def obs_size(self) -> int:
+        return len(OBS_NAMES) + (2 * self.n_modes if self.observe_modes else 0)
+
+    def observation_space(self) -> spaces.Box:
+        high = np.full(self.obs_size, OBS_BOUND, dtype=np.float32)
+        high[list(_BOUNDED)] = 1.0
+        low = -high
+        low[_TIME_LEFT] = 0.0
+        return spaces.Box(low, high, dtype=np.float32)
+
+    def action_space(self) -> spaces.Box:
+        return spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+
+
+# ---------------------------------------------------------------------- the batch
+class BeamBatch:
+    """N beams of one model stepped as arrays (the engine of the single and the vector envs).
+
+    The beams may carry different payloads (one mode table and stepper per payload); they are
+    stepped group by group. All per-beam quantities are arrays with leading axis N.
+    """
+
+    def __init__(self, config: BeamConfig, n: int) -> None:
+        self.cfg = c = config
+        self.n = n
+        self.payloads = c.scenario.payload_set(c.params)
+        self._params = [c.params.replace(tip_mass=m) for m in self.payloads]
+        self._keys = [(p, c.kind, c.x0_bounds, c.n_modes, c.n_grid) for p in self._params]
+        self.tables = [build_table(*k) for k in self._keys]
+        self.steppers = [_stepper(*k, c.h, c.options) for k in self._keys]
+        self.table = self.tables[0]  # every table shares the grid
+        self.nodes = self.steppers[0].nodes
+        self.n_nodes = self.nodes.size
+        nm = c.n_modes
+        self._need_theta_dot = c.options.centrifugal or c.options.coriolis
+        self._need_x0_dot = c.options.coriolis or c.options.moving_mass
+        self._need_x0_ddot = c.options.moving_mass
+        self._lo, self._hi = c.x0_bounds
+        self._range = self._hi - self._lo
+        self._inv_range = 1.0 / self._range
+        self._grid0 = float(self.table.x0[0])
+        self._inv_spacing = 1.0 / self.table.spacing
+        self._grid_last = self.table.x0.size - 1
+        self._speed_only = math.isinf(c.actuator_accel)
+        self._reach = c.actuator_speed * c.h
+        self._inv_h = 1.0 / c.h
+        self._v_ref = math.sqrt(STANDARD_GRAVITY * c.y_ref)
+        g_over_l = STANDARD_GRAVITY / c.params.length
+        self._theta_dot_ref = math.sqrt(g_over_l)
+        self._theta_ddot_ref = g_over_l
+        total_mass = c.params.mass_per_length * c.params.length + max(self.payloads)
+        if c.kind == "mass":
+            total_mass += c.params.block_mass
+        self._q_ref = c.y_ref * math.sqrt(total_mass)
+        self._obs_low = np.asarray(c.observation_space().low, dtype=np.float64)
+        self._obs_size = c.obs_size
+        # observation = raw * scale + offset (see the env docstrings for the table)
+        scale = [
+            1.0 / c.y_ref,
+            1.0 / self._v_ref,
+            2.0 / self._range,
+            1.0 / c.actuator_speed,
+            1.0,
+            1.0,
+            1.0 / self._theta_dot_ref,
+            1.0 / self._theta_ddot_ref,
+            -1.0 / c.n_steps,
+        ]
+        offset = [0.0, 0.0, -2.0 * self._lo / self._range - 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+        if c.observe_modes:
+            scale += [1.0 / self._q_ref] * c.n_modes + [
+                1.0 / (self._q_ref * math.sqrt(STANDARD_GRAVITY / c.y_ref))
+            ] * c.n_modes
+            offset += [0.0] * (2 * c.n_modes)
+        self._obs_scale = np.array(scale)
+        self._obs_offset = np.array(offset)
+        self._obs_high = np.asarray(c.observation_space().high, dtype=np.float64)
+        self._inv_y_ref = 1.0 / c.y_ref
+        # ---- state (everything get_state copies)
+        self.q = np.zeros((n, nm))
+        self.qdot = np.zeros((n, nm))
+        self.idx = np.zeros(n, dtype=np.int64)
+        self.x0 = np.zeros(n)
+        self.x0_dot = np.zeros(n)
+        self.x0_command = np.zeros(n)
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.group = np.zeros(n, dtype=np.int64)
+        self.episodes: list[Episode | None] = [None] * n
+        ks = CHUNK_STEPS * c.n_substeps
+        self.chunk = np.zeros(n, dtype=np.int64)  # which chunk the load arrays hold
+        self.accel_nodes = np.zeros((n, ks, self.n_nodes))
+        self.theta_ddot_nodes = np.zeros((n, ks, self.n_nodes))
+        self.theta_dot_nodes = np.zeros((n, ks, self.n_nodes)) if self._need_theta_dot else None
+        self.end_arm = np.zeros((n, CHUNK_STEPS, 4))  # theta, theta_dot, cos, sin at step ends
+        # outputs at the current time
+        self.tip = np.zeros(n)
+        self.tip_velocity = np.zeros(n)
+        self.energy = np.zeros(n)
+        self.projection_energy = np.zeros(n)
+        self.accel = np.zeros(n)
+        self.arm = np.zeros((n, 4))  # theta, theta_dot, cos(theta), sin(theta) now
+        self.theta_ddot = np.zeros(n)
+        self.effort = np.zeros(n)
+        self._groups: list[tuple[int, NDArray[np.int64]]] = []
+
+    _STATE_ARRAYS: ClassVar[tuple[str, ...]] = (
+        "q",
+        "qdot",
+        "idx",
+        "x0",
+        "x0_dot",
+        "x0_command",
+        "steps",
+        "group",
+        "chunk",
+        "accel_nodes",
+        "theta_ddot_nodes",
+        "theta_dot_nodes",
+        "end_arm",
+        "tip",
+        "tip_velocity",
+        "energy",
+        "projection_energy",
+        "accel",
+        "arm",
+        "theta_ddot",
+        "effort",
+    )
+
+    # ------------------------------------------------------------------ loads
+    def _fill_chunk(self, i: int, chunk: int) -> None:
+        """Loads of beam i at every node time of control steps [chunk K, (chunk + 1) K)."""
+        c = self.cfg
+        ks = CHUNK_STEPS * c.n_substeps
+        m = np.arange(chunk * ks, (chunk + 1) * ks, dtype=np.float64)
+        times = (m[:, None] + self.nodes[None, :]) * c.h
+        arm = self.episodes[i].arm  # type: ignore[union-attr]
+        s = arm.state(times)
+        last = np.arange(c.n_substeps - 1, ks, c.n_substeps)
+        theta_end = s.theta[last, -1]
+        values = {
+            "accel_nodes": c.params.gravity * np.cos(s.theta) + s.a_B_t,
+            "theta_ddot_nodes": s.theta_ddot,
+            "theta_dot_nodes": s.theta_dot if self.theta_dot_nodes is not None else None,
+            "end_arm": np.stack(
+                [theta_end, s.theta_dot[last, -1], np.cos(theta_end), np.sin(theta_end)], axis=1
+            ),
+        }
+        for name, value in values.items():
+            if value is None:
+                continue
+            if self.n == 1:
+                # copy on write: fresh read-only arrays, so saved states share the old ones
+                fresh = np.array(value[None], dtype=np.float64)
+                fresh.setflags(write=False)
+                setattr(self, name, fresh)
+            else:
+                getattr(self, name)[i] = value
+        self.chunk[i] = chunk
+
+    def _regroup(self) -> None:
+        self._groups = [(g, np.flatnonzero(self.group == g)) for g in range(len(self.payloads))]
+        self._groups = [(g, sel) for g, sel in self._groups if sel.size]
+
+    # ------------------------------------------------------------------ reset
+    def draw_x0(self, rng: np.random.Generator, episode: Episode) -> float:
+        sc = self.cfg.scenario
+        if sc.x0_init is not None:
+            return float(np.clip(sc.x0_init * self.cfg.params.length, self._lo, self._hi))
+        return float(rng.uniform(self._lo, self._hi))
+
+    def check_x0(self, x0: Any) -> float:
+        """A reset option x0 (m) as a float; ValueError if it is not a number inside x0_bounds."""
+        if isinstance(x0, (bool, np.bool_)):
+            raise ValueError(f"options['x0'] must be a number in metres, got {x0!r}")
+        try:
+            v = float(x0)
+        except (TypeError, ValueError):
+            raise ValueError(f"options['x0'] must be a number in metres, got {x0!r}") from None
+        if not (math.isfinite(v) and self._lo <= v <= self._hi):
+            raise ValueError(
+                f"options['x0'] must lie in x0_bounds=({self._lo!r}, {self._hi!r}) m (the beam is "
+                f"[0, {self.cfg.params.length!r}] m), got {x0!r}"
+            )
+        return v
+
+    def reset_beam(self, i: int, rng: np.random.Generator, x0: float | None) -> None:
+        """Draw a new episode for beam i from rng and set its initial state (x0 checked already)."""
+        c = self.cfg
+        ep = c.scenario.draw(rng, c.params)
+        if x0 is None:
+            x0 = self.draw_x0(rng, ep)
+        self.episodes[i] = ep
+        self.group[i] = ep.payload_index
+        self.steps[i] = 0
+        self.x0[i] = x0
+        self.x0_dot[i] = 0.0
+        self.x0_command[i] = x0
+        self.projection_energy[i] = 0.0
+        self.effort[i] = 0.0
+        idx = int(self.grid_index(np.array([x0]))[0])
+        self.idx[i] = idx
+        self._fill_chunk(i, 0)
+        g = ep.payload_index
+        table = self.tables[g]
+        accel0 = float(self.accel_nodes[i, 0, 0])
+        theta_ddot0 = float(self.theta_ddot_nodes[i, 0, 0])
+        shape = c.scenario.initial_shape
+        if shape == "payload-static":
+            q, qdot = _payload_static_state(self.steppers[g], idx)
+            self.q[i], self.qdot[i] = q, qdot
+        elif shape == "static-equilibrium":
+            gamma = table.gamma[idx]
+            self.q[i] = -(gamma[:, 0] * accel0 + gamma[:, 1] * theta_ddot0) / table.omega[idx] ** 2
+            self.qdot[i] = 0.0
+        else:
+            self.q[i] = 0.0
+            self.qdot[i] = 0.0
+        s0 = ep.arm.state(np.zeros(1))
+        self.arm[i] = (s0.theta[0], s0.theta_dot[0], np.cos(s0.theta)[0], np.sin(s0.theta)[0])
+        self.theta_ddot[i] = theta_ddot0
+        self.accel[i] = accel0
+        sel = np.array([i])
+        self._outputs(g, sel, self.idx[sel], self.q[sel], self.qdot[sel])
+
+    def finish_reset(self) -> None:
+        self._regroup()
+
+    # ------------------------------------------------------------------ step
+    def command(self, action: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Map actions in [-1, 1] (clipped) onto x0 commands in metres."""
+        if self.n == 1:  # Python floats: the same operations as the array path
+            a = min(max(float(action[0]), -1.0), 1.0)
+            return np.array([self._lo + 0.5 * (a + 1.0) * self._range])
+        a = np.minimum(np.maximum(action, -1.0), 1.0)
+        return self._lo + 0.5 * (a + 1.0) * self._range
+
+    def command_one(self, action: float) -> float:
+        """:meth:`command` of one action on Python floats (the same operations)."""
+        a = min(max(action, -1.0), 1.0)
+        return self._lo + 0.5 * (a + 1.0) * self._range
+
+    def grid_index(self, x0: NDArray[np.float64]) -> NDArray[np.int64]:
+        """Nearest grid point of positions inside x0_bounds (ties round up)."""
+        # x0 stays inside x0_bounds, the table's range, so the index needs no clipping
+        return ((x0 - self._grid0) * self._inv_spacing + 0.5).astype(np.int64)
+
+    def _actuate(self, x: NDArray, v: NDArray, cmd: NDArray, h: float) -> tuple[NDArray, NDArray]:
+        c = self.cfg
+        e = cmd - x
+        if self._speed_only:
+            reach = self._reach
+            x_new = np.where(np.abs(e) <= reach, cmd, x + np.minimum(np.maximum(e, -reach), reach))
+            return x_new, (x_new - x) * self._inv_h
+        amax, vmax = c.actuator_accel, c.actuator_speed
+        ah = amax * h
+        sgn = np.where(e != 0.0, np.sign(e), -np.sign(v))
+        u = sgn * v
+        disc = ah * ah + 8.0 * amax * np.abs(e) - 4.0 * ah * u
+        w_des = np.where(disc > 0.0, np.minimum(vmax, 0.5 * (np.sqrt(np.maximum(disc, 0.0)) - ah)), 0.0)
+        w = u + np.minimum(np.maximum(w_des - u, -ah), ah)
+        v_new = sgn * w
+        x_new = x + 0.5 * (v + v_new) * h
+        snap = (np.abs(v) <= ah) & (np.abs(cmd - x_new) <= ah * h)
+        x_new = np.where(snap, cmd, x_new)
+        v_new = np.where(snap, 0.0, v_new)
+        out = (x_new < self._lo) | (x_new > self._hi)
+        if out.any():
+            x_new = np.minimum(np.maximum(x_new, self._lo), self._hi)
+            v_new = np.where(out, 0.0, v_new)
+        return x_new, v_new
+
+    def _actuate_accel_scalar(self, x: float, v: float, cmd: float, h: float) -> tuple[float, float]:
+        """:meth:`_actuate` with an acceleration limit on Python floats (the same operations).
+
+        The speed toward the command is the largest from which the trapezoidal position update
+        can still stop at the command with deceleration ``actuator_accel``
+        (``w^2 + a h w <= 2 a |e| - a h u``), limited to ``actuator_speed``; the velocity changes by
+        at most ``a h`` per substep, and the actuator lands on the command without overshoot.
+        """
+        c = self.cfg
+        amax, vmax = c.actuator_accel, c.actuator_speed
+        ah = amax * h
+        e = cmd - x
+        sgn = float((e > 0.0) - (e < 0.0)) if e != 0.0 else -float((v > 0.0) - (v < 0.0))
+        u = sgn * v
+        disc = ah * ah + 8.0 * amax * abs(e) - 4.0 * ah * u
+        w_des = min(vmax, 0.5 * (math.sqrt(max(disc, 0.0)) - ah)) if disc > 0.0 else 0.0
+        w = u + min(max(w_des - u, -ah), ah)
+        v_new = sgn * w
+        x_new = x + 0.5 * (v + v_new) * h
+        if abs(v) <= ah and abs(cmd - x_new) <= ah * h:
+            x_new, v_new = cmd, 0.0
+        if x_new < self._lo or x_new > self._hi:
+            x_new, v_new = min(max(x_new, self._lo), self._hi), 0.0
+        return x_new, v_new
+
+    def _actuator_path(self, command: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, Any, Any]:
+        """The actuator over one control step: its position and velocity at the end, the grid index
+        of its position at every substep's midpoint (ns, N), and its velocity and acceleration in
+        every substep (ns, N) where the options need them (else None).
+
+        One beam takes a path on Python floats: the same IEEE operations in the same order as the
+        array path, so both give the same numbers (the vector-vs-single test checks it).
+        """
+        c = self.cfg
+        ns, h, inv_h = c.n_substeps, c.h, self._inv_h
+        if self.n == 1:
+            x, v, cmd = float(self.x0[0]), float(self.x0_dot[0]), float(command[0])
+            xs, vs, tg = [x], [v], []
+            for _ in range(ns):
+                e = cmd - x
+                if self._speed_only:
+                    reach = self._reach
+                    x_new = cmd if abs(e) <= reach else x + min(max(e, -reach), reach)
+                    v_new = (x_new - x) * inv_h
+                else:
+                    x_new, v_new = self._actuate_accel_scalar(x, v, cmd, h)
+                tg.append(int((0.5 * (x + x_new) - self._grid0) * self._inv_spacing + 0.5))
+                x, v = x_new, v_new
+                xs.append(x)
+                vs.append(v)
+            targets = np.array(tg, dtype=np.int64)[:, None]
+            x0_dot_sub = x0_ddot_sub = None
+            if self._need_x0_dot:
+                x0_dot_sub = np.array([(xs[j + 1] - xs[j]) * inv_h for j in range(ns)])[:, None]
+            if self._need_x0_ddot:
+                x0_ddot_sub = np.array([(vs[j + 1] - vs[j]) * inv_h for j in range(ns)])[:, None]
+            return np.array([x]), np.array([v]), targets, x0_dot_sub, x0_ddot_sub
+        x, v = self.x0, self.x0_dot
+        xs_a, vs_a = [x], [v]
+        for _ in range(ns):
+            x, v = self._actuate(x, v, command, h)
+            xs_a.append(x)
+            vs_a.append(v)
+        x_path = np.stack(xs_a)  # (ns + 1, N)
+        targets = self.grid_index(0.5 * (x_path[:-1] + x_path[1:]))  # (ns, N)
+        x0_dot_sub = (x_path[1:] - x_path[:-1]) * inv_h if self._need_x0_dot else None
+        x0_ddot_sub = None
+        if self._need_x0_ddot:
+            v_path = np.stack(vs_a)
+            x0_ddot_sub = (v_path[1:] - v_path[:-1]) * inv_h
+        return x, v, targets, x0_dot_sub, x0_ddot_sub
+
+    def step(self, command: NDArray[np.float64], active: NDArray[np.bool_] | None = None) -> None:
+        """Advance the beams one control step toward the x0 commands (m, inside x0_bounds).
+
+        ``active`` (N,) bool selects the beams to step (None: all); the others are left as they are.
+        """
+        ns = self.cfg.n_substeps
+        if active is not None and active.all():
+            active = None
+        if self.n == 1 and active is None:
+            self._step_one(float(command[0]))
+            return
+        steps = self.steps
+        s0 = int(steps[0])
+        uniform = active is None and (self.n == 1 or bool((steps == s0).all()))  # all at one step
+        if uniform:
+            k = s0 % CHUNK_STEPS
+            if k == 0 and s0 and (self.chunk != s0 // CHUNK_STEPS).any():
+                for i in np.flatnonzero(self.chunk != s0 // CHUNK_STEPS):
+                    self._fill_chunk(int(i), s0 // CHUNK_STEPS)
+        else:
+            offset = steps % CHUNK_STEPS
+            stale = steps // CHUNK_STEPS != self.chunk
+            if active is not None:
+                stale &= active
+            for i in np.flatnonzero(stale):
+                self._fill_chunk(int(i), int(steps[i] // CHUNK_STEPS))
+        if active is None:
+            groups = self._groups
+            self.x0_command = command
+        else:
+            groups = [(g, sel[active[sel]]) for g, sel in self._groups]
+            groups = [(g, sel) for g, sel in groups if sel.size]
+            self.x0_command = np.where(active, command, self.x0_command)
+        x, v, targets, x0_dot_sub, x0_ddot_sub = self._actuator_path(command)
+        whole = active is None and len(groups) == 1
+        need_thd = self._need_theta_dot
+        for g, sel in groups:
+            st = self.steppers[g]
+            if whole:
+                q, qdot, idx, tg = self.q, self.qdot, self.idx, targets
+                xd = x0_dot_sub
+                xdd = x0_ddot_sub
+            else:
+                q, qdot, idx, tg = self.q[sel], self.qdot[sel], self.idx[sel], targets[:, sel]
+                xd = None if x0_dot_sub is None else x0_dot_sub[:, sel]
+                xdd = None if x0_ddot_sub is None else x0_ddot_sub[:, sel]
+            proj = None
+            for j in range(ns):
+                tgt = tg[j]
+                if (idx[0] != tgt[0]) if self.n == 1 else (idx != tgt).any():
+                    q, qdot, de = st.move(idx, tgt, q, qdot)
+                    proj = de if proj is None else proj + de
+                    idx = tgt
+                if uniform:
+                    m = k * ns + j
+                    if whole:
+                        acc, thdd = self.accel_nodes[:, m], self.theta_ddot_nodes[:, m]
+                        thd = self.theta_dot_nodes[:, m] if need_thd else None  # type: ignore[index]
+                    else:
+                        acc, thdd = self.accel_nodes[sel, m], self.theta_ddot_nodes[sel, m]
+                        thd = self.theta_dot_nodes[sel, m] if need_thd else None  # type: ignore[index]
+                else:
+                    mm = offset[sel] * ns + j
+                    acc, thdd = self.accel_nodes[sel, mm], self.theta_ddot_nodes[sel, mm]
+                    thd = self.theta_dot_nodes[sel, mm] if need_thd else None  # type: ignore[index]
+                q, qdot = st.advance(
+                    idx,
+                    q,
+                    qdot,
+                    acc,
+                    thdd,
+                    thd,
+                    x0_dot=None if xd is None else xd[j],
+                    x0_ddot=None if xdd is None else xdd[j],
+                )
+            # the loads at the step's end: the last node of the last substep
+            accel_end, theta_ddot_end = acc[:, -1].copy(), thdd[:, -1].copy()
+            if whole:
+                self.q, self.qdot, self.idx = q, qdot, idx
+                self.projection_energy = np.zeros(self.n) if proj is None else proj
+                self.accel, self.theta_ddot = accel_end, theta_ddot_end
+                self._outputs(g, None, idx, q, qdot)
+            else:
+                self.q[sel], self.qdot[sel], self.idx[sel] = q, qdot, idx
+                self.projection_energy[sel] = 0.0 if proj is None else proj
+                self.accel[sel], self.theta_ddot[sel] = accel_end, theta_ddot_end
+                self._outputs(g, sel, idx, q, qdot)
+        arm = self.end_arm[:, k].copy() if uniform else self.end_arm[np.arange(self.n), offset]
+        d = (x - self.x0) * self._inv_range
+        if active is None:
+            self.arm = arm
+            self.effort = d * d
+            self.x0, self.x0_dot = x, v
+            self.steps = steps + 1
+        else:
+            self.arm = np.where(active[:, None], arm, self.arm)
+            self.effort = np.where(active, d * d, self.effort)
+            self.x0 = np.where(active, x, self.x0)
+            self.x0_dot = np.where(active, v, self.x0_dot)
+            self.steps = steps + active
+        if not (math.isfinite(self.energy[0]) if self.n == 1 else np.isfinite(self.energy).all()):
+            raise RuntimeError("the beam state became non-finite; this is a bug (please report it)")
+
+    def _step_one(self, command: float) -> None:
+        """:meth:`step` for a batch of one beam (the single env's hot path).
+
+        The same operations as the array path, on Python floats where they are scalars, so it
+        gives the same numbers (the vector-vs-single test checks it) in fewer numpy calls.
+        """
+        c = self.cfg
+        ns, h, inv_h = c.n_substeps, c.h, self._inv_h
+        s0 = int(self.steps[0])
+        k = s0 % CHUNK_STEPS
+        if k == 0 and s0 and self.chunk[0] != s0 // CHUNK_STEPS:
+            self._fill_chunk(0, s0 // CHUNK_STEPS)
+        g = int(self.group[0])
+        st = self.steppers[g]
+        x_start = x = float(self.x0[0])
+        v = float(self.x0_dot[0])
+        q, qdot, idx = self.q, self.qdot, self.idx
+        i_now = int(idx[0])
+        proj = 0.0
+        for j in range(ns):
+            if self._speed_only:
+                e = command - x
+                reach = self._reach
+                x_new = command if abs(e) <= reach else x + min(max(e, -reach), reach)
+                v_new = (x_new - x) * inv_h
+            else:
+                x_new, v_new = self._actuate_accel_scalar(x, v, command, h)
+            target = int((0.5 * (x + x_new) - self._grid0) * self._inv_spacing + 0.5)
+            if target != i_now:
+                tgt = np.array([target])
+                q, qdot, de = st.move(idx, tgt, q, qdot)
+                proj = proj + float(de[0])
+                idx, i_now = tgt, target
+            m = k * ns + j
+            acc, thdd = self.accel_nodes[:, m], self.theta_ddot_nodes[:, m]
+            thd = self.theta_dot_nodes[:, m] if self._need_theta_dot else None  # type: ignore[index]
+            xd = np.array([(x_new - x) * inv_h]) if self._need_x0_dot else None
+            xdd = np.array([(v_new - v) * inv_h]) if self._need_x0_ddot else None
+            q, qdot = st.advance(idx, q, qdot, acc, thdd, thd, x0_dot=xd, x0_ddot=xdd)
+            x, v = x_new, v_new
+        self.q, self.qdot, self.idx = q, qdot, idx
+        self.projection_energy[0] = proj
+        self.accel[0] = acc[0, -1]
+        self.theta_ddot[0] = thdd[0, -1]
+        self._outputs(g, None, idx, q, qdot)
+        self.arm[0] = self.end_arm[0, k]
+        d = (x - x_start) * self._inv_range
+        self.effort[0] = d * d
+        self.x0[0] = x
+        self.x0_dot[0] = v
+        self.x0_command[0] = command
+        self.steps[0] = s0 + 1
+        if not math.isfinite(self.energy[0]):
+            raise RuntimeError("the beam state became non-finite; this is a bug (please report it)")
+
+    def _outputs(
+        self, g: int, sel: NDArray[np.int64] | None, idx: NDArray, q: NDArray, qdot: NDArray
+    ) -> None:
+        st = self.steppers[g]
+        if sel is None:  # every beam
+            self.tip, self.tip_velocity, self.energy = st.outputs(idx, q, qdot, self.accel, self.theta_ddot)
+            return
+        self.tip[sel], self.tip_velocity[sel], self.energy[sel] = st.outputs(
+            idx, q, qdot, self.accel[sel], self.theta_ddot[sel]
+        )
+
+    # ------------------------------------------------------------------ outputs
+    def reward(self) -> NDArray[np.float64]:
+        """(N,) ``-(tip / y_ref)^2 - effort_weight * (delta x0 / range)^2``."""
+        w = self.cfg.effort_weight
+        if self.n == 1:  # Python floats: the same operations as the array path
+            t = float(self.tip[0]) * self._inv_y_ref
+            r = -(t * t)
+            if w:
+                r = r - w * float(self.effort[0])
+            return np.array([r])
+        t = self.tip * self._inv_y_ref
+        r = -(t * t)
+        if w:
+            r = r - w * self.effort
+        return r
+
+    def observation(self) -> NDArray[np.float32]:
+        """(N, d) float32 observations (see the env docstrings for the table)."""
+        c = self.cfg
+        if self.n == 1 and not c.observe_modes:
+            arm = self.arm[0]
+            obs = np.array(
+                [
+                    [
+                        self.tip[0],
+                        self.tip_velocity[0],
+                        self.x0[0],
+                        self.x0_dot[0],
+                        arm[2],
+                        arm[3],
+                        arm[1],
+                        self.theta_ddot[0],
+                        self.steps[0],
+                    ]
+                ],
+                dtype=np.float64,
+            )
+        else:
+            obs = self._raw_observation()
+        obs *= self._obs_scale
+        obs += self._obs_offset
+        np.minimum(obs, self._obs_high, out=obs)
+        np.maximum(obs, self._obs_low, out=obs)
+        return obs.astype(np.float32)
+
+    def _raw_observation(self) -> NDArray[np.float64]:
+        c = self.cfg
+        obs = np.empty((self.n, self._obs_size))
+        obs[:, 0] = self.tip
+        obs[:, 1] = self.tip_velocity
+        obs[:, 2] = self.x0
+        obs[:, 3] = self.x0_dot
+        obs[:, 4:6] = self.arm[:, 2:4]
+        obs[:, 6] = self.arm[:, 1]
+        obs[:, 7] = self.theta_ddot
+        obs[:, 8] = self.steps
+        if c.observe_modes:
+            nm = c.n_modes
+            obs[:, 9 : 9 + nm] = self.q
+            obs[:, 9 + nm :] = self.qdot
+        return obs
+
+    def times(self) -> NDArray[np.float64]:
+        return self.steps * self.cfg.dt
+
+    def truncated(self) -> NDArray[np.bool_]:
+        return self.steps >= self.cfg.n_steps
+
+    def info_arrays(self) -> dict[str, NDArray]:
+        """Per-beam info, arrays of shape (N,)."""
+        return {
+            "time": self.times(),
+            "tip_deflection": self.tip.copy(),
+            "tip_velocity": self.tip_velocity.copy(),
+            "x0": self.x0.copy(),
+            "x0_command": self.x0_command.copy(),
+            "x0_dot": self.x0_dot.copy(),
+            "theta": self.arm[:, 0].copy(),
+            "theta_dot": self.arm[:, 1].copy(),
+            "theta_ddot": self.theta_ddot.copy(),
+            "energy": self.energy.copy(),
+            "projection_energy": self.projection_energy.copy(),
+            "tip_mass": np.array([self.payloads[g] for g in self.group]),
+        }
+
+    def info(self, i: int) -> dict[str, float]:
+        """Info of beam i as Python floats."""
+        arm = self.arm
+        return {
+            "time": self.steps.item(i) * self.cfg.dt,
+            "tip_deflection": self.tip.item(i),
+            "tip_velocity": self.tip_velocity.item(i),
+            "x0": self.x0.item(i),
+            "x0_command": self.x0_command.item(i),
+            "x0_dot": self.x0_dot.item(i),
+            "theta": arm.item(i, 0),
+            "theta_dot": arm.item(i, 1),
+            "theta_ddot": self.theta_ddot.item(i),
+            "energy": self.energy.item(i),
+            "projection_energy": self.projection_energy.item(i),
+            "tip_mass": self.payloads[self.group.item(i)],
+        }
+
+    def deflection_curve(self, i: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(x, y) of beam i at the current time at the table's render points, m."""
+        st = self.steppers[int(self.group[i])]
+        sel = np.array([i])
+        y = st.deflection_curve(self.idx[sel], self.q[sel], self.accel[sel], self.theta_ddot[sel])[0]
+        return self.table.render_x, y
+
+    # ------------------------------------------------------------------ state
+    def get_state(self) -> dict[str, Any]:
+        """A copy of every per-beam array (a batch of one shares its read-only load arrays)."""
+        state: dict[str, Any] = {}
+        for name in self._STATE_ARRAYS:
+            value = getattr(self, name)
+            if isinstance(value, np.ndarray) and value.flags.writeable:
+                value = value.copy()
+            state[name] = value
+        state["episodes"] = list(self.episodes)
+        return state
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        for name in self._STATE_ARRAYS:
+            value = state[name]
+            current = getattr(self, name)
+            if isinstance(current, np.ndarray):
+                if not isinstance(value, np.ndarray) or value.shape != current.shape:
+                    raise ValueError(f"state[{name!r}] does not fit this environment")
+                setattr(self, name, value if not value.flags.writeable else value.copy())
+            else:
+                setattr(self, name, value)
+        self.episodes = list(state["episodes"])
+        self._regroup()
+
+
+# ---------------------------------------------------------------------- the single env
+class BeamEnv(gym.Env):
+    """Shared single-environment base of :class:`MovableSupportBeamEnv` and :class:`SlidingMassBeamEnv`.
+
+    See the subclasses' docstrings for the full description (spaces, reward, arguments).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
+    kind: ClassVar[str] = ""
+    default_x0_bounds: ClassVar[tuple[float, float]] = (0.1, 0.95)
+
+    def __init__(
+        self,
+        scenario: str | Scenario = DEFAULT_SCENARIO,
+        params: BeamParams | None = None,
+        render_mode: str | None = None,
+        dt: float = 0.005,
+        n_substeps: int = 1,
+        x0_bounds: tuple[float, float] | None = None,
+        actuator_speed: float | None = None,
+        actuator_accel: float | None = None,
+        horizon: float | None = None,
+        effort_weight: float = 0.0,
+        observe_modes: bool = False,
+        y_ref: float | None = None,
+        n_modes: int = 8,
+        n_grid: int = 1001,
+        options: PhysicsOptions | None = None,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
+            )
+        self.config = BeamConfig.make(
+            self.kind,
+            self.default_x0_bounds,
+            scenario=scenario,
+            params=params,
+            dt=dt,
+            n_substeps=n_substeps,
+            x0_bounds=x0_bounds,
+            actuator_speed=actuator_speed,
+            actuator_accel=actuator_accel,
+            horizon=horizon,
+            effort_weight=effort_weight,
+            observe_modes=observe_modes,
+            y_ref=y_ref,
+            n_modes=n_modes,
+            n_grid=n_grid,
+            options=options,
+        )
+        self.render_mode = render_mode
+        self.metadata = dict(self.metadata, render_fps=max(1, int(round(1.0 / self.config.dt / 4))))
+        self.action_space = self.config.action_space()
+        self.observation_space = self.config.observation_space()
+        self._batch = BeamBatch(self.config, 1)
+        self._needs_reset = True
+        self._trace: deque[tuple[float, float]] = deque(maxlen=TRACE_LENGTH)
+        self._renderer = None
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def dt(self) -> float:
+        """Control step, s."""
+        return self.config.dt
+
+    @property
+    def x0_bounds(self) -> tuple[float, float]:
+        """(low, high), m: the action range [-1, 1] is mapped linearly onto it."""
+        return self.config.x0_bounds
+
+    @property
+    def y_ref(self) -> float:
+        """Reference deflection of the reward and the observation, m."""
+        return self.config.y_ref
+
+    @property
+    def scenario(self) -> Scenario:
+        return self.config.scenario
+
+    @property
+    def params(self) -> BeamParams:
+        """The physics of the current episode (the drawn payload in ``tip_mass``)."""
+        return self._batch._params[int(self._batch.group[0])]
+
+    @property
+    def episode(self) -> Episode | None:
+        """The current episode's draw (payload, arm motion), None before the first reset."""
+        return self._batch.episodes[0]
+
+    def action_for(self, x0: float) -> NDArray[np.float32]:
+        """The action that commands x0 (m)."""
+        lo, hi = self.x0_bounds
+        return np.array([2.0 * (x0 - lo) / (hi - lo) - 1.0], dtype=np.float32)
+
+    # ------------------------------------------------------------------ API
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        super().reset(seed=seed)
+        x0 = None
+        if options is not None:
+            if not isinstance(options, dict):
+                raise ValueError(f"options must be a dict, got {type(options).__name__}")
+            unknown = set(options) - {"x0"}
+            if unknown:
+                raise ValueError(f"unknown reset option(s) {sorted(unknown)}; the only option is 'x0' (m)")
+            if options.get("x0") is not None:
+                x0 = self._batch.check_x0(options["x0"])
+        b = self._batch
+        b.reset_beam(0, self.np_random, x0)
+        b.finish_reset()
+        self._needs_reset = False
+        self._trace.clear()
+        self._trace.append((0.0, float(b.tip[0])))
+        if self.render_mode == "human":
+            self.render()
+        return b.observation()[0], b.info(0)
+
+    def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        if self._needs_reset:
+            raise RuntimeError("call reset() before step() (and again after the episode ended)")
+        b = self._batch
+        if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind == "f":
+            a = float(action[0])  # the common case, checked without numpy calls
+            if not math.isfinite(a):
+                raise ValueError(f"the action must be finite, got {action!r}")
+        else:
+            a = float(_check_action(action, (1,))[0])
+        b._step_one(b.command_one(a))
+        truncated = bool(b.steps[0] >= self.config.n_steps)
+        if truncated:
+            self._needs_reset = True
+        if self.render_mode is not None:
+            self._trace.append((float(b.steps[0] * self.config.dt), float(b.tip[0])))
+            if self.render_mode == "human":
+                self.render()
+        return b.observation()[0], float(b.reward()[0]), False, truncated, b.info(0)
+
+    def render(self) -> NDArray[np.uint8] | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        from .rendering import BeamRenderer
+
+        if self._renderer is None:
+            self._renderer = BeamRenderer(self, human=self.render_mode == "human")
+        return self._renderer.draw(self._batch, 0, self._trace)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # ------------------------------------------------------------------ state
+    def get_state(self) -> dict[str, Any]:
+        """Everything needed to continue bit for bit: a deep copy (modal state, actuator, time,
+        the episode draw and its loads, the rng state and the render trace)."""
+        return {
+            "batch": self._batch.get_state(),
+            "needs_reset": self._needs_reset,
+            "rng": self.np_random.bit_generator.state,  # a fresh dict on every access
+            "trace": tuple(self._trace),
+            "env": type(self).__name__,
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a state returned by :meth:`get_state` of an environment made with the same keywords."""
+        if not isinstance(state, dict) or state.get("env") != type(self).__name__:
+            raise ValueError(f"set_state needs a state from {type(self).__name__}.get_state()")
+        self._batch.set_state(state["batch"])
+        self._needs_reset = bool(state["needs_reset"])
+        self.np_random.bit_generator.state = state["rng"]  # copied in, not referenced
+        self._trace.clear()
+        self._trace.extend(state["trace"])
+
+
+TRACE_LENGTH = 100
+"""Control steps of the tip trace drawn by the renderer."""
+
+
+def _check_action(action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
+    if type(action) is np.ndarray and action.shape == shape and action.dtype.kind == "f":
+        if np.isfinite(action).all():
+            return action.astype(np.float64)
+        raise ValueError(f"the action must be finite, got {action!r}")
+    try:
+        a = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"the action must be a float array of shape {shape}, got {action!r}") from None
+    if a.shape != shape:
+        raise ValueError(f"the action must have shape {shape}, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"the action must be finite, got {action!r}")
+    return a
+
+
+def headless() -> bool:
+    """Whether no display is reachable (Linux without X11 or Wayland)."""
+    return os.name == "posix" and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))

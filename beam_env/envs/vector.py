@@ -1,0 +1,241 @@
+"""Native vector environments: N beams of one model stepped as arrays.
+
+``gym.make_vec("beam_env/SlidingMassBeam-v0", num_envs=256)`` returns a
+:class:`SlidingMassBeamVectorEnv` (the registered ``vector_entry_point``); every keyword of the single
+env is accepted. The beams run the same code as the single env (a
+:class:`~beam_env.envs.base.BeamBatch` of N instead of 1), so for the same seeds and actions the
+vector env gives exactly (bit for bit) what N single envs give: ``reset(seed=s)`` seeds beam i with
+``s + i`` (a list of seeds seeds them one by one), as :class:`gymnasium.vector.SyncVectorEnv` does.
+
+Autoreset: ``metadata["autoreset_mode"] = AutoresetMode.NEXT_STEP``, Gymnasium's default and that of
+``SyncVectorEnv``: the step that ends a beam's episode returns its last observation with
+``truncated=True``; the next ``step`` resets that beam (ignoring its action) and returns the first
+observation of the new episode with reward 0 and both flags False. ``reset(options=...)`` accepts
+``"x0"`` (a number or one per beam, m) and ``"reset_mask"`` ((N,) bool: reset only those beams).
+
+Infos follow the vector convention: a dict of (N,) arrays, each key ``k`` with a boolean mask
+``"_k"`` (always all True here: every beam reports every key every step).
+
+Stable-Baselines3 uses its own VecEnv API, not Gymnasium's vector envs: vectorize the single env
+with ``stable_baselines3.common.env_util.make_vec_env("beam_env/SlidingMassBeam-v0", n_envs=8)``
+(``DummyVecEnv``; ``vec_env_cls=SubprocVecEnv`` for processes). The native vector env is for code
+that speaks Gymnasium's vector API (CleanRL-style loops, batched evaluation, planners).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from numpy.typing import NDArray
+
+from .base import TRACE_LENGTH, BeamBatch, BeamConfig, _check_action
+from .movable_support import MovableSupportBeamEnv
+from .sliding_mass import SlidingMassBeamEnv
+
+__all__ = ["BeamVectorEnv", "MovableSupportBeamVectorEnv", "SlidingMassBeamVectorEnv"]
+
+
+class BeamVectorEnv(VectorEnv):
+    """N beams of one model as a Gymnasium vector env (see the module docstring)."""
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+        "render_modes": ["rgb_array"],
+        "render_fps": 50,
+    }
+    single_env_class: ClassVar[type] = MovableSupportBeamEnv
+
+    def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs: Any) -> None:
+        if isinstance(num_envs, bool) or int(num_envs) != num_envs or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
+            )
+        cls = self.single_env_class
+        self.config = BeamConfig.make(cls.kind, cls.default_x0_bounds, **kwargs)
+        self.num_envs = int(num_envs)
+        self.render_mode = render_mode
+        self.metadata = dict(self.metadata, render_fps=max(1, int(round(1.0 / self.config.dt / 4))))
+        self.single_action_space = self.config.action_space()
+        self.single_observation_space = self.config.observation_space()
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._batch = BeamBatch(self.config, self.num_envs)
+        self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._needs_reset = True
+        self._traces: list[deque[tuple[float, float]]] | None = (
+            [deque(maxlen=TRACE_LENGTH) for _ in range(self.num_envs)] if render_mode else None
+        )
+        self._renderer = None
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def dt(self) -> float:
+        """Control step, s."""
+        return self.config.dt
+
+    @property
+    def x0_bounds(self) -> tuple[float, float]:
+        """(low, high), m: the action range [-1, 1] is mapped linearly onto it."""
+        return self.config.x0_bounds
+
+    @property
+    def y_ref(self) -> float:
+        return self.config.y_ref
+
+    # ------------------------------------------------------------------ API
+    def reset(
+        self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        n = self.num_envs
+        if seed is None:
+            seeds: list[int | None] = [None] * n
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"seed must be an int, None or a list of {n} seeds, got {seed!r}")
+        b = self._batch
+        mask = np.ones(n, dtype=bool)
+        x0s: list[float | None] = [None] * n
+        if options is not None:
+            if not isinstance(options, dict):
+                raise ValueError(f"options must be a dict, got {type(options).__name__}")
+            unknown = set(options) - {"x0", "reset_mask"}
+            if unknown:
+                raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: 'x0' (m), 'reset_mask'")
+            if options.get("reset_mask") is not None:
+                mask = np.asarray(options["reset_mask"])
+                if mask.shape != (n,) or mask.dtype != np.bool_:
+                    raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n},)")
+                if self._needs_reset and not mask.all():
+                    raise ValueError("the first reset must reset every beam (no reset_mask)")
+            if options.get("x0") is not None:
+                x0 = options["x0"]
+                values = np.broadcast_to(np.asarray(x0, dtype=object), (n,)) if np.ndim(x0) == 0 else list(x0)
+                if len(values) != n:
+                    raise ValueError(f"options['x0'] must be a number or {n} numbers (m), got {x0!r}")
+                x0s = [b.check_x0(v) for v in values]
+        for i in np.flatnonzero(mask):
+            if seeds[i] is not None or self._rngs[i] is None:
+                self._rngs[i], _ = seeding.np_random(seeds[i])
+            b.reset_beam(int(i), self._rngs[i], x0s[i])
+            if self._traces is not None:
+                self._traces[i].clear()
+                self._traces[i].append((0.0, float(b.tip[i])))
+        b.finish_reset()
+        self._autoreset[mask] = False
+        self._needs_reset = False
+        return b.observation(), self._infos()
+
+    def step(
+        self, actions: Any
+    ) -> tuple[
+        NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]
+    ]:
+        if self._needs_reset:
+            raise RuntimeError("call reset() before step()")
+        n = self.num_envs
+        a = np.asarray(actions, dtype=np.float64) if not isinstance(actions, np.ndarray) else actions
+        a = _check_action(a, (n, 1))[:, 0]
+        b = self._batch
+        resets = self._autoreset
+        if resets.any():
+            for i in np.flatnonzero(resets):
+                b.reset_beam(int(i), self._rngs[i], None)  # type: ignore[arg-type]
+                if self._traces is not None:
+                    self._traces[i].clear()
+            b.finish_reset()
+            b.step(b.command(a), active=~resets)
+        else:
+            b.step(b.command(a))
+        truncated = b.truncated() & ~resets
+        rewards = np.where(resets, 0.0, b.reward())
+        self._autoreset = truncated.copy()
+        if self._traces is not None:
+            for i in range(n):
+                self._traces[i].append((float(b.steps[i] * self.config.dt), float(b.tip[i])))
+        return b.observation(), rewards, np.zeros(n, dtype=bool), truncated, self._infos()
+
+    def _infos(self) -> dict[str, Any]:
+        infos: dict[str, Any] = {}
+        mask = np.ones(self.num_envs, dtype=bool)
+        for key, value in self._batch.info_arrays().items():
+            infos[key] = value
+            infos[f"_{key}"] = mask.copy()
+        return infos
+
+    def render(self) -> tuple[NDArray[np.uint8], ...] | None:
+        if self.render_mode is None:
+            return None
+        from .rendering import BeamRenderer
+
+        if self._renderer is None:
+            self._renderer = BeamRenderer(self, human=False)
+        assert self._traces is not None
+        return tuple(self._renderer.draw(self._batch, i, self._traces[i]) for i in range(self.num_envs))  # type: ignore[misc]
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # ------------------------------------------------------------------ state
+    def get_state(self) -> dict[str, Any]:
+        """Everything needed to continue bit for bit (a deep copy), rng states included."""
+        return {
+            "batch": self._batch.get_state(),
+            "rngs": [None if r is None else r.bit_generator.state for r in self._rngs],
+            "autoreset": self._autoreset.copy(),
+            "needs_reset": self._needs_reset,
+            "traces": None if self._traces is None else [tuple(t) for t in self._traces],
+            "env": type(self).__name__,
+            "num_envs": self.num_envs,
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a state from :meth:`get_state` of a vector env made with the same keywords."""
+        if (
+            not isinstance(state, dict)
+            or state.get("env") != type(self).__name__
+            or state.get("num_envs") != self.num_envs
+        ):
+            raise ValueError(
+                f"set_state needs a state from {type(self).__name__}.get_state() with {self.num_envs} envs"
+            )
+        self._batch.set_state(state["batch"])
+        rngs: list[np.random.Generator | None] = []
+        for s in state["rngs"]:
+            if s is None:
+                rngs.append(None)
+            else:
+                r, _ = seeding.np_random(0)
+                r.bit_generator.state = s
+                rngs.append(r)
+        self._rngs = rngs
+        self._autoreset = state["autoreset"].copy()
+        self._needs_reset = bool(state["needs_reset"])
+        if self._traces is not None and state["traces"] is not None:
+            for t, saved in zip(self._traces, state["traces"], strict=True):
+                t.clear()
+                t.extend(saved)
+
+
+class MovableSupportBeamVectorEnv(BeamVectorEnv):
+    """N beams of :class:`~beam_env.envs.movable_support.MovableSupportBeamEnv` (model 1) as arrays."""
+
+    single_env_class: ClassVar[type] = MovableSupportBeamEnv
+
+
+class SlidingMassBeamVectorEnv(BeamVectorEnv):
+    """N beams of :class:`~beam_env.envs.sliding_mass.SlidingMassBeamEnv` (model 2) as arrays."""
+
+    single_env_class: ClassVar[type] = SlidingMassBeamEnv

@@ -1,0 +1,330 @@
+"""Speed of the environments, and the accuracy the fast path costs against the exact solver.
+
+Run from the repository root::
+
+    python benchmarks/env_speed.py          # a few minutes; writes benchmarks/results/env_speed.{json,md}
+    python benchmarks/env_speed.py --quick    # a shorter smoke run (does not overwrite the results)
+
+Speed
+    * single env through ``gym.make`` with a new random action every step, measured in the same run
+      as ``Pendulum-v1`` (also through ``gym.make``): rounds of alternating bursts, the ratio taken
+      per round; wall-clock and CPU (process) time are both reported, the ratio on CPU time is the
+      one least disturbed by other load on the machine;
+    * the native vector env with 256 beams, env-steps per second (N x vector steps / s);
+    * the cost of ``n_substeps`` > 1.
+
+Accuracy
+    The environments step on a mode table: the support or block sits at the grid point nearest the
+    actuator's position (quantization) and, with the default ``n_substeps=1``, moves once per step
+    (to its mid-step position). The exact solver :class:`beam_env.physics.BeamModel` is run on the
+    same episode (same maneuver, same initial shape, same actuator path) with exact modes at the
+    unquantized positions: (a) on the same substeps (the cost of the table alone) and (b) with 10
+    substeps per step (a near-continuous sweep: the cost of the table and the coarse path together).
+    Errors are of the tip deflection over the episode: RMS error / RMS deflection, and the largest
+    error in units of y_ref. Two action sequences: a new random action every step (the actuator
+    always at full speed, the worst case) and holding x0 still (quantization of x0 alone).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import beam_env  # noqa: E402
+from beam_env.physics import BeamModel, Excitation  # noqa: E402
+from beam_env.physics.modes import static_deflection  # noqa: E402
+
+RESULTS = ROOT / "benchmarks" / "results"
+
+
+# ---------------------------------------------------------------------- speed
+def _burst(env, actions) -> tuple[float, float]:
+    """Steps per second (wall, cpu) over the actions; resets at episode ends (not counted)."""
+    wall = cpu = 0.0
+    w0, c0 = time.perf_counter(), time.process_time()
+    for a in actions:
+        _, _, term, trunc, _ = env.step(a)
+        if term or trunc:
+            wall += time.perf_counter() - w0
+            cpu += time.process_time() - c0
+            env.reset()
+            w0, c0 = time.perf_counter(), time.process_time()
+    wall += time.perf_counter() - w0
+    cpu += time.process_time() - c0
+    return len(actions) / wall, len(actions) / cpu
+
+
+def single_env_speed(rounds: int, burst: int) -> dict:
+    envs = {"Pendulum-v1": gym.make("Pendulum-v1")}
+    for env_id in beam_env.ENV_IDS:
+        envs[env_id] = gym.make(env_id)
+    actions = {}
+    for name, env in envs.items():
+        env.reset(seed=0)
+        env.action_space.seed(0)
+        actions[name] = [env.action_space.sample() for _ in range(burst)]
+        _burst(env, actions[name][:200])  # warm up
+    rates = {name: {"wall": [], "cpu": []} for name in envs}
+    for _ in range(rounds):
+        for name, env in envs.items():
+            wall, cpu = _burst(env, actions[name])
+            rates[name]["wall"].append(wall)
+            rates[name]["cpu"].append(cpu)
+    out = {}
+    pend = {k: np.array(v) for k, v in rates["Pendulum-v1"].items()}
+    for name, r in rates.items():
+        entry = {}
+        for clock in ("wall", "cpu"):
+            v = np.array(r[clock])
+            entry[f"steps_per_s_{clock}_median"] = float(np.median(v))
+            entry[f"steps_per_s_{clock}_best"] = float(v.max())
+            entry[f"ratio_to_pendulum_{clock}"] = float(np.median(v / pend[clock]))
+        out[name] = entry
+    return out
+
+
+def vector_env_speed(n_envs: int, n_steps: int) -> dict:
+    out = {}
+    for env_id in beam_env.ENV_IDS:
+        vec = gym.make_vec(env_id, num_envs=n_envs)
+        vec.reset(seed=0)
+        rng = np.random.default_rng(0)
+        actions = [rng.uniform(-1, 1, (n_envs, 1)).astype(np.float32) for _ in range(n_steps)]
+        for a in actions[:20]:
+            vec.step(a)
+        best_wall = best_cpu = 0.0
+        for _ in range(3):
+            w0, c0 = time.perf_counter(), time.process_time()
+            for a in actions:
+                vec.step(a)  # autoresets included
+            best_wall = max(best_wall, n_envs * n_steps / (time.perf_counter() - w0))
+            best_cpu = max(best_cpu, n_envs * n_steps / (time.process_time() - c0))
+        out[env_id] = {"num_envs": n_envs, "env_steps_per_s_wall": best_wall, "env_steps_per_s_cpu": best_cpu}
+    return out
+
+
+def substep_cost(burst: int) -> dict:
+    out = {}
+    for env_id in beam_env.ENV_IDS:
+        for ns in (1, 2, 5):
+            env = gym.make(env_id, n_substeps=ns)
+            env.reset(seed=0)
+            env.action_space.seed(0)
+            actions = [env.action_space.sample() for _ in range(burst)]
+            out[f"{env_id} n_substeps={ns}"] = max(_burst(env, actions)[1] for _ in range(3))
+    return out
+
+
+# ---------------------------------------------------------------------- accuracy
+def _tabulated(env_id: str, scenario: str, n_substeps: int, actions, seed: int):
+    env = gym.make(env_id, scenario=scenario, n_substeps=n_substeps).unwrapped
+    _, info = env.reset(seed=seed)
+    tips = [info["tip_deflection"]]
+    for a in actions:
+        _, _, _, trunc, info = env.step(a)
+        tips.append(info["tip_deflection"])
+        if trunc:
+            break
+    return env, np.array(tips)
+
+
+def _exact(env, actions, n_substeps: int, seed: int) -> np.ndarray:
+    """BeamModel on the same episode, exact modes at the unquantized mid-substep positions."""
+    ref = type(env)(scenario=env.scenario, n_substeps=n_substeps)
+    ref.reset(seed=seed)
+    b, c = ref._batch, ref.config
+    params = ref.params
+    model = BeamModel(params, c.kind, n_modes=c.n_modes, options=c.options)
+    exc = Excitation.from_arm(ref.episode.arm, params.gravity)
+    x0 = float(b.x0[0])
+    if c.scenario.initial_shape == "payload-static":
+        state = model.initial_state(x0, "payload-static")
+    elif c.scenario.initial_shape == "static-equilibrium":
+        a0, t0 = float(exc.accel(np.zeros(1))[0]), float(exc.theta_ddot(np.zeros(1))[0])
+        state = model.initial_state(x0, shape=lambda x: static_deflection(params, c.kind, x0, x, a0, t0))
+    else:
+        state = model.initial_state(x0, "rest")
+    tips = [model.tip_deflection(state, exc)]
+    x, v = np.array([x0]), np.zeros(1)
+    for a in actions:
+        command = b.command(np.asarray(a, dtype=np.float64))
+        for _ in range(n_substeps):
+            x_new, v_new = b._actuate(x, v, command, c.h)
+            state, step_info = model.step(state, c.h, exc, x0=float(0.5 * (x[0] + x_new[0])))
+            x, v = x_new, v_new
+        tips.append(step_info.tip_deflection)
+        if len(tips) > c.n_steps:
+            break
+    return np.array(tips)
+
+
+def _errors(tips: np.ndarray, exact: np.ndarray, y_ref: float) -> dict:
+    err = tips - exact
+    return {
+        "rel_rms": float(np.sqrt(np.mean(err**2) / np.mean(exact**2))),
+        "max_abs_over_y_ref": float(np.abs(err).max() / y_ref),
+    }
+
+
+def accuracy(n_steps: int, fine: int = 10) -> dict:
+    out = {}
+    rng = np.random.default_rng(1)
+    random_actions = [rng.uniform(-1, 1, 1).astype(np.float32) for _ in range(n_steps)]
+    for env_id in beam_env.ENV_IDS:
+        for scenario in ("paper-fig5", "random-maneuver"):
+            for policy in ("random", "hold"):
+                if policy == "random":
+                    actions = random_actions
+                else:
+                    probe = gym.make(env_id, scenario=scenario).unwrapped
+                    probe.reset(seed=0)
+                    actions = [probe.action_for(float(probe._batch.x0[0]))] * n_steps
+                key = f"{env_id} {scenario} {policy}"
+                entry = {}
+                fine_tips = None
+                for ns in (1, 2):
+                    env, tips = _tabulated(env_id, scenario, ns, actions, seed=0)
+                    t0 = time.process_time()
+                    same = _exact(env, actions, ns, seed=0)
+                    entry[f"n_substeps={ns} table vs exact, same path"] = _errors(tips, same, env.y_ref)
+                    entry[f"exact solver s per env step (n_substeps={ns})"] = (time.process_time() - t0) / (
+                        len(tips) - 1
+                    )
+                    if fine_tips is None:
+                        fine_tips = same if policy == "hold" else _exact(env, actions, fine, seed=0)
+                    entry[f"n_substeps={ns} table vs exact, {fine} substeps"] = _errors(
+                        tips, fine_tips, env.y_ref
+                    )
+                entry["rms_tip_deflection_over_y_ref"] = float(np.sqrt(np.mean(fine_tips**2)) / env.y_ref)
+                entry["steps"] = len(tips) - 1
+                out[key] = entry
+                print(key, json.dumps(entry, indent=None), flush=True)
+    return out
+
+
+# ---------------------------------------------------------------------- main
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="short run; prints, does not write results")
+    args = parser.parse_args()
+    quick = args.quick
+    t_start = time.time()
+    speed = single_env_speed(rounds=3 if quick else 15, burst=1000 if quick else 3000)
+    for name, entry in speed.items():
+        print(name, json.dumps(entry), flush=True)
+    vector = vector_env_speed(256, 50 if quick else 400)
+    for name, entry in vector.items():
+        single = speed[name]["steps_per_s_cpu_median"]
+        entry["ratio_to_single_env_cpu"] = entry["env_steps_per_s_cpu"] / single
+        print(name, json.dumps(entry), flush=True)
+    substeps = substep_cost(500 if quick else 2000)
+    print(json.dumps(substeps, indent=1), flush=True)
+    acc = accuracy(40 if quick else 200)
+    results = {
+        "command": "python benchmarks/env_speed.py",
+        "machine": {
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+            "gymnasium": gym.__version__,
+            "platform": platform.platform(),
+            "cpus": os.cpu_count(),
+            "load_average_at_end": os.getloadavg() if hasattr(os, "getloadavg") else None,
+        },
+        "runtime_s": time.time() - t_start,
+        "single_env": speed,
+        "vector_env": vector,
+        "single_env_cpu_steps_per_s_by_n_substeps": substeps,
+        "accuracy": acc,
+        "notes": (
+            "single_env rates: through gym.make, a new random action every step; the ratio to Pendulum-v1 "
+            "is the median over rounds of per-round ratios. vector_env: env-steps/s of the native vector "
+            "env with 256 beams; ratio_to_single_env_cpu divides by the single env's median CPU rate. "
+            "accuracy: tip deflection of the tabulated env against BeamModel with exact modes at the "
+            "unquantized actuator path; 'same path' isolates the table (x0 quantization to the grid), "
+            "'10 substeps' adds the coarse path of n_substeps."
+        ),
+    }
+    if quick:
+        print(json.dumps(results, indent=1))
+        return 0
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "env_speed.json").write_text(json.dumps(results, indent=1) + "\n")
+    (RESULTS / "env_speed.md").write_text(_markdown(results))
+    print(f"wrote {RESULTS / 'env_speed.json'} and env_speed.md in {time.time() - t_start:.0f} s")
+    return 0
+
+
+def _markdown(r: dict) -> str:
+    lines = [
+        "# Environment speed and accuracy",
+        "",
+        f"Command: `{r['command']}` (repository root). Machine: {r['machine']['platform']}, "
+        f"{r['machine']['cpus']} CPUs, Python {r['machine']['python']}, numpy {r['machine']['numpy']}, "
+        f"gymnasium {r['machine']['gymnasium']}; "
+        f"load average at the end {r['machine']['load_average_at_end']}.",
+        "",
+        "## Single env through gym.make (random action every step)",
+        "",
+        "| env | steps/s CPU (median) | steps/s wall (median) | ratio to Pendulum-v1 (CPU) | (wall) |",
+        "|---|---|---|---|---|",
+    ]
+    for name, e in r["single_env"].items():
+        lines.append(
+            f"| {name} | {e['steps_per_s_cpu_median']:.0f} | {e['steps_per_s_wall_median']:.0f} | "
+            f"{e['ratio_to_pendulum_cpu']:.3f} | {e['ratio_to_pendulum_wall']:.3f} |"
+        )
+    lines += [
+        "",
+        "## Native vector env",
+        "",
+        "| env | beams | env-steps/s CPU | x single env |",
+        "|---|---|---|---|",
+    ]
+    for name, e in r["vector_env"].items():
+        lines.append(
+            f"| {name} | {e['num_envs']} | {e['env_steps_per_s_cpu']:.0f} | "
+            f"{e['ratio_to_single_env_cpu']:.1f} |"
+        )
+    lines += ["", "## n_substeps (single env, CPU steps/s)", ""]
+    for name, v in r["single_env_cpu_steps_per_s_by_n_substeps"].items():
+        lines.append(f"* {name}: {v:.0f}")
+    lines += [
+        "",
+        "## Accuracy against the exact solver (tip deflection)",
+        "",
+        "rel. RMS error (max error / y_ref); 'same path': table vs exact modes on the same substeps "
+        "(x0 quantization alone); '10 substeps': against a near-continuous sweep.",
+        "",
+        "| case | steps | RMS y / y_ref | ns=1 same path | ns=1 vs 10 substeps | ns=2 same path "
+        "| ns=2 vs 10 substeps |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, e in r["accuracy"].items():
+
+        def cell(k: str, e: dict = e) -> str:
+            v = e[k]
+            return f"{v['rel_rms']:.2e} ({v['max_abs_over_y_ref']:.1e})"
+
+        lines.append(
+            f"| {name} | {e['steps']} | {e['rms_tip_deflection_over_y_ref']:.3f} | "
+            f"{cell('n_substeps=1 table vs exact, same path')} | "
+            f"{cell('n_substeps=1 table vs exact, 10 substeps')} | "
+            f"{cell('n_substeps=2 table vs exact, same path')} | "
+            f"{cell('n_substeps=2 table vs exact, 10 substeps')} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    sys.exit(main())

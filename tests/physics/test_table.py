@@ -1,0 +1,99 @@
+"""The tabulated fast path against the exact solver, and its cache."""
+
+import numpy as np
+import pytest
+
+from beam_env.physics import BeamModel, BeamParams, Excitation
+from beam_env.physics.table import ModeTable, TabulatedStepper
+
+P = BeamParams.paper()
+
+
+@pytest.fixture(scope="module", params=["support", "mass"])
+def table(request, tmp_path_factory):
+    import os
+
+    os.environ["BEAM_ENV_CACHE"] = str(tmp_path_factory.mktemp("cache"))
+    yield ModeTable.build(P, request.param, (0.2, 0.8), n_modes=6, n_grid=121)
+    del os.environ["BEAM_ENV_CACHE"]
+
+
+def test_table_reproduces_the_exact_solver_on_the_same_path(table):
+    """x0 on grid points, moving by at most one cell a step: the same physics, so the same numbers.
+
+    (For longer moves the table sweeps through every cell while BeamModel.project jumps directly;
+    in a truncated basis those differ slightly, see test_long_moves_follow_every_cell.)
+    """
+    model = BeamModel(P, table.kind, n_modes=6)
+    h = 0.0025
+    stepper = TabulatedStepper(table, h)
+    load = Excitation(accel=lambda t: 9.81 * np.cos(2.0 * t), theta_ddot=lambda t: 3.0 * np.sin(5.0 * t))
+    i = 60
+    state = model.initial_state(float(table.x0[i]))
+    q, v, idx = state.q[None].copy(), state.qdot[None].copy(), np.array([i])
+    rng = np.random.default_rng(0)
+    for k in range(120):
+        j = int(np.clip(idx[0] + rng.integers(-1, 2), 0, table.x0.size - 1))
+        t = k * h
+        state, info = model.step(state, h, load, x0=float(table.x0[j]))
+        q, v, de = stepper.move(idx, np.array([j]), q, v)
+        idx = np.array([j])
+        nodes = t + h * stepper.nodes
+        q, v = stepper.advance(idx, q, v, load.accel(nodes)[None], load.theta_ddot(nodes)[None])
+        tip, _, energy = stepper.outputs(
+            idx, q, v, load.accel(np.array([t + h])), load.theta_ddot(np.array([t + h]))
+        )
+        assert tip[0] == pytest.approx(info.tip_deflection, rel=1e-9, abs=1e-15)
+        assert energy[0] == pytest.approx(info.energy, rel=1e-9)
+
+
+def test_batched_stepping_equals_single_beams(table):
+    stepper = TabulatedStepper(table, 0.005)
+    rng = np.random.default_rng(1)
+    n = 5
+    idx = rng.integers(20, 100, n)
+    q, v = rng.normal(size=(n, 6)) * 1e-4, rng.normal(size=(n, 6)) * 1e-2
+    target = idx + rng.integers(-12, 13, n)
+    acc, tdd = rng.normal(size=(n, 5)), rng.normal(size=(n, 5))
+    qb, vb, eb = stepper.move(idx, target, q, v)
+    qb, vb = stepper.advance(target, qb, vb, acc, tdd)
+    for b in range(n):
+        qs, vs, es = stepper.move(idx[b : b + 1], target[b : b + 1], q[b : b + 1], v[b : b + 1])
+        qs, vs = stepper.advance(target[b : b + 1], qs, vs, acc[b : b + 1], tdd[b : b + 1])
+        np.testing.assert_array_equal(qs[0], qb[b])
+        np.testing.assert_array_equal(vs[0], vb[b])
+        assert es[0] == eb[b]
+
+
+def test_long_moves_follow_every_cell(table):
+    """A move of many cells equals the neighbouring projections applied one by one (to rounding)."""
+    stepper = TabulatedStepper(table, 0.005)
+    rng = np.random.default_rng(2)
+    q, v = rng.normal(size=(1, 6)), rng.normal(size=(1, 6))
+    qa, va, _ = stepper.move(np.array([10]), np.array([47]), q, v)
+    z = np.stack([q[0], v[0]], axis=1)
+    for c in range(10, 47):
+        z = table.p_up[c] @ z
+    np.testing.assert_allclose(qa[0], z[:, 0], rtol=1e-12, atol=1e-15)
+    qb, vb, _ = stepper.move(np.array([47]), np.array([10]), qa, va)
+    for c in range(47, 10, -1):
+        z = table.p_down[c - 1] @ z
+    np.testing.assert_allclose(qb[0], z[:, 0], rtol=1e-12, atol=1e-15)
+
+
+def test_corrupt_cache_file_is_rebuilt(tmp_path, monkeypatch):
+    monkeypatch.setenv("BEAM_ENV_CACHE", str(tmp_path))
+    first = ModeTable.build(P, "support", (0.3, 0.7), n_modes=3, n_grid=11)
+    (path,) = tmp_path.glob("table-*.npz")
+    path.write_bytes(b"not a numpy file")
+    again = ModeTable.build(P, "support", (0.3, 0.7), n_modes=3, n_grid=11)
+    np.testing.assert_array_equal(first.omega, again.omega)
+
+
+def test_bad_table_arguments():
+    with pytest.raises(ValueError, match="x0_range"):
+        ModeTable.build(P, "support", (0.0, 0.5), use_cache=False)
+    with pytest.raises(ValueError, match="n_grid"):
+        ModeTable.build(P, "support", (0.2, 0.5), n_grid=1, use_cache=False)
+    with pytest.raises(ValueError, match="h must"):
+        TabulatedStepper(ModeTable.build(P, "support", (0.2, 0.5), n_modes=2, n_grid=5, use_cache=False), 0.0)
