@@ -1,6 +1,13 @@
 """Convergence of the quasistatic procedure (Eqs 90-93) to a continuously moving support or block.
 
-    python benchmarks/convergence.py        # writes benchmarks/results/convergence.json
+    python benchmarks/convergence.py                 # both parts; writes benchmarks/results/convergence.json
+    python benchmarks/convergence.py --part sweep    # only the self-convergence sweep (merged into the file)
+
+Part "sweep" (self-convergence): the support or block sweeps x0(t) = 0.5 + 0.2 sin(2 pi 2 t) m
+(2.5 m/s peak) for 0.2 s under constant gravity, undamped, with x0 taken at each step's middle;
+runs at dt = 4, 2, 1 ms are compared with dt = 0.5 ms at the 4 ms instants.
+
+Part "fem":
 
 The exact modal solver holds x0 fixed inside each step and projects the state when x0 changes
 (docs/physics.md). The reference is the FEM (beam_env/physics/fem.py) with the support constraint
@@ -105,22 +112,59 @@ def study(kind: str, options: PhysicsOptions, dts: list[float], fem_dt: float, n
     }
 
 
+def sweep_self_convergence(kind: str) -> dict:
+    params = BeamParams.paper(damping_ratio=0.0)
+    model = BeamModel(params, kind, n_modes=8)
+    load = Excitation.constant(params.gravity)
+
+    def sweep(t):
+        return 0.5 + 0.2 * np.sin(2 * np.pi * 2.0 * t)
+
+    runs = {}
+    for dt in (4e-3, 2e-3, 1e-3, 5e-4):
+        _, runs[dt] = model.simulate(model.initial_state(sweep(0.0)), dt, int(round(0.2 / dt)), load, sweep)
+    ref = runs[5e-4][7::8]
+    errors = []
+    for dt in (4e-3, 2e-3, 1e-3):
+        every = int(round(4e-3 / dt))
+        errors.append(float(np.abs(runs[dt][every - 1 :: every] - ref).max() / np.abs(ref).max()))
+    return {"dt_s": [4e-3, 2e-3, 1e-3], "reference_dt_s": 5e-4, "max_error_over_peak": errors}
+
+
 def main() -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--part", choices=["all", "fem", "sweep"], default="all")
+    part = parser.parse_args().part
+    results = json.loads(OUT.read_text()) if OUT.exists() else {}
+    results["command"] = "python benchmarks/convergence.py"
+    if part in ("all", "sweep"):
+        results["sweep_self_convergence"] = {
+            "setup": "x0 = 0.5 + 0.2 sin(2 pi 2 t) m, 0.2 s, gravity, undamped, x0 at step middles",
+            **{kind: sweep_self_convergence(kind) for kind in ("support", "mass")},
+        }
+        print(json.dumps(results["sweep_self_convergence"], indent=1))
+    if part == "sweep":
+        OUT.write_text(json.dumps(results, indent=2) + "\n")
+        print(f"wrote {OUT}")
+        return
     dts = [2e-3, 1e-3, 5e-4, 2.5e-4]
     cases = {
         "support": ("support", PhysicsOptions()),
         "mass": ("mass", PhysicsOptions()),
         "mass+coriolis+moving_mass": ("mass", PhysicsOptions(coriolis=True, moving_mass=True)),
     }
-    results = {
-        "command": "python benchmarks/convergence.py",
-        "setup": {
-            "path": f"x0(t) = {CENTER} + {AMPLITUDE} sin(2 pi {FREQUENCY} t) m",
-            "maneuver": "theta: quintic rest-to-rest 0 -> 0.3 rad in 0.1 s",
-            "t_end_s": T_END,
-            "fem": "30 Hermite elements, non-conforming moving constraint or block, trapezoidal dt = 2e-5 s",
-        },
-    }
+    results.update(
+        {
+            "setup": {
+                "path": f"x0(t) = {CENTER} + {AMPLITUDE} sin(2 pi {FREQUENCY} t) m",
+                "maneuver": "theta: quintic rest-to-rest 0 -> 0.3 rad in 0.1 s",
+                "t_end_s": T_END,
+                "fem": "30 Hermite elements, non-conforming moving constraint or block, trapezoid dt 2e-5 s",
+            },
+        }
+    )
     for name, (kind, options) in cases.items():
         results[name] = study(kind, options, dts, fem_dt=2e-5, n_elements=30)
         print(name, json.dumps(results[name]))
