@@ -1,11 +1,374 @@
-"""Evaluate policies on a beam_env environment (not implemented yet)."""
+"""Evaluate policies on a beam_env environment, seed by seed, and compare them with the baseline.
 
+    python evaluate.py --env beam_env/SlidingMassBeam-v0 --policies fixed,best-fixed,baseline,oracle \\
+        --seeds 100-119 --json results.json
+
+For every policy and seed it runs one episode (``env.reset(seed=seed)``, then ``policy.reset(env)``
+and ``policy.predict`` until the episode ends) and records the return, the tip deflection and x0.
+It prints a table (mean return with a 95% interval; RMS and peak tip deflection; each policy's paired
+difference from the reference policy, ``baseline`` unless ``--reference`` says otherwise, with its
+95% interval), saves time-history plots of x0(t) in dm and the tip deflection in cm (the paper's
+Fig 5 style) for the first seed, and writes JSON::
+
+    {"env": ENV_ID, "seeds": [...],
+     "policies": {NAME: {"returns": [...], "mean_return": ..., "rms_tip": ..., "max_tip": ...}}}
+
+(plus further keys; lengths in metres). Seeds: ``A-B`` is the inclusive range, ``A,B,C`` a list, and
+the two combine (``1-3,10``). Policy names: see ``agents.registry`` (``--list`` prints them).
+``--scenario`` picks a registered scenario, ``--scenario-kwargs`` replaces some of its fields and
+``--env-kwargs`` passes keywords to ``gym.make``, e.g. the headroom study's 1.5 kg counterweight::
+
+    python evaluate.py --policies fixed,best-fixed,baseline,oracle --seeds 100-119 \\
+        --env-kwargs '{"params": {"block_mass_per_length": 30, "block_length": 0.05}}'
+
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shlex
 import sys
+import time
+from pathlib import Path
+
+import numpy as np
 
 
-def main() -> int:
-    print("evaluate.py: not implemented yet", file=sys.stderr)
-    return 2
+# ---------------------------------------------------------------------- arguments
+def parse_seeds(text: str) -> list[int]:
+    """``"100-119"`` (inclusive), ``"1,2,5"`` or a mix (``"1-3,10"``) as a list of ints."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        if not part:
+            raise ValueError(f"empty entry in the seed list {text!r}")
+        if "-" in part[1:]:
+            cut = part.index("-", 1)
+            a, b = part[:cut], part[cut + 1 :]
+            try:
+                lo, hi = int(a), int(b)
+            except ValueError:
+                raise ValueError(f"a seed range must be A-B with integers A <= B, got {part!r}") from None
+            if hi < lo:
+                raise ValueError(f"a seed range must be A-B with A <= B, got {part!r}")
+            seeds.extend(range(lo, hi + 1))
+        else:
+            try:
+                seeds.append(int(part))
+            except ValueError:
+                raise ValueError(f"a seed must be an integer, got {part!r}") from None
+    if any(s < 0 for s in seeds):
+        raise ValueError(f"seeds must be >= 0, got {text!r}")
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"the seeds repeat: {text!r}")
+    return seeds
+
+
+def make_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter
+    )
+    p.add_argument("--env", default="beam_env/SlidingMassBeam-v0", help="environment id")
+    p.add_argument(
+        "--policies",
+        default="fixed,baseline,ppo,sac",
+        help="comma-separated names (default: the shipped agents against the baseline and the fixed policy)",
+    )
+    p.add_argument("--seeds", default="100-119", help="A-B (inclusive), A,B,C or a mix")
+    p.add_argument("--scenario", default=None, help="a registered scenario (default: the env's default)")
+    p.add_argument(
+        "--env-kwargs",
+        default=None,
+        metavar="JSON",
+        help='keywords of gym.make, a JSON object; "options" and "params" are\n'
+        "PhysicsOptions and BeamParams.paper() fields, e.g.\n"
+        '\'{"actuator_speed": 2.0, "options": {"coriolis": true}}\'',
+    )
+    p.add_argument(
+        "--scenario-kwargs",
+        default=None,
+        metavar="JSON",
+        help="fields of the scenario to replace, a JSON object, e.g. '{\"payloads\": [0, 0.5, 1]}'",
+    )
+    p.add_argument("--reference", default="baseline", help="the policy the paired differences are taken from")
+    p.add_argument("--json", default=None, metavar="PATH", help="write the results here")
+    p.add_argument("--plots", default="runs/evaluate", metavar="DIR", help="where the time-history plots go")
+    p.add_argument("--no-plots", action="store_true", help="save no plots")
+    p.add_argument("--list", action="store_true", help="list the policies, envs and scenarios and exit")
+    return p
+
+
+def env_kwargs(
+    env_json: str | None, scenario: str | None, scenario_json: str | None, env_id: str | None = None
+) -> dict:
+    """The keywords of gym.make from the command line (ValueError with the reason if they are bad).
+
+    ``--scenario-kwargs`` replaces fields of ``--scenario``, or of the env's default scenario.
+    """
+    import dataclasses
+
+    import gymnasium as gym
+
+    from beam_env.envs.scenarios import DEFAULT_SCENARIO, get_scenario
+    from beam_env.physics import BeamParams, PhysicsOptions
+
+    def obj(text: str | None, flag: str) -> dict:
+        if not text:
+            return {}
+        try:
+            value = json.loads(text)
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{flag} is not valid JSON: {e}") from None
+        if not isinstance(value, dict):
+            raise ValueError(f"{flag} must be a JSON object, got {text!r}")
+        return value
+
+    kwargs = obj(env_json, "--env-kwargs")
+    if "scenario" in kwargs:
+        raise ValueError("give the scenario with --scenario (and --scenario-kwargs), not in --env-kwargs")
+    if isinstance(kwargs.get("options"), dict):
+        kwargs["options"] = PhysicsOptions(**kwargs["options"])
+    if isinstance(kwargs.get("params"), dict):
+        kwargs["params"] = BeamParams.paper(**kwargs["params"])
+    if "x0_bounds" in kwargs:
+        kwargs["x0_bounds"] = tuple(kwargs["x0_bounds"])
+    changes = obj(scenario_json, "--scenario-kwargs")
+    if changes:
+        if scenario is None and env_id is not None:
+            from gymnasium.envs.registration import load_env_creator
+
+            cls = load_env_creator(gym.spec(env_id).entry_point)
+            scenario = getattr(cls, "default_scenario", DEFAULT_SCENARIO)
+        base = get_scenario(scenario or DEFAULT_SCENARIO)
+        for key, value in changes.items():
+            if key == "options" and isinstance(value, dict):
+                changes[key] = PhysicsOptions(**value)
+            elif isinstance(value, list):
+                changes[key] = tuple(value)
+        kwargs["scenario"] = dataclasses.replace(base, name=f"{base.name}+", **changes)
+    elif scenario is not None:
+        kwargs["scenario"] = scenario
+    return kwargs
+
+
+# ---------------------------------------------------------------------- one episode
+def run_episode(env, policy, seed: int) -> dict:
+    """One episode; returns the return and the time histories (s, m) of x0 and the tip deflection."""
+    obs, info = env.reset(seed=seed)
+    policy.reset(env)
+    times, x0, tip = [0.0], [info["x0"]], [info["tip_deflection"]]
+    total = 0.0
+    while True:
+        action, _ = policy.predict(obs, deterministic=True)
+        obs, reward, terminated, truncated, info = env.step(action)
+        total += float(reward)
+        times.append(info["time"])
+        x0.append(info["x0"])
+        tip.append(info["tip_deflection"])
+        if terminated or truncated:
+            break
+    return {"return": total, "time": np.array(times), "x0": np.array(x0), "tip": np.array(tip)}
+
+
+# ---------------------------------------------------------------------- statistics
+def mean_ci(values: np.ndarray) -> tuple[float, float]:
+    """Mean and the half-width of its 95% interval (Student t; 0 for a single value)."""
+    from scipy import stats
+
+    v = np.asarray(values, dtype=float)
+    if v.size < 2:
+        return float(v.mean()), 0.0
+    half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
+    return float(v.mean()), half
+
+
+def summarize(episodes: list[dict]) -> dict:
+    returns = np.array([e["return"] for e in episodes])
+    tips = [e["tip"][1:] for e in episodes]  # the outputs after each step (as the rewards)
+    mean, half = mean_ci(returns)
+    all_tips = np.concatenate(tips)
+    return {
+        "returns": returns.tolist(),
+        "mean_return": mean,
+        "rms_tip": float(np.sqrt(np.mean(all_tips**2))),
+        "max_tip": float(np.max(np.abs(all_tips))),
+        "ci95_return": [mean - half, mean + half],
+        "rms_tip_per_seed": [float(np.sqrt(np.mean(t**2))) for t in tips],
+        "max_tip_per_seed": [float(np.max(np.abs(t))) for t in tips],
+        "x0_final_per_seed": [float(e["x0"][-1]) for e in episodes],
+    }
+
+
+def paired_difference(returns: list[float], reference: list[float]) -> dict:
+    d = np.asarray(returns) - np.asarray(reference)
+    mean, half = mean_ci(d)
+    ref_mean = float(np.mean(reference))
+    return {
+        "mean": mean,
+        "ci95": [mean - half, mean + half],
+        "relative": mean / abs(ref_mean) if ref_mean != 0 else float("nan"),
+    }
+
+
+# ---------------------------------------------------------------------- output
+def print_table(results: dict, reference: str | None) -> None:
+    head = f"{'policy':<20} {'mean return [95% interval]':>34} {'RMS tip mm':>10} {'peak tip mm':>11}"
+    if reference:
+        head += f"   {'vs ' + reference + ' (paired) [95% interval]':>44}"
+    print(head)
+    print("-" * len(head))
+    for name, r in results.items():
+        lo, hi = r["ci95_return"]
+        line = f"{name:<20} {r['mean_return']:>12.2f} [{lo:>9.2f}, {hi:>9.2f}] "
+        line += f"{1e3 * r['rms_tip']:>10.4f} {1e3 * r['max_tip']:>11.4f}"
+        if reference:
+            d = r["diff_vs_reference"]
+            lo, hi = d["ci95"]
+            line += f"   {d['mean']:>+10.2f} [{lo:>+9.2f}, {hi:>+9.2f}] ({100 * d['relative']:>+6.1f}%)"
+        print(line)
+
+
+def save_plot(histories: dict[str, dict], env_id: str, seed: int, out_dir: Path) -> Path:
+    """x0(t) in dm and the tip deflection in cm for each policy (the paper's Fig 5 style)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax0, ax1) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    for name, h in histories.items():
+        ax0.plot(h["time"], 10.0 * h["x0"], label=name)
+        ax1.plot(h["time"], 100.0 * h["tip"], label=name)
+    ax0.set_ylabel("x0 [dm]")
+    ax1.set_ylabel("tip deflection [cm]")
+    ax1.set_xlabel("t [s]")
+    ax0.set_title(f"{env_id}, seed {seed}")
+    ax0.legend(loc="best", fontsize="small")
+    for ax in (ax0, ax1):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / f"{env_id.split('/')[-1]}_seed{seed}.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def save_bar_chart(results: dict[str, dict], env_id: str, out_dir: Path) -> Path:
+    """Mean return of each policy with its 95% interval."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(results)
+    means = [results[n]["mean_return"] for n in names]
+    half = [results[n]["mean_return"] - results[n]["ci95_return"][0] for n in names]
+    fig, ax = plt.subplots(figsize=(1.2 * len(names) + 2, 3.5))
+    ax.bar(names, means, yerr=half, capsize=4, color="tab:blue", alpha=0.8)
+    ax.set_ylabel("mean return (95% interval)")
+    ax.set_title(env_id)
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / f"{env_id.split('/')[-1]}_returns.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+# ---------------------------------------------------------------------- main
+def main(argv: list[str] | None = None) -> int:
+    parser = make_parser()
+    args = parser.parse_args(argv)
+
+    import gymnasium as gym
+
+    import beam_env  # noqa: F401 - registers the environments
+    from agents.registry import POLICIES, load_policy
+    from beam_env.envs.scenarios import SCENARIOS
+
+    env_ids = sorted(k for k in gym.registry if k.startswith("beam_env/"))
+    if args.list:
+        print("policies:", ", ".join(POLICIES))
+        print("envs:", ", ".join(env_ids))
+        print("scenarios:", ", ".join(sorted(SCENARIOS)))
+        return 0
+
+    # 1. the environment, the seeds and the policies (every error before any episode runs)
+    if args.env not in env_ids:
+        parser.error(f"unknown env id {args.env!r}; valid env ids: {', '.join(env_ids)}")
+    if args.scenario is not None and args.scenario not in SCENARIOS:
+        parser.error(f"unknown scenario {args.scenario!r}; registered: {', '.join(sorted(SCENARIOS))}")
+    try:
+        seeds = parse_seeds(args.seeds)
+    except ValueError as e:
+        parser.error(f"--seeds: {e}")
+    names = [n.strip() for n in args.policies.split(",") if n.strip()]
+    if not names:
+        parser.error("--policies: give at least one policy name")
+    if len(set(names)) != len(names):
+        parser.error(f"--policies: a name repeats in {args.policies!r}")
+    try:
+        policies = {name: load_policy(name, args.env) for name in names}
+    except ValueError as e:
+        parser.error(f"--policies: {e}")
+    reference = args.reference if args.reference in policies else None
+    if reference is None:
+        print(f"note: the reference policy {args.reference!r} is not evaluated; no paired differences")
+
+    try:
+        kwargs = env_kwargs(args.env_kwargs, args.scenario, args.scenario_kwargs, args.env)
+        env = gym.make(args.env, **kwargs)
+    except (TypeError, ValueError) as e:
+        parser.error(f"cannot make {args.env}: {e}")
+    scenario = env.unwrapped.scenario.name
+
+    # 2. the episodes
+    print(f"{args.env} (scenario {scenario!r}), {len(seeds)} seeds {seeds[0]}..{seeds[-1]}")
+    histories: dict[str, dict] = {}
+    results: dict[str, dict] = {}
+    for name, policy in policies.items():
+        t0 = time.perf_counter()
+        episodes = [run_episode(env, policy, seed) for seed in seeds]
+        results[name] = summarize(episodes)
+        results[name]["wall_time_s"] = time.perf_counter() - t0
+        histories[name] = episodes[0]
+        print(f"  {name}: {len(seeds)} episodes in {results[name]['wall_time_s']:.1f} s", flush=True)
+
+    # 3. paired differences from the reference, the table
+    if reference:
+        for r in results.values():
+            r["diff_vs_reference"] = paired_difference(r["returns"], results[reference]["returns"])
+            r["diff_vs_reference"]["reference"] = reference
+    print()
+    print_table(results, reference)
+
+    # 4. the JSON and the plots
+    if args.json:
+        out = {
+            "env": args.env,
+            "seeds": seeds,
+            "policies": results,
+            "scenario": scenario,
+            "env_kwargs": json.loads(args.env_kwargs or "{}"),
+            "scenario_kwargs": json.loads(args.scenario_kwargs or "{}"),
+            "reference": reference,
+            "units": {"rms_tip": "m", "max_tip": "m", "returns": "sum of rewards -(tip/y_ref)^2"},
+            "y_ref": env.unwrapped.y_ref,
+            "command": shlex.join(["python", "evaluate.py", *(sys.argv[1:] if argv is None else argv)]),
+        }
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(out, indent=2) + "\n")
+        print(f"\nwrote {args.json}")
+    if not args.no_plots:
+        path = save_plot(histories, args.env, seeds[0], Path(args.plots))
+        print(f"saved {path}")
+        print(f"saved {save_bar_chart(results, args.env, Path(args.plots))}")
+    env.close()
+    return 0
 
 
 if __name__ == "__main__":

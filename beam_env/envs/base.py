@@ -904,10 +904,11 @@ class BeamEnv(gym.Env):
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
     kind: ClassVar[str] = ""
     default_x0_bounds: ClassVar[tuple[float, float]] = (0.1, 0.95)
+    default_scenario: ClassVar[str] = DEFAULT_SCENARIO
 
     def __init__(
         self,
-        scenario: str | Scenario = DEFAULT_SCENARIO,
+        scenario: str | Scenario | None = None,
         params: BeamParams | None = None,
         render_mode: str | None = None,
         dt: float = 0.005,
@@ -930,7 +931,7 @@ class BeamEnv(gym.Env):
         self.config = BeamConfig.make(
             self.kind,
             self.default_x0_bounds,
-            scenario=scenario,
+            scenario=self.default_scenario if scenario is None else scenario,
             params=params,
             dt=dt,
             n_substeps=n_substeps,

@@ -398,3 +398,16 @@ register_scenario(
         "payload from {1, 2, 3} kg, from static equilibrium",
     )
 )
+register_scenario(
+    dataclasses.replace(
+        SCENARIOS["random-maneuver"],
+        name="pick-and-place",
+        description="random-maneuver with the block's Coriolis load 2 m_b theta_dot x0_dot on, payloads "
+        "0-1 kg (empty or carrying a part), two moves per episode",
+        payloads=(0.0, 0.5, 1.0),
+        n_moves=2,
+        options=PhysicsOptions(coriolis=True),
+    )
+)
+"""The default of SlidingMassBeam-v0, chosen by the headroom study (benchmarks/results/headroom.md):
+the long-horizon oracle beats the paper's stepwise optimizer by more than 5 % in mean return."""

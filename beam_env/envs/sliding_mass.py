@@ -83,11 +83,15 @@ class SlidingMassBeamEnv(BeamEnv):
 
     Set by the scenario (``scenario=``, see :mod:`beam_env.envs.scenarios`): the paper scenarios
     (``"paper-fig5"``, ``"paper-fig6"``, ``"paper-fig7"``) start from Eq 99 made admissible (the
-    static shape under the payload alone, with the block in place) at rest, with x0 = l/2; the
-    default ``"random-maneuver"`` starts at rest in static equilibrium with x0 drawn uniformly in
-    ``x0_bounds`` and a payload drawn from {1, 2, 3} kg. ``reset(options={"x0": metres})`` sets
-    the starting x0 (``ValueError`` if it is not a number inside ``x0_bounds``). Everything random is
-    drawn from ``self.np_random``: same seed, same actions, same trajectory.
+    static shape under the payload alone, with the block in place) at rest, with x0 = l/2;
+    ``"random-maneuver"`` starts at rest in static equilibrium with x0 drawn uniformly in
+    ``x0_bounds`` and a payload drawn from {1, 2, 3} kg. The default ``"pick-and-place"`` (chosen by
+    the headroom study, ``benchmarks/results/headroom.md``: there the long-horizon oracle beats the
+    paper's stepwise optimizer by more than 5 %) is ``"random-maneuver"`` with two moves per
+    episode, payloads from {0, 0.5, 1} kg and the block's Coriolis load switched on.
+    ``reset(options={"x0": metres})`` sets the starting x0 (``ValueError`` if it is not a number
+    inside ``x0_bounds``). Everything random is drawn from ``self.np_random``: same seed, same
+    actions, same trajectory.
 
     ## Episode end
 
@@ -108,7 +112,7 @@ class SlidingMassBeamEnv(BeamEnv):
     ``gym.make("beam_env/SlidingMassBeam-v0", **kwargs)`` with
 
     * ``scenario``: a registered name or a :class:`~beam_env.envs.scenarios.Scenario`
-      (default ``"random-maneuver"``).
+      (default ``"pick-and-place"``).
     * ``params``: :class:`~beam_env.physics.BeamParams` (default ``BeamParams.paper()``, the data of
       Eq 94 with 1% modal damping); the scenario's payload replaces ``tip_mass``.
     * ``render_mode``: ``"rgb_array"`` (600x600x3 uint8 frames) or ``"human"`` (a pygame window;
@@ -149,8 +153,9 @@ class SlidingMassBeamEnv(BeamEnv):
 
     ## Version history
 
-    * v0: initial version.
+    * v0: initial version (default scenario ``"pick-and-place"``).
     """
 
     kind: ClassVar[str] = "mass"
     default_x0_bounds: ClassVar[tuple[float, float]] = (0.05, 0.95)
+    default_scenario: ClassVar[str] = "pick-and-place"

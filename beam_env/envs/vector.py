@@ -58,6 +58,8 @@ class BeamVectorEnv(VectorEnv):
                 f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
             )
         cls = self.single_env_class
+        if kwargs.get("scenario") is None:
+            kwargs["scenario"] = self.single_env_class.default_scenario
         self.config = BeamConfig.make(cls.kind, cls.default_x0_bounds, **kwargs)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode

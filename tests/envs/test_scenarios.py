@@ -49,9 +49,18 @@ def test_paper_maneuvers(env_id, name, rate):
     assert get_scenario(name).horizon == (10.0 if name == "paper-fig7" else 4.0)
 
 
+def test_default_scenarios():
+    """SlidingMassBeam-v0 defaults to the headroom study's pick-and-place; the support keeps random-maneuver."""
+    mass = gym.make("beam_env/SlidingMassBeam-v0").unwrapped
+    assert mass.scenario.name == "pick-and-place" and mass.config.options.coriolis
+    _, info = mass.reset(seed=3)
+    assert len(mass.episode.moves) == 2 and info["tip_mass"] in (0.0, 0.5, 1.0)
+    assert gym.make("beam_env/MovableSupportBeam-v0").unwrapped.scenario.name == "random-maneuver"
+
+
 def test_random_maneuver_draws(env_id):
     sc = get_scenario("random-maneuver")
-    env = gym.make(env_id).unwrapped
+    env = gym.make(env_id, scenario="random-maneuver").unwrapped
     payloads, starts = set(), []
     for seed in range(12):
         _, info = env.reset(seed=seed)

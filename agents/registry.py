@@ -1,0 +1,149 @@
+"""The names policies go by on the command line, and how to make one from its name.
+
+    from agents.registry import load_policy, policy_names
+    policy = load_policy("baseline", "beam_env/SlidingMassBeam-v0")
+
+=====================  =====================================================================
+name                   policy
+=====================  =====================================================================
+``fixed``              support or block held at its starting position (the paper's "without
+                       minimization")
+``best-fixed``         the single constant x0 best over the episode (searched on the simulator)
+``baseline``           the paper's stepwise optimizer, tip objective (Eq 68), robust search
+``baseline-gradient``  the same with the paper's finite-difference gradient search
+``baseline-beam``      the same with the whole-beam objective (Eq 69)
+``oracle``             CEM over x0(t) on the exact simulator, knowing the episode (an upper
+                       reference, not a controller)
+``oracle-mpc``         receding-horizon CEM over fast actuator motions (30 steps ahead), knowing
+                       the episode: a probe of what fast block motions can add
+=====================  =====================================================================
+
+Extending it (issue 5 adds learned agents): register a factory under a new name, or a loader for
+paths to saved models::
+
+    from agents.registry import register_policy, register_path_loader
+    register_policy("ppo", lambda env_id, **kw: MyPPOPolicy(env_id, **kw), "PPO, shipped model")
+    register_path_loader(lambda path, env_id: SB3Policy.load(path) if path.endswith(".zip") else None)
+
+A factory is called as ``factory(env_id, **kwargs)`` and returns a :class:`~agents.base.Policy`.
+A path loader is called as ``loader(path, env_id)`` for a name that is an existing file or directory
+and returns a Policy, or None when the path is not its kind.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .base import Policy
+from .fixed import BestFixedPolicy, FixedPolicy
+from .oracle import CEMOracle, RecedingHorizonOracle
+from .sb3_policy import SHIPPED, load_sb3_policy, path_loader
+from .stepwise import StepwiseOptimizer
+
+__all__ = [
+    "POLICIES",
+    "PolicyEntry",
+    "load_policy",
+    "policy_names",
+    "register_path_loader",
+    "register_policy",
+]
+
+Factory = Callable[..., Policy]
+PathLoader = Callable[[str, "str | None"], "Policy | None"]
+
+
+@dataclass(frozen=True)
+class PolicyEntry:
+    """A registered policy: its name, factory ``factory(env_id, **kwargs)`` and one-line description."""
+
+    name: str
+    factory: Factory
+    description: str
+
+
+POLICIES: dict[str, PolicyEntry] = {}
+_PATH_LOADERS: list[PathLoader] = []
+
+
+def register_policy(name: str, factory: Factory, description: str = "", *, overwrite: bool = False) -> None:
+    """Register a policy factory under a command-line name (ValueError if taken, unless overwrite)."""
+    if not isinstance(name, str) or not name or "," in name:
+        raise ValueError(f"a policy name must be a non-empty string without commas, got {name!r}")
+    if name in POLICIES and not overwrite:
+        raise ValueError(f"a policy named {name!r} is registered already")
+    POLICIES[name] = PolicyEntry(name, factory, description)
+
+
+def register_path_loader(loader: PathLoader) -> None:
+    """Register a loader for names that are existing paths (files or directories).
+
+    Loaders are tried newest first, so a loader registered later takes precedence (a user's own
+    loader over the built-in Stable-Baselines3 one).
+    """
+    _PATH_LOADERS.append(loader)
+
+
+def policy_names() -> list[str]:
+    """The registered names, in registration order."""
+    return list(POLICIES)
+
+
+def load_policy(name: str, env_id: str | None = None, **kwargs: Any) -> Policy:
+    """The policy of a registered name (or a model file a registered loader accepts).
+
+    Args:
+        name: a name of :func:`policy_names` or a path to a saved model.
+        env_id: the environment it will act in (factories that need it, e.g. to pick a shipped model).
+        kwargs: passed to the factory.
+
+    Raises:
+        ValueError: for an unknown name, listing the valid ones.
+    """
+    if name in POLICIES:
+        policy = POLICIES[name].factory(env_id, **kwargs)
+        policy.name = name
+        return policy
+    if Path(name).exists():  # a model file, or a run directory holding one
+        for loader in reversed(_PATH_LOADERS):
+            policy = loader(name, env_id)
+            if policy is not None:
+                return policy
+        raise ValueError(f"no registered loader accepts the path {name!r}")
+    hint = " or a path to a saved model" if _PATH_LOADERS else ""
+    raise ValueError(f"unknown policy {name!r}; valid policies: {', '.join(POLICIES)}{hint}")
+
+
+register_policy("fixed", lambda env_id, **kw: FixedPolicy(**kw), "held at the starting position")
+register_policy("best-fixed", lambda env_id, **kw: BestFixedPolicy(**kw), "best constant x0 (searched)")
+register_policy(
+    "baseline", lambda env_id, **kw: StepwiseOptimizer(**kw), "the paper's stepwise optimizer (Eq 68, robust)"
+)
+register_policy(
+    "baseline-gradient",
+    lambda env_id, **kw: StepwiseOptimizer(method="gradient", **kw),
+    "stepwise optimizer, the paper's finite-difference gradient search",
+)
+register_policy(
+    "baseline-beam",
+    lambda env_id, **kw: StepwiseOptimizer(objective="beam", **kw),
+    "stepwise optimizer, whole-beam objective (Eq 69)",
+)
+register_policy("oracle", lambda env_id, **kw: CEMOracle(**kw), "CEM over x0(t) knowing the episode")
+register_policy(
+    "oracle-mpc",
+    lambda env_id, **kw: RecedingHorizonOracle(**kw),
+    "receding-horizon CEM over fast actuator motions, knowing the episode",
+)
+
+# the shipped Stable-Baselines3 agents (agents/pretrained/) and paths to model zips or run directories
+for _name in SHIPPED:
+    register_policy(
+        _name,
+        lambda env_id, _n=_name, **kw: load_sb3_policy(_n, env_id, **kw),
+        f"the shipped {_name.upper()} agent of the env (agents/pretrained/)",
+    )
+register_path_loader(path_loader)

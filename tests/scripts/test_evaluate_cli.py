@@ -1,0 +1,127 @@
+"""evaluate.py: seed parsing, the errors of the command line, and the JSON of a tiny run."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+import evaluate  # noqa: E402
+
+TINY = ["--scenario", "paper-fig5", "--env-kwargs", '{"n_grid": 101, "horizon": 0.05}']
+"""The paper's Fig 5 case (one payload), a coarse x0 grid and 10 steps: a run takes a second."""
+
+
+@pytest.mark.parametrize(
+    ("text", "seeds"),
+    [
+        ("100-119", list(range(100, 120))),
+        ("7", [7]),
+        ("1,2,5", [1, 2, 5]),
+        ("1-3,10", [1, 2, 3, 10]),
+        ("4-4", [4]),
+    ],
+)
+def test_seed_ranges_are_inclusive(text, seeds):
+    assert evaluate.parse_seeds(text) == seeds
+
+
+@pytest.mark.parametrize("text", ["5-3", "a", "1,,2", "1-b", "-1", "1,1"])
+def test_bad_seeds_are_errors(text):
+    with pytest.raises(ValueError):
+        evaluate.parse_seeds(text)
+
+
+def _error(argv, capsys) -> str:
+    with pytest.raises(SystemExit) as e:
+        evaluate.main(argv)
+    assert e.value.code == 2
+    return capsys.readouterr().err
+
+
+def test_unknown_env_lists_the_valid_ids(capsys):
+    err = _error(["--env", "beam_env/NoSuchBeam-v0", "--policies", "fixed", "--seeds", "0"], capsys)
+    assert "unknown env id 'beam_env/NoSuchBeam-v0'" in err
+    assert "beam_env/MovableSupportBeam-v0" in err and "beam_env/SlidingMassBeam-v0" in err
+
+
+def test_unknown_policy_lists_the_valid_names(capsys):
+    err = _error(["--policies", "fixed,ppo9", "--seeds", "0"], capsys)
+    assert "unknown policy 'ppo9'" in err
+    for name in ("fixed", "best-fixed", "baseline", "oracle"):
+        assert name in err
+
+
+def test_other_errors(capsys):
+    assert "--seeds" in _error(["--policies", "fixed", "--seeds", "9-1"], capsys)
+    assert "scenario" in _error(["--policies", "fixed", "--seeds", "0", "--scenario", "nope"], capsys)
+    assert "JSON" in _error(["--policies", "fixed", "--seeds", "0", "--env-kwargs", "{dt"], capsys)
+    assert "repeats" in _error(["--policies", "fixed,fixed", "--seeds", "0"], capsys)
+
+
+def test_tiny_run_writes_the_json_schema_and_a_plot(tmp_path, capsys):
+    out = tmp_path / "results.json"
+    argv = [
+        "--env",
+        "beam_env/SlidingMassBeam-v0",
+        "--policies",
+        "fixed,best-fixed,baseline",
+        "--seeds",
+        "3-4",
+        "--json",
+        str(out),
+        "--plots",
+        str(tmp_path / "plots"),
+        *TINY,
+    ]
+    assert evaluate.main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "mean return" in printed and "vs baseline" in printed
+    data = json.loads(out.read_text())
+    assert data["env"] == "beam_env/SlidingMassBeam-v0"
+    assert data["seeds"] == [3, 4]
+    assert list(data["policies"]) == ["fixed", "best-fixed", "baseline"]
+    for r in data["policies"].values():
+        assert len(r["returns"]) == 2 and all(isinstance(v, float) for v in r["returns"])
+        assert r["mean_return"] == pytest.approx(sum(r["returns"]) / 2)
+        assert r["rms_tip"] > 0 and r["max_tip"] >= r["rms_tip"]
+    assert data["policies"]["baseline"]["diff_vs_reference"]["mean"] == 0.0
+    assert (tmp_path / "plots" / "SlidingMassBeam-v0_seed3.png").stat().st_size > 1000
+
+
+def test_the_command_line_runs_as_a_script(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "evaluate.py"), "--policies", "nope", "--seeds", "0"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+    )
+    assert proc.returncode == 2 and "valid policies" in proc.stderr
+
+
+def test_env_and_scenario_keywords_from_json():
+    from beam_env.envs.scenarios import Scenario
+    from beam_env.physics import BeamParams, PhysicsOptions
+
+    kw = evaluate.env_kwargs(
+        '{"actuator_speed": 2.0, "options": {"coriolis": true}, "params": {"tip_mass": 1.0}}',
+        "random-maneuver",
+        '{"payloads": [0, 0.5, 1], "n_moves": 2}',
+    )
+    assert kw["actuator_speed"] == 2.0
+    assert kw["options"] == PhysicsOptions(coriolis=True)
+    assert kw["params"] == BeamParams.paper(tip_mass=1.0)
+    sc = kw["scenario"]
+    assert isinstance(sc, Scenario) and sc.payloads == (0.0, 0.5, 1.0) and sc.n_moves == 2
+    assert evaluate.env_kwargs(None, "paper-fig5", None) == {"scenario": "paper-fig5"}
+    with pytest.raises(ValueError, match="--scenario"):
+        evaluate.env_kwargs('{"scenario": "paper-fig5"}', None, None)
+    with pytest.raises(TypeError):
+        evaluate.env_kwargs(None, None, '{"no_such_knob": 1}')
