@@ -1,0 +1,316 @@
+"""Stable-Baselines3 agents (PPO, SAC) behind the project's policy interface.
+
+``load_sb3_policy(name_or_path, env_id)`` gives a :class:`SB3Policy` (``predict`` like every policy in
+:mod:`agents`) from
+
+* a shipped agent's name, ``"ppo"`` or ``"sac"`` (:data:`SHIPPED`): the files
+  ``agents/pretrained/{algo}-{EnvName}.zip`` and ``{algo}-{EnvName}_vecnormalize.pkl`` for the env id
+  (``EnvName`` is the id without its ``beam_env/`` namespace, e.g. ``ppo-SlidingMassBeam-v0.zip``);
+* a run directory written by ``train.py``: its best model on the evaluation seeds
+  (``best_model.zip``) if it has one, else its latest model (``model.zip``);
+* a model zip: the VecNormalize statistics are looked up beside it, as ``{stem}_vecnormalize.pkl``
+  (shipped agents, ``train.py``'s ``model.zip`` / ``best_model.zip``), as
+  ``{prefix}_vecnormalize_{N}_steps.pkl`` (checkpoints of SB3's ``CheckpointCallback``) or, for a
+  run of rl_baselines3_zoo, ``{EnvName}/vecnormalize.pkl`` / ``vecnormalize.pkl``.
+
+The observation statistics are applied with ``training=False`` (frozen) and rewards are never
+normalized: the policy is fed the env's raw observations, exactly as the other policies are. When
+``train.py``'s ``config.yml`` (next to the zip, or one folder up for a checkpoint) says the run used
+VecNormalize, missing statistics are an error rather than a silently wrong agent.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import re
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from numpy.typing import NDArray
+
+from .base import Policy
+
+__all__ = [
+    "PRETRAINED_DIR",
+    "SHIPPED",
+    "ModelFileError",
+    "SB3Policy",
+    "detect_algo",
+    "load_sb3_policy",
+    "path_loader",
+    "shipped_files",
+]
+
+PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
+"""Where the shipped agents live."""
+
+SHIPPED: dict[str, dict[str, Any]] = {
+    "ppo": {"algo": "ppo", "normalize": True},
+    "sac": {"algo": "sac", "normalize": True},
+}
+"""Names that resolve to shipped agents: name -> algorithm and whether it was trained with VecNormalize."""
+
+
+class ModelFileError(ValueError):
+    """A model or statistics file that is missing, corrupt or of the wrong kind."""
+
+
+def env_name(env_id: str) -> str:
+    """``beam_env/SlidingMassBeam-v0`` -> ``SlidingMassBeam-v0`` (the file-name part of an env id)."""
+    return env_id.rsplit("/", 1)[-1].split(":")[-1]
+
+
+def shipped_files(name: str, env_id: str) -> tuple[Path, Path]:
+    """(model zip, VecNormalize statistics) of the shipped agent ``name`` for ``env_id``."""
+    if name not in SHIPPED:
+        raise ValueError(f"unknown shipped agent {name!r}; shipped: {sorted(SHIPPED)}")
+    stem = f"{SHIPPED[name]['algo']}-{env_name(env_id)}"
+    return PRETRAINED_DIR / f"{stem}.zip", PRETRAINED_DIR / f"{stem}_vecnormalize.pkl"
+
+
+def _algorithms() -> dict[str, type]:
+    from stable_baselines3 import PPO, SAC
+
+    return {"ppo": PPO, "sac": SAC}
+
+
+def _zip_data(path: Path) -> dict[str, Any]:
+    """The JSON ``data`` entry of an SB3 model zip; ModelFileError if the file is not one."""
+    if not path.is_file():
+        raise ModelFileError(
+            f"{path}: no such model file; expected a Stable-Baselines3 model zip "
+            f"(model.zip / best_model.zip written by train.py, or a shipped agent)"
+        )
+    try:
+        with zipfile.ZipFile(path) as archive:
+            names = archive.namelist()
+            if "data" not in names or "policy.pth" not in names:
+                raise ModelFileError(
+                    f"{path}: a zip file but not a Stable-Baselines3 model "
+                    f"(expected the entries 'data' and 'policy.pth', found {sorted(names)[:6]})"
+                )
+            return json.loads(archive.read("data").decode("utf-8"))
+    except ModelFileError:
+        raise
+    except (zipfile.BadZipFile, OSError, UnicodeDecodeError, json.JSONDecodeError, EOFError) as exc:
+        raise ModelFileError(
+            f"{path}: corrupt or truncated model file ({type(exc).__name__}: {exc}); expected a "
+            f"Stable-Baselines3 model zip written by model.save (train.py writes them atomically)"
+        ) from exc
+
+
+def detect_algo(path: str | Path) -> str:
+    """``"ppo"`` or ``"sac"``: the algorithm that saved the model zip at ``path`` (from its data)."""
+    path = Path(path)
+    data = _zip_data(path)
+    if "clip_range" in data or "n_epochs" in data:
+        return "ppo"
+    if "target_entropy" in data or ("ent_coef" in data and "tau" in data):
+        return "sac"
+    raise ModelFileError(f"{path}: a Stable-Baselines3 model, but neither PPO nor SAC (expected one of them)")
+
+
+def _run_config(model_path: Path) -> dict[str, Any] | None:
+    """train.py's config.yml of the run the model belongs to (its folder or the one above), if any."""
+    for folder in (model_path.parent, model_path.parent.parent):
+        cfg = folder / "config.yml"
+        if cfg.is_file():
+            try:
+                data = yaml.safe_load(cfg.read_text())
+            except yaml.YAMLError:
+                return None
+            return data if isinstance(data, dict) and "algo" in data else None
+    return None
+
+
+def stats_candidates(model_path: Path, env_id: str | None = None) -> list[Path]:
+    """Where the VecNormalize statistics of a model zip may be, in the order they are looked for."""
+    folder, stem = model_path.parent, model_path.stem
+    out = [folder / f"{stem}_vecnormalize.pkl"]
+    m = re.fullmatch(r"(.*)_(\d+)_steps", stem)
+    if m:  # SB3 CheckpointCallback naming
+        out.append(folder / f"{m.group(1)}_vecnormalize_{m.group(2)}_steps.pkl")
+    if env_id is not None:  # rl_baselines3_zoo: <log>/<EnvName>/vecnormalize.pkl
+        out.append(folder / env_id.replace("/", "-") / "vecnormalize.pkl")
+    out.append(folder / "vecnormalize.pkl")
+    return out
+
+
+def load_vecnormalize(path: Path) -> Any:
+    """A frozen VecNormalize (statistics only, no env) from a file written by ``VecNormalize.save``."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    if not path.is_file():
+        raise ModelFileError(f"{path}: no such file; expected VecNormalize statistics (VecNormalize.save)")
+    try:
+        with open(path, "rb") as handle:
+            stats = pickle.load(handle)
+    except Exception as exc:  # a truncated or foreign pickle raises many kinds of errors
+        raise ModelFileError(
+            f"{path}: corrupt or truncated statistics file ({type(exc).__name__}: {exc}); expected "
+            f"VecNormalize statistics written by VecNormalize.save"
+        ) from exc
+    if not isinstance(stats, VecNormalize):
+        raise ModelFileError(f"{path}: holds a {type(stats).__name__}, expected VecNormalize statistics")
+    stats.training = False
+    stats.norm_reward = False
+    return stats
+
+
+class SB3Policy(Policy):
+    """A trained Stable-Baselines3 model with its (frozen) observation normalization.
+
+    Args:
+        model: the loaded PPO or SAC model.
+        vecnormalize: the VecNormalize statistics it was trained with, or None.
+        name: the name it is reported under.
+        path: the model file, for reports.
+        config: the run's resolved config (train.py's config.yml), if known.
+    """
+
+    def __init__(
+        self,
+        model: Any,
+        vecnormalize: Any = None,
+        name: str = "sb3",
+        path: Path | None = None,
+        config: dict[str, Any] | None = None,
+    ) -> None:
+        self.model = model
+        self.vecnormalize = vecnormalize
+        self.name = name
+        self.path = path
+        self.config = config
+
+    @property
+    def env_kwargs(self) -> dict[str, Any]:
+        """The env keywords the agent was trained with (from the run's config; {} if unknown)."""
+        if not self.config:
+            return {}
+        return dict(self.config.get("hyperparams", {}).get("env_kwargs") or {})
+
+    def normalize(self, observation: NDArray[np.float32]) -> NDArray[np.float32]:
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.vecnormalize is None:
+            return obs
+        return np.asarray(self.vecnormalize.normalize_obs(obs), dtype=np.float32)
+
+    def predict(
+        self,
+        observation: NDArray[np.float32],
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.float32], Any]:
+        action, _ = self.model.predict(self.normalize(observation), deterministic=deterministic)
+        return np.asarray(action, dtype=np.float32), state
+
+    def __repr__(self) -> str:
+        return f"SB3Policy(name={self.name!r}, path={str(self.path)!r})"
+
+
+def _resolve_path(path: Path) -> Path:
+    if path.is_dir():
+        for candidate in ("best_model.zip", "model.zip"):
+            if (path / candidate).is_file():
+                return path / candidate
+        zips = sorted(path.glob("*.zip"))  # an rl_baselines3_zoo run: <EnvName>.zip, best_model.zip
+        if len(zips) == 1:
+            return zips[0]
+        raise ModelFileError(
+            f"{path}: a directory without a model; expected best_model.zip or model.zip "
+            f"(a run directory written by train.py)"
+        )
+    return path
+
+
+def load_model(path: str | Path, algo: str | None = None, device: str = "cpu") -> Any:
+    """The SB3 model in a zip (ModelFileError naming the path if it is missing or corrupt)."""
+    path = Path(path)
+    algo = algo or detect_algo(path)
+    algorithms = _algorithms()
+    if algo not in algorithms:
+        raise ValueError(f"unknown algorithm {algo!r}; known: {sorted(algorithms)}")
+    try:
+        return algorithms[algo].load(path, device=device)
+    except ModelFileError:
+        raise
+    except Exception as exc:
+        raise ModelFileError(
+            f"{path}: could not load it as a {algo.upper()} model ({type(exc).__name__}: {exc}); expected a "
+            f"Stable-Baselines3 {algo.upper()} model zip written by model.save"
+        ) from exc
+
+
+def load_sb3_policy(
+    name_or_path: str | Path,
+    env_id: str | None = None,
+    *,
+    device: str = "cpu",
+    name: str | None = None,
+) -> SB3Policy:
+    """A shipped agent (``"ppo"``, ``"sac"``: needs ``env_id``), a run directory or a model zip, as a policy.
+
+    Raises:
+        ModelFileError: the model or its statistics are missing, corrupt or of the wrong kind (the
+            message names the path and what was expected).
+        ValueError: an unknown shipped name, or a shipped name without an env id.
+    """
+    key = str(name_or_path)
+    if key in SHIPPED:
+        if env_id is None:
+            raise ValueError(f"the shipped agent {key!r} needs an env id (one per environment)")
+        model_path, stats_path = shipped_files(key, env_id)
+        if not model_path.is_file():
+            raise ModelFileError(
+                f"{model_path}: no shipped {key} agent for {env_id} (expected this file; train one with "
+                f"`python train.py --algo {SHIPPED[key]['algo']} --env {env_id}`)"
+            )
+        model = load_model(model_path, SHIPPED[key]["algo"], device)
+        stats = load_vecnormalize(stats_path) if SHIPPED[key]["normalize"] else None
+        return SB3Policy(model, stats, name=name or key, path=model_path)
+
+    path = Path(name_or_path)
+    if not path.exists():
+        raise ModelFileError(
+            f"{path}: no such file or directory; expected a shipped agent name {sorted(SHIPPED)}, a run "
+            f"directory written by train.py or a Stable-Baselines3 model zip"
+        )
+    model_path = _resolve_path(path)
+    config = _run_config(model_path)
+    algo = config.get("algo") if config else None
+    model = load_model(model_path, algo, device)
+    if config and env_id is not None and config.get("env_id") not in (None, env_id):
+        import warnings
+
+        warnings.warn(
+            f"{model_path} was trained on {config.get('env_id')}, and is being used on {env_id}", stacklevel=2
+        )
+    stats = None
+    for candidate in stats_candidates(model_path, env_id or (config or {}).get("env_id")):
+        if candidate.is_file():
+            stats = load_vecnormalize(candidate)
+            break
+    if stats is None and config and config.get("hyperparams", {}).get("normalize"):
+        expected = stats_candidates(model_path)[0]
+        raise ModelFileError(
+            f"{expected}: missing; the run in {model_path.parent} was trained with VecNormalize and its "
+            f"statistics are expected there"
+        )
+    label = name or (f"{config['algo']}:{model_path.parent.name}" if config else model_path.stem)
+    return SB3Policy(model, stats, name=label, path=model_path, config=config)
+
+
+def path_loader(path: str | Path, env_id: str | None = None) -> SB3Policy | None:
+    """For :func:`agents.registry.register_path_loader`: an SB3Policy for a model zip or a run directory
+    (train.py's, or rl_baselines3_zoo's), None for any other path."""
+    p = Path(path)
+    if p.is_dir() and any(p.glob("*.zip")):
+        return load_sb3_policy(p, env_id)
+    if p.suffix == ".zip":
+        return load_sb3_policy(p, env_id)
+    return None

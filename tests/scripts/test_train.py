@@ -1,0 +1,352 @@
+"""train.py end to end: PPO and SAC smoke runs, Ctrl-C and --resume, corrupt files, seeds, the CLI's errors.
+
+The runs use the shipped configs (configs/ppo.yml, configs/sac.yml) with the rollout and warm-up
+shrunk so that a few hundred steps exercise every part (updates, evaluations, checkpoints).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+ENV_ID = "beam_env/SlidingMassBeam-v0"
+
+
+def _load_train():
+    spec = importlib.util.spec_from_file_location("train_script", ROOT / "train.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+train = _load_train()
+
+
+def small_config(tmp_path: Path, algo: str, **overrides) -> Path:
+    """The shipped config of ``algo`` for ENV_ID, shrunk for a smoke run."""
+    hp = yaml.safe_load((ROOT / "configs" / f"{algo}.yml").read_text())[ENV_ID]
+    if algo == "ppo":
+        hp.update(n_envs=2, n_steps=64, batch_size=64, n_epochs=2)
+    else:
+        hp.update(n_envs=2, learning_starts=64, batch_size=32, buffer_size=5000)
+    hp.update(overrides)
+    path = tmp_path / f"{algo}-small.yml"
+    path.write_text(yaml.safe_dump({ENV_ID: hp}))
+    return path
+
+
+def run_train(*args: str) -> int:
+    return train.main([*map(str, args), "--no-progress"])
+
+
+@pytest.fixture(scope="module")
+def ppo_run(tmp_path_factory) -> Path:
+    tmp = tmp_path_factory.mktemp("ppo")
+    out = tmp / "run"
+    rc = run_train(
+        "--algo", "ppo", "--config", small_config(tmp, "ppo"), "--timesteps", 384, "--out", out,
+        "--eval-freq", 128, "--eval-episodes", 2, "--save-freq", 128, "--compare-episodes", 1,
+    )  # fmt: skip
+    assert rc == 0
+    return out
+
+
+def test_ppo_smoke_run_directory(ppo_run: Path) -> None:
+    for name in (
+        "config.yml", "hyperparams.yml", "state.json", "model.zip", "model_vecnormalize.pkl",
+        "best_model.zip", "best_model_vecnormalize.pkl", "eval/evaluations.npz",
+        "logs/segment-0/progress.csv", "learning_curve.png", "comparison.json",
+    ):  # fmt: skip
+        assert (ppo_run / name).is_file(), name
+    assert sorted(p.name for p in (ppo_run / "monitor").iterdir()) == ["0.monitor.csv", "1.monitor.csv"]
+    state = json.loads((ppo_run / "state.json").read_text())
+    assert state["status"] == "finished" and state["num_timesteps"] == 384
+    ckpt = state["checkpoint"]
+    assert ckpt["num_timesteps"] == 384 and (ppo_run / ckpt["model"]).is_file()
+    assert (ppo_run / ckpt["vecnormalize"]).is_file() and len(ckpt["env_rng"]) == 2
+    steps = sorted(int(p.stem.split("_")[1]) for p in (ppo_run / "checkpoints").glob("model_*_steps.zip"))
+    assert steps == [128, 256, 384]
+    with np.load(ppo_run / "eval" / "evaluations.npz") as h:
+        assert list(h["timesteps"]) == [128, 256, 384] and h["results"].shape == (3, 2)
+    cfg = yaml.safe_load((ppo_run / "config.yml").read_text())
+    assert cfg["algo"] == "ppo" and cfg["env_id"] == ENV_ID and cfg["n_timesteps"] == 384
+    assert cfg["hyperparams"]["n_steps"] == 64
+    # hyperparams.yml is a zoo-layout config that train.py accepts again
+    assert train.read_hyperparams(ppo_run / "hyperparams.yml", ENV_ID)["n_envs"] == 2
+    comparison = json.loads((ppo_run / "comparison.json").read_text())
+    assert comparison["seeds"] == [train.VALIDATION_SEED_BASE]
+    assert set(comparison["policies"]) == {"agent", "baseline"}
+    assert "mean" in comparison["difference"]
+    assert not list(ppo_run.rglob(".*.tmp-*")), "temporary files left behind"
+
+
+def test_ppo_run_loads_as_policy(ppo_run: Path) -> None:
+    import gymnasium as gym
+
+    from agents.sb3_policy import SB3Policy, load_sb3_policy
+
+    policy = load_sb3_policy(ppo_run, ENV_ID)
+    assert isinstance(policy, SB3Policy) and policy.path.name == "best_model.zip"
+    assert policy.vecnormalize is not None and not policy.vecnormalize.training
+    env = gym.make(ENV_ID)
+    obs, _ = env.reset(seed=5)
+    policy.reset(env)
+    action, state = policy.predict(obs)
+    assert action.shape == (1,) and action.dtype == np.float32 and -1 <= action[0] <= 1 and state is None
+    batch, _ = policy.predict(np.stack([obs, obs]))
+    assert batch.shape == (2, 1)
+    final = load_sb3_policy(ppo_run / "model.zip", ENV_ID)
+    assert final.path.name == "model.zip" and final.vecnormalize is not None
+    ckpt = load_sb3_policy(ppo_run / "checkpoints" / "model_256_steps.zip", ENV_ID)
+    assert ckpt.vecnormalize is not None
+
+
+def test_sac_smoke(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    rc = run_train(
+        "--algo", "sac", "--config", small_config(tmp_path, "sac"), "--timesteps", 200, "--out", out,
+        "--eval-freq", 100, "--eval-episodes", 1, "--save-freq", 100, "--compare-episodes", 0,
+    )  # fmt: skip
+    assert rc == 0
+    state = json.loads((out / "state.json").read_text())
+    assert state["status"] == "finished" and state["num_timesteps"] == 200
+    assert (out / state["checkpoint"]["replay_buffer"]).is_file()
+    # replay buffers are large: only the latest is kept
+    assert [p.name for p in (out / "checkpoints").glob("model_replay_buffer_*")] == [
+        "model_replay_buffer_200_steps.pkl"
+    ]
+    assert (out / "best_model.zip").is_file() and not (out / "comparison.json").exists()
+    from agents.sb3_policy import detect_algo, load_sb3_policy
+
+    assert detect_algo(out / "model.zip") == "sac"
+    action, _ = load_sb3_policy(out, ENV_ID).predict(np.zeros(9, dtype=np.float32))
+    assert action.shape == (1,)
+
+
+def test_interrupt_then_resume_loses_no_steps(tmp_path: Path) -> None:
+    """SIGINT to a running train.py saves a checkpoint (exit 130); --resume reaches the target exactly."""
+    out = tmp_path / "run"
+    config = small_config(tmp_path, "ppo")
+    cmd = [sys.executable, str(ROOT / "train.py"), "--config", str(config), "--out", str(out),
+           "--timesteps", "100000", "--eval-freq", "100000", "--save-freq", "128", "--compare-episodes", "0",
+           "--no-progress"]  # fmt: skip
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen(
+        cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:  # training has started once a checkpoint is recorded
+            state_file = out / "state.json"
+            if state_file.is_file() and (json.loads(state_file.read_text()).get("checkpoint") or {}).get(
+                "model"
+            ):
+                break
+            assert proc.poll() is None, proc.communicate()[0]
+            time.sleep(0.2)
+        else:
+            pytest.fail("train.py did not start training within 120 s")
+        proc.send_signal(signal.SIGINT)
+        output, _ = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == train.EXIT_INTERRUPTED, output
+    assert "--resume" in output
+    state = json.loads((out / "state.json").read_text())
+    n = state["num_timesteps"]
+    assert state["status"] == "interrupted" and 0 < n < 100000 and n % 128 == 0  # whole rollouts only
+    assert state["checkpoint"]["num_timesteps"] == n and (out / state["checkpoint"]["model"]).is_file()
+    from agents.sb3_policy import load_model
+
+    assert load_model(out / "model.zip").num_timesteps == n
+
+    target = n + 256
+    assert run_train("--resume", out, "--timesteps", target) == 0
+    state = json.loads((out / "state.json").read_text())
+    assert state["status"] == "finished" and state["num_timesteps"] == target and state["segments"] == 2
+    model = load_model(out / "model.zip")
+    assert model.num_timesteps == target
+    import csv
+
+    with open(out / "logs" / "segment-1" / "progress.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert sorted({int(r["time/total_timesteps"]) for r in rows}) == [n + 128, n + 256]
+    text = (out / "monitor" / "0.monitor.csv").read_text()
+    assert text.count("#{") == 1, "the monitor CSV is appended to, not restarted"
+    # resuming a finished run is a no-op
+    assert run_train("--resume", out, "--timesteps", target) == 0
+
+
+def test_training_seeds_wrapper_ignores_vecenv_seeds() -> None:
+    import gymnasium as gym
+
+    make = train._training_seeds_wrapper()
+    a = make(gym.make(ENV_ID), first_seed=train.train_seed(3, 1))
+    b = gym.make(ENV_ID)
+    obs_a, _ = a.reset(seed=7)  # SB3 would pass the model seed; the training seed wins
+    obs_b, _ = b.reset(seed=train.train_seed(3, 1))
+    np.testing.assert_array_equal(obs_a, obs_b)
+    state = a.rng_state()
+    a2 = make(gym.make(ENV_ID), first_seed=0)
+    a2.set_rng_state(state)
+    np.testing.assert_array_equal(a.reset(seed=11)[0], a2.reset(seed=99)[0])  # the same continued stream
+
+
+def test_seed_ranges_are_disjoint() -> None:
+    plan = train.seed_plan(seed=0, n_envs=train.MAX_SEED_BLOCK, eval_episodes=train.MAX_SEED_BLOCK,
+                           validation_episodes=train.MAX_SEED_BLOCK)  # fmt: skip
+    ranges = [tuple(train.RESERVED_SEEDS), tuple(plan["evaluation"]), tuple(plan["validation"]),
+              tuple(plan["training_first_resets"])]  # fmt: skip
+    ranges.sort()
+    for (_, hi), (lo, _) in zip(ranges, ranges[1:], strict=False):
+        assert hi < lo, ranges
+    # different run seeds use disjoint blocks of training seeds
+    assert train.train_seed(1, 0) > train.train_seed(0, train.MAX_SEED_BLOCK - 1)
+    assert train.RESERVED_SEEDS[0] <= 100 and 119 <= train.RESERVED_SEEDS[1]  # evaluate.py's held-out seeds
+
+
+def test_atomic_write_keeps_the_old_file_on_failure(tmp_path: Path) -> None:
+    path = tmp_path / "model.zip"
+    train.atomic_write(path, lambda h: h.write(b"good"))
+
+    def crash(handle) -> None:
+        handle.write(b"half")
+        raise RuntimeError("disk full")
+
+    with pytest.raises(RuntimeError):
+        train.atomic_write(path, crash)
+    assert path.read_bytes() == b"good"
+    assert [p.name for p in tmp_path.iterdir()] == ["model.zip"]
+
+
+def test_corrupt_or_missing_model_gives_a_clear_error(ppo_run: Path, tmp_path: Path) -> None:
+    from agents.sb3_policy import ModelFileError, load_sb3_policy
+
+    garbage = tmp_path / "garbage.zip"
+    garbage.write_bytes(b"this is not a zip file")
+    with pytest.raises(
+        ModelFileError, match=r"garbage\.zip.*corrupt.*expected a Stable-Baselines3 model zip"
+    ):
+        load_sb3_policy(garbage, ENV_ID)
+    truncated = tmp_path / "truncated.zip"
+    data = (ppo_run / "model.zip").read_bytes()
+    truncated.write_bytes(data[: len(data) // 2])
+    with pytest.raises(ModelFileError, match=r"truncated\.zip"):
+        load_sb3_policy(truncated, ENV_ID)
+    with pytest.raises(ModelFileError, match=r"missing\.zip: no such file"):
+        load_sb3_policy(tmp_path / "missing.zip", ENV_ID)
+    # a good model next to corrupt statistics
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "model.zip").write_bytes(data)
+    (run / "model_vecnormalize.pkl").write_bytes(b"\x80\x04 not a pickle")
+    with pytest.raises(ModelFileError, match=r"model_vecnormalize\.pkl.*VecNormalize"):
+        load_sb3_policy(run / "model.zip", ENV_ID)
+    # a run trained with VecNormalize whose statistics are gone
+    (run / "config.yml").write_text((ppo_run / "config.yml").read_text())
+    (run / "model_vecnormalize.pkl").unlink()
+    with pytest.raises(ModelFileError, match=r"model_vecnormalize\.pkl: missing.*VecNormalize"):
+        load_sb3_policy(run, ENV_ID)
+
+
+def test_resume_with_a_corrupt_checkpoint_fails_clearly(ppo_run: Path, tmp_path: Path, capsys) -> None:
+    import shutil
+
+    run = tmp_path / "run"
+    shutil.copytree(ppo_run, run)
+    state = json.loads((run / "state.json").read_text())
+    (run / state["checkpoint"]["model"]).write_bytes(b"corrupt")
+    assert run_train("--resume", run, "--timesteps", 512) == 1
+    err = capsys.readouterr().err
+    assert state["checkpoint"]["model"] in err and "expected a Stable-Baselines3" in err
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--env", "beam_env/NoSuchBeam-v0"], "unknown env id"),
+        (["--algo", "ppo", "--config", "no/such.yml"], "no such file"),
+        (["--timesteps", "0"], "must be >= 1"),
+        (["--n-envs", "5000"], "n_envs"),
+        (["--seed", "-1"], "--seed must be >= 0"),
+    ],
+)
+def test_usage_errors(args: list[str], message: str, tmp_path: Path, capsys) -> None:
+    assert run_train(*args, "--out", tmp_path / "x") == 2
+    assert message in capsys.readouterr().err
+
+
+def test_resume_cannot_change_settings(ppo_run: Path, capsys) -> None:
+    assert run_train("--resume", ppo_run, "--algo", "sac") == 2
+    assert "cannot change when resuming" in capsys.readouterr().err
+
+
+def test_out_must_be_new(ppo_run: Path, capsys) -> None:
+    assert run_train("--out", ppo_run, "--timesteps", 10) == 2
+    assert "exists and is not empty" in capsys.readouterr().err
+
+
+def test_zoo_expressions_are_parsed_safely() -> None:
+    from torch import nn
+
+    assert train._zoo_eval("dict(net_arch=[64, 64], activation_fn=nn.Tanh)", "x") == {
+        "net_arch": [64, 64],
+        "activation_fn": nn.Tanh,
+    }
+    assert train.normalize_kwargs({"normalize": "dict(norm_obs=True, norm_reward=False)", "gamma": 0.9}) == {
+        "norm_obs": True,
+        "norm_reward": False,
+        "gamma": 0.9,
+    }
+    assert train.normalize_kwargs({"normalize": False}) is None
+    with pytest.raises(train.UsageError, match="not allowed"):
+        train._zoo_eval("__import__('os').system('true')", "policy_kwargs")
+
+
+def test_ship_copies_the_best_model_with_provenance(ppo_run: Path, tmp_path: Path, monkeypatch) -> None:
+    import agents.sb3_policy as sb3_policy
+
+    monkeypatch.setattr(sb3_policy, "PRETRAINED_DIR", tmp_path)
+    assert run_train("--resume", ppo_run, "--ship") == 0  # a finished run: ship it, train nothing
+    assert (tmp_path / "ppo-SlidingMassBeam-v0.zip").read_bytes() == (ppo_run / "best_model.zip").read_bytes()
+    assert (tmp_path / "ppo-SlidingMassBeam-v0_vecnormalize.pkl").is_file()
+    meta = json.loads((tmp_path / "ppo-SlidingMassBeam-v0.json").read_text())
+    assert meta["algo"] == "ppo" and meta["env_id"] == ENV_ID and meta["num_timesteps"] == 384
+    assert meta["command"].startswith("python train.py") and meta["wall_s"] > 0
+    policy = sb3_policy.load_sb3_policy("ppo", ENV_ID)
+    assert policy.name == "ppo" and policy.vecnormalize is not None
+    with pytest.raises(sb3_policy.ModelFileError, match="no shipped sac agent"):
+        sb3_policy.load_sb3_policy("sac", ENV_ID)
+
+
+@pytest.mark.parametrize("name", ["ppo", "sac"])
+@pytest.mark.parametrize("env_id", ["beam_env/SlidingMassBeam-v0", "beam_env/MovableSupportBeam-v0"])
+def test_shipped_agents_load_and_act(name: str, env_id: str) -> None:
+    import gymnasium as gym
+
+    from agents.sb3_policy import load_sb3_policy, shipped_files
+
+    model_path, stats_path = shipped_files(name, env_id)
+    assert model_path.is_file() and stats_path.is_file(), f"missing shipped agent {model_path}"
+    meta = json.loads(model_path.with_suffix(".json").read_text())
+    assert meta["algo"] == name and meta["env_id"] == env_id and meta["command"].startswith("python train.py")
+    policy = load_sb3_policy(name, env_id)
+    env = gym.make(env_id)
+    obs, _ = env.reset(seed=3)
+    policy.reset(env)
+    for _ in range(3):
+        action, _ = policy.predict(obs)
+        assert env.action_space.contains(action)
+        obs, *_ = env.step(action)
