@@ -275,6 +275,16 @@ class TabulatedStepper:
         for k in range(2, min(self.MAX_JUMP, g_pts - 1) + 1):
             self._jump_up.append(table.p_up[k - 1 :] @ self._jump_up[k - 1][: g_pts - k])
             self._jump_down.append(self._jump_down[k - 1][: g_pts - k] @ table.p_down[k - 1 :])
+        # all of them in one array, jumps[MAX_JUMP + k, i] = from i to i + k (identity for k = 0,
+        # zeros where i + k is off the grid), so a batched move is one gather and one product
+        kmax = len(self._jump_up) - 1
+        self._kmax = kmax
+        jumps = np.zeros((2 * kmax + 1, g_pts, n, n))
+        jumps[kmax] = np.eye(n)
+        for k in range(1, kmax + 1):
+            jumps[kmax + k, : g_pts - k] = self._jump_up[k]
+            jumps[kmax - k, k:] = self._jump_down[k]
+        self._jumps = jumps
         self._block_first = self._block_second = None
         if self.options.moving_mass:
             self._block_first, self._block_second = table.block_matrices()
@@ -298,9 +308,10 @@ class TabulatedStepper:
                 return q, qdot, np.zeros(1)
             e0 = self.energy(idx, q, qdot)
             z = np.stack([q, qdot], axis=2)[0]
+            kmax = self._kmax
             while i != j:
-                k = max(-self.MAX_JUMP, min(self.MAX_JUMP, j - i))
-                z = (self._jump_up[k][i] if k > 0 else self._jump_down[-k][i + k]) @ z
+                k = max(-kmax, min(kmax, j - i))
+                z = self._jumps[kmax + k, i] @ z
                 i += k
             q1, v1 = z[None, :, 0], z[None, :, 1]
             return q1, v1, self.energy(target, q1, v1) - e0
@@ -311,17 +322,16 @@ class TabulatedStepper:
         e0 = self.energy(idx, q, qdot)
         z = np.stack([q, qdot], axis=2)  # (N, n, 2)
         cur = idx.copy()
+        kmax = self._kmax
         while True:
-            step = np.clip(target - cur, -self.MAX_JUMP, self.MAX_JUMP)
+            step = np.clip(target - cur, -kmax, kmax)
             if not step.any():
                 break
+            moving = step != 0
+            if moving.all():
+                z = self._jumps[kmax + step, cur] @ z
             else:
-                for k in np.unique(step):
-                    if k == 0:
-                        continue
-                    sel = step == k
-                    mats = self._jump_up[k][cur[sel]] if k > 0 else self._jump_down[-k][cur[sel] + k]
-                    z[sel] = mats @ z[sel]
+                z[moving] = self._jumps[kmax + step[moving], cur[moving]] @ z[moving]
             cur = cur + step
         q, qdot = z[:, :, 0], z[:, :, 1]
         return q, qdot, self.energy(target, q, qdot) - e0
@@ -346,12 +356,16 @@ class TabulatedStepper:
         """
         t = self.table
         opts = self.options
-        if not (opts.centrifugal or opts.moving_mass or opts.coriolis) and q.shape[0] == 1:
+        if not (opts.centrifugal or opts.moving_mass) and q.shape[0] == 1:
             n = q.shape[1]
             i = int(idx[0])
             z = self._a[i] @ np.concatenate((q[0], qdot[0])) + self._b[i] @ np.concatenate(
                 (accel_nodes[0], theta_ddot_nodes[0])
             )
+            if opts.coriolis:
+                if theta_dot_nodes is None or x0_dot is None:
+                    raise ValueError("the coriolis option needs theta_dot_nodes and x0_dot")
+                z = z + self._bc[i] @ (2.0 * theta_dot_nodes[0] * np.asarray(x0_dot)[0])
             return z[None, :n], z[None, n:]
         if not (opts.centrifugal or opts.moving_mass):
             n = q.shape[1]

@@ -50,7 +50,7 @@ def test_paper_maneuvers(env_id, name, rate):
 
 
 def test_default_scenarios():
-    """SlidingMassBeam-v0 defaults to the headroom study's pick-and-place; the support keeps random-maneuver."""
+    """SlidingMassBeam-v0 defaults to the headroom study's pick-and-place; the support to random-maneuver."""
     mass = gym.make("beam_env/SlidingMassBeam-v0").unwrapped
     assert mass.scenario.name == "pick-and-place" and mass.config.options.coriolis
     _, info = mass.reset(seed=3)
