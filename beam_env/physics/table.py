@@ -254,7 +254,7 @@ class TabulatedStepper:
         if table.kind == "support" and (self.options.coriolis or self.options.moving_mass):
             raise ValueError("options coriolis and moving_mass apply to kind='mass' only")
         self.nodes = modal_step.lobatto_nodes()
-        self._phi, self._g = table.step_matrices(self.h)
+        phi, g = table.step_matrices(self.h)
         # One substep as two matrix products per beam: z' = A z + B loads, with z = [q, qdot] and
         # loads = [accel(nodes), theta_ddot(nodes)] flattened (the force -gamma @ loads folded in).
         n, g_pts = table.n_modes, table.x0.size
@@ -262,28 +262,28 @@ class TabulatedStepper:
         k = np.arange(n)
         for r in range(2):
             for c in range(2):
-                a[:, r * n + k, c * n + k] = self._phi[:, :, r, c]
+                a[:, r * n + k, c * n + k] = phi[:, :, r, c]
         self._a = a
         # B[(r, k), (c, j)] = -g[k, r, j] gamma[k, c]
-        b = -np.einsum("gkrj,gkc->grkcj", self._g, table.gamma)
+        b = -np.einsum("gkrj,gkc->grkcj", g, table.gamma)
         self._b = b.reshape(g_pts, 2 * n, -1)
-        self._bc = -np.einsum("gkrj,gk->grkj", self._g, table.block_gamma).reshape(g_pts, 2 * n, -1)
+        self._bc = -np.einsum("gkrj,gk->grkj", g, table.block_gamma).reshape(g_pts, 2 * n, -1)
         # jump[k][i]: the product of the k neighbouring projections from grid point i to i + k
         # (up) and from i + k to i (down), so a move of up to MAX_JUMP cells is one product
-        self._jump_up = [np.zeros((0, n, n)), table.p_up]
-        self._jump_down = [np.zeros((0, n, n)), table.p_down]
+        jump_up = [np.zeros((0, n, n)), table.p_up]
+        jump_down = [np.zeros((0, n, n)), table.p_down]
         for k in range(2, min(self.MAX_JUMP, g_pts - 1) + 1):
-            self._jump_up.append(table.p_up[k - 1 :] @ self._jump_up[k - 1][: g_pts - k])
-            self._jump_down.append(self._jump_down[k - 1][: g_pts - k] @ table.p_down[k - 1 :])
+            jump_up.append(table.p_up[k - 1 :] @ jump_up[k - 1][: g_pts - k])
+            jump_down.append(jump_down[k - 1][: g_pts - k] @ table.p_down[k - 1 :])
         # all of them in one array, jumps[MAX_JUMP + k, i] = from i to i + k (identity for k = 0,
         # zeros where i + k is off the grid), so a batched move is one gather and one product
-        kmax = len(self._jump_up) - 1
+        kmax = len(jump_up) - 1
         self._kmax = kmax
         jumps = np.zeros((2 * kmax + 1, g_pts, n, n))
         jumps[kmax] = np.eye(n)
         for k in range(1, kmax + 1):
-            jumps[kmax + k, : g_pts - k] = self._jump_up[k]
-            jumps[kmax - k, k:] = self._jump_down[k]
+            jumps[kmax + k, : g_pts - k] = jump_up[k]
+            jumps[kmax - k, k:] = jump_down[k]
         self._jumps = jumps
         self._block_first = self._block_second = None
         if self.options.moving_mass:
