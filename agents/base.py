@@ -103,6 +103,12 @@ class Policy(ABC):
     def reset(self, env: gym.Env | None = None) -> None:  # noqa: B027 - a hook, a no-op by default
         """Start of an episode: called right after ``env.reset``. The default does nothing."""
 
+    def _require_env(self, env: gym.Env | None) -> BeamEnv:
+        """The beam env under ``env`` for a policy that plans with it; ValueError if none was given."""
+        if env is None:
+            raise ValueError(f"{type(self).__name__} needs the env to plan: call reset(env)")
+        return beam_env_of(env)
+
     @abstractmethod
     def predict(
         self,

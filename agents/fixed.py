@@ -90,9 +90,7 @@ class BestFixedPolicy(Policy):
             self._look = Lookahead(inner, self.n_grid)
 
     def reset(self, env: gym.Env | None = None) -> None:
-        if env is None:
-            raise ValueError(f"{type(self).__name__} searches with the env: call reset(env)")
-        self.bind(env)
+        self.bind(self._require_env(env))
         inner = self._env
         self.x0_best, self.planned_return = self.search(inner.get_state())
         self._action = clip_action(self.x0_best, inner.x0_bounds).reshape(1)

@@ -34,7 +34,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from .base import Lookahead, Policy, beam_env_of, clip_action, clone_env
+from .base import Lookahead, Policy, clip_action, clone_env
 
 __all__ = ["CEMOracle", "RecedingHorizonOracle", "knot_commands"]
 
@@ -122,9 +122,7 @@ class CEMOracle(Policy):
         self._step = 0
 
     def reset(self, env: gym.Env | None = None) -> None:
-        if env is None:
-            raise ValueError(f"{type(self).__name__} plans with the env: call reset(env)")
-        inner = beam_env_of(env)
+        inner = self._require_env(env)
         if inner is not self._env:
             self._env = inner
             self._look = Lookahead(inner, self.population)
@@ -279,9 +277,7 @@ class RecedingHorizonOracle(Policy):
     def reset(self, env: gym.Env | None = None) -> None:
         from .fixed import BestFixedPolicy
 
-        if env is None:
-            raise ValueError(f"{type(self).__name__} plans with the env: call reset(env)")
-        inner = beam_env_of(env)
+        inner = self._require_env(env)
         if inner is not self._env:
             self._env = inner
             self._look = Lookahead(inner, self.population)

@@ -43,7 +43,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
-from .base import Lookahead, Policy, beam_env_of, clip_action
+from .base import Lookahead, Policy, clip_action
 
 __all__ = ["OBJECTIVES", "SEARCHES", "StepwiseOptimizer"]
 
@@ -105,9 +105,7 @@ class StepwiseOptimizer(Policy):
 
     # ------------------------------------------------------------------ episode
     def reset(self, env: gym.Env | None = None) -> None:
-        if env is None:
-            raise ValueError(f"{type(self).__name__} looks ahead with the env: call reset(env)")
-        inner = beam_env_of(env)
+        inner = self._require_env(env)
         if inner is not self._env:
             self._env = inner
             self._looks = {}
