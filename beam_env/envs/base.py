@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 from beam_env.physics import BeamParams, PhysicsOptions
 from beam_env.physics.modes import x0_limits
 from beam_env.physics.params import STANDARD_GRAVITY
-from beam_env.physics.table import ModeTable, TabulatedStepper
+from beam_env.physics.table import ModeTable, StackedStepper, TabulatedStepper
 
 from .scenarios import DEFAULT_SCENARIO, Episode, Scenario, get_scenario, reference_deflection
 
@@ -96,6 +96,11 @@ def _stepper(
     options: PhysicsOptions,
 ) -> TabulatedStepper:
     return TabulatedStepper(build_table(params, kind, x0_bounds, n_modes, n_grid), h, options=options)
+
+
+@lru_cache(maxsize=64)
+def _stacked(steppers: tuple[TabulatedStepper, ...]) -> StackedStepper:
+    return StackedStepper(steppers)
 
 
 @lru_cache(maxsize=65536)
@@ -264,7 +269,9 @@ class BeamBatch:
     """N beams of one model stepped as arrays (the engine of the single and the vector envs).
 
     The beams may carry different payloads (one mode table and stepper per payload); they are
-    stepped group by group. All per-beam quantities are arrays with leading axis N.
+    stepped together on the steppers stacked (:class:`~beam_env.physics.table.StackedStepper`), or
+    group by group with the centrifugal and moving-mass options. All per-beam quantities are arrays
+    with leading axis N.
     """
 
     def __init__(self, config: BeamConfig, n: int) -> None:
@@ -275,6 +282,12 @@ class BeamBatch:
         self._keys = [(p, c.kind, c.x0_bounds, c.n_modes, c.n_grid) for p in self._params]
         self.tables = [build_table(*k) for k in self._keys]
         self.steppers = [_stepper(*k, c.h, c.options) for k in self._keys]
+        # mixed payloads step as one gather on the steppers stacked (not with the options whose
+        # matrices are rebuilt per beam, nor for one beam, which has its own path)
+        self._one_fast = not (c.options.centrifugal or c.options.moving_mass)  # advance_one applies
+        self._stack: StackedStepper | None = None
+        if n > 1 and len(self.steppers) > 1 and not (c.options.centrifugal or c.options.moving_mass):
+            self._stack = _stacked(tuple(self.steppers))
         self.table = self.tables[0]  # every table shares the grid
         self.nodes = self.steppers[0].nodes
         self.n_nodes = self.nodes.size
@@ -323,6 +336,10 @@ class BeamBatch:
         self._obs_offset = np.array(offset)
         self._obs_high = np.asarray(c.observation_space().high, dtype=np.float64)
         self._inv_y_ref = 1.0 / c.y_ref
+        # the same four as Python lists, for the single env's observation
+        self._obs_terms = tuple(
+            a.tolist() for a in (self._obs_scale, self._obs_offset, self._obs_low, self._obs_high)
+        )
         # ---- state (everything get_state copies)
         self.q = np.zeros((n, nm))
         self.qdot = np.zeros((n, nm))
@@ -349,6 +366,7 @@ class BeamBatch:
         self.theta_ddot = np.zeros(n)
         self.effort = np.zeros(n)
         self._groups: list[tuple[int, NDArray[np.int64]]] = []
+        self._all = np.arange(n)
 
     _STATE_ARRAYS: ClassVar[tuple[str, ...]] = (
         "q",
@@ -468,7 +486,7 @@ class BeamBatch:
         self.theta_ddot[i] = theta_ddot0
         self.accel[i] = accel0
         sel = np.array([i])
-        self._outputs(g, sel, self.idx[sel], self.q[sel], self.qdot[sel])
+        self._outputs(self.steppers[g], sel, self.idx[sel], self.q[sel], self.qdot[sel])
 
     def finish_reset(self) -> None:
         self._regroup()
@@ -615,31 +633,36 @@ class BeamBatch:
                 stale &= active
             for i in np.flatnonzero(stale):
                 self._fill_chunk(int(i), int(steps[i] // CHUNK_STEPS))
-        if active is None:
-            groups = self._groups
-            self.x0_command = command
+        # (stepper, beams, row offsets): one entry per payload group, or one for all on the stack
+        groups: list[tuple[TabulatedStepper, NDArray[np.int64], NDArray[np.int64] | int]]
+        if self._stack is not None:
+            sel_all = self._all if active is None else np.flatnonzero(active)
+            groups = [(self._stack, sel_all, self._stack.row_offset[self.group[sel_all]])]
+        elif active is None:
+            groups = [(self.steppers[g], sel, 0) for g, sel in self._groups]
         else:
-            groups = [(g, sel[active[sel]]) for g, sel in self._groups]
-            groups = [(g, sel) for g, sel in groups if sel.size]
-            self.x0_command = np.where(active, command, self.x0_command)
+            groups = [(self.steppers[g], sel[active[sel]], 0) for g, sel in self._groups]
+            groups = [e for e in groups if e[1].size]
+        self.x0_command = command if active is None else np.where(active, command, self.x0_command)
         x, v, targets, x0_dot_sub, x0_ddot_sub = self._actuator_path(command)
         whole = active is None and len(groups) == 1
         need_thd = self._need_theta_dot
-        for g, sel in groups:
-            st = self.steppers[g]
+        for st, sel, rows in groups:
             if whole:
-                q, qdot, idx, tg = self.q, self.qdot, self.idx, targets
+                q, qdot, idx, tg = self.q, self.qdot, self.idx + rows, targets + rows
                 xd = x0_dot_sub
                 xdd = x0_ddot_sub
             else:
-                q, qdot, idx, tg = self.q[sel], self.qdot[sel], self.idx[sel], targets[:, sel]
+                q, qdot, idx, tg = self.q[sel], self.qdot[sel], self.idx[sel] + rows, targets[:, sel] + rows
                 xd = None if x0_dot_sub is None else x0_dot_sub[:, sel]
                 xdd = None if x0_ddot_sub is None else x0_ddot_sub[:, sel]
             proj = None
             for j in range(ns):
                 tgt = tg[j]
                 if (idx[0] != tgt[0]) if self.n == 1 else (idx != tgt).any():
-                    q, qdot, de = st.move(idx, tgt, q, qdot)
+                    # before the first substep the energy is the one the last step reported
+                    e0 = None if j else (self.energy if whole else self.energy[sel])
+                    q, qdot, de = st.move(idx, tgt, q, qdot, e0)
                     proj = de if proj is None else proj + de
                     idx = tgt
                 if uniform:
@@ -667,15 +690,15 @@ class BeamBatch:
             # the loads at the step's end: the last node of the last substep
             accel_end, theta_ddot_end = acc[:, -1].copy(), thdd[:, -1].copy()
             if whole:
-                self.q, self.qdot, self.idx = q, qdot, idx
+                self.q, self.qdot, self.idx = q, qdot, idx - rows
                 self.projection_energy = np.zeros(self.n) if proj is None else proj
                 self.accel, self.theta_ddot = accel_end, theta_ddot_end
-                self._outputs(g, None, idx, q, qdot)
+                self._outputs(st, None, idx, q, qdot)
             else:
-                self.q[sel], self.qdot[sel], self.idx[sel] = q, qdot, idx
+                self.q[sel], self.qdot[sel], self.idx[sel] = q, qdot, idx - rows
                 self.projection_energy[sel] = 0.0 if proj is None else proj
                 self.accel[sel], self.theta_ddot[sel] = accel_end, theta_ddot_end
-                self._outputs(g, sel, idx, q, qdot)
+                self._outputs(st, sel, idx, q, qdot)
         arm = self.end_arm[:, k].copy() if uniform else self.end_arm[np.arange(self.n), offset]
         d = (x - self.x0) * self._inv_range
         if active is None:
@@ -699,7 +722,7 @@ class BeamBatch:
         gives the same numbers (the vector-vs-single test checks it) in fewer numpy calls.
         """
         c = self.cfg
-        ns, h, inv_h = c.n_substeps, c.h, self._inv_h
+        ns, h, inv_h, nm = c.n_substeps, c.h, self._inv_h, c.n_modes
         s0 = int(self.steps[0])
         k = s0 % CHUNK_STEPS
         if k == 0 and s0 and self.chunk[0] != s0 // CHUNK_STEPS:
@@ -722,21 +745,27 @@ class BeamBatch:
             target = int((0.5 * (x + x_new) - self._grid0) * self._inv_spacing + 0.5)
             if target != i_now:
                 tgt = np.array([target])
-                q, qdot, de = st.move(idx, tgt, q, qdot)
+                # before the first substep the energy is the one the last step reported
+                q, qdot, de = st.move(idx, tgt, q, qdot, self.energy if j == 0 else None)
                 proj = proj + float(de[0])
                 idx, i_now = tgt, target
             m = k * ns + j
             acc, thdd = self.accel_nodes[:, m], self.theta_ddot_nodes[:, m]
             thd = self.theta_dot_nodes[:, m] if self._need_theta_dot else None  # type: ignore[index]
-            xd = np.array([(x_new - x) * inv_h]) if self._need_x0_dot else None
-            xdd = np.array([(v_new - v) * inv_h]) if self._need_x0_ddot else None
-            q, qdot = st.advance(idx, q, qdot, acc, thdd, thd, x0_dot=xd, x0_ddot=xdd)
+            if self._one_fast:
+                thd0 = None if thd is None else thd[0]
+                z = st.advance_one(i_now, q[0], qdot[0], acc[0], thdd[0], thd0, (x_new - x) * inv_h)
+                q, qdot = z[None, :nm], z[None, nm:]
+            else:
+                xd = np.array([(x_new - x) * inv_h]) if self._need_x0_dot else None
+                xdd = np.array([(v_new - v) * inv_h]) if self._need_x0_ddot else None
+                q, qdot = st.advance(idx, q, qdot, acc, thdd, thd, x0_dot=xd, x0_ddot=xdd)
             x, v = x_new, v_new
         self.q, self.qdot, self.idx = q, qdot, idx
         self.projection_energy[0] = proj
         self.accel[0] = acc[0, -1]
         self.theta_ddot[0] = thdd[0, -1]
-        self._outputs(g, None, idx, q, qdot)
+        self._outputs(st, None, idx, q, qdot)
         self.arm[0] = self.end_arm[0, k]
         d = (x - x_start) * self._inv_range
         self.effort[0] = d * d
@@ -748,9 +777,9 @@ class BeamBatch:
             raise RuntimeError("the beam state became non-finite; this is a bug (please report it)")
 
     def _outputs(
-        self, g: int, sel: NDArray[np.int64] | None, idx: NDArray, q: NDArray, qdot: NDArray
+        self, st: TabulatedStepper, sel: NDArray[np.int64] | None, idx: NDArray, q: NDArray, qdot: NDArray
     ) -> None:
-        st = self.steppers[g]
+        """Tip deflection, tip velocity and energy of beams sel (None: all) from their state on st."""
         if sel is None:  # every beam
             self.tip, self.tip_velocity, self.energy = st.outputs(idx, q, qdot, self.accel, self.theta_ddot)
             return
@@ -778,25 +807,22 @@ class BeamBatch:
         """(N, d) float32 observations (see the env docstrings for the table)."""
         c = self.cfg
         if self.n == 1 and not c.observe_modes:
-            arm = self.arm[0]
-            obs = np.array(
-                [
-                    [
-                        self.tip[0],
-                        self.tip_velocity[0],
-                        self.x0[0],
-                        self.x0_dot[0],
-                        arm[2],
-                        arm[3],
-                        arm[1],
-                        self.theta_ddot[0],
-                        self.steps[0],
-                    ]
-                ],
-                dtype=np.float64,
+            # Python floats, the same IEEE operations in the same order as the array path below
+            arm = self.arm
+            raw = (
+                self.tip.item(0),
+                self.tip_velocity.item(0),
+                self.x0.item(0),
+                self.x0_dot.item(0),
+                arm.item(0, 2),
+                arm.item(0, 3),
+                arm.item(0, 1),
+                self.theta_ddot.item(0),
+                float(self.steps.item(0)),
             )
-        else:
-            obs = self._raw_observation()
+            terms = zip(raw, *self._obs_terms, strict=True)
+            return np.array([[max(min(r * a + b, hi), lo) for r, a, b, lo, hi in terms]], dtype=np.float32)
+        obs = self._raw_observation()
         obs *= self._obs_scale
         obs += self._obs_offset
         np.minimum(obs, self._obs_high, out=obs)

@@ -29,7 +29,7 @@ from .model import PhysicsOptions
 from .modes import compute_modes, mass_inner_product, static_deflection_parts, validate_x0, x0_limits
 from .params import BeamParams
 
-__all__ = ["ModeTable", "TabulatedStepper", "TABLE_VERSION", "cache_dir"]
+__all__ = ["ModeTable", "StackedStepper", "TabulatedStepper", "TABLE_VERSION", "cache_dir"]
 
 TABLE_VERSION = 1
 RENDER_POINTS = 41
@@ -255,19 +255,22 @@ class TabulatedStepper:
             raise ValueError("options coriolis and moving_mass apply to kind='mass' only")
         self.nodes = modal_step.lobatto_nodes()
         phi, g = table.step_matrices(self.h)
-        # One substep as two matrix products per beam: z' = A z + B loads, with z = [q, qdot] and
-        # loads = [accel(nodes), theta_ddot(nodes)] flattened (the force -gamma @ loads folded in).
+        # One substep as one matrix product per beam: z' = M w with z = [q, qdot] and
+        # w = [q, qdot, accel(nodes), theta_ddot(nodes)] (and theta_dot(nodes) x0_dot with the
+        # Coriolis option), M = [A | B | 2 B_c]: A the free propagation, B the forces -gamma @ loads
+        # folded into the load integrals, B_c the same for the block's load 2 theta_dot x0_dot.
         n, g_pts = table.n_modes, table.x0.size
         a = np.zeros((g_pts, 2 * n, 2 * n))
         k = np.arange(n)
         for r in range(2):
             for c in range(2):
                 a[:, r * n + k, c * n + k] = phi[:, :, r, c]
-        self._a = a
         # B[(r, k), (c, j)] = -g[k, r, j] gamma[k, c]
-        b = -np.einsum("gkrj,gkc->grkcj", g, table.gamma)
-        self._b = b.reshape(g_pts, 2 * n, -1)
-        self._bc = -np.einsum("gkrj,gk->grkj", g, table.block_gamma).reshape(g_pts, 2 * n, -1)
+        b = -np.einsum("gkrj,gkc->grkcj", g, table.gamma).reshape(g_pts, 2 * n, -1)
+        blocks = [a, b]
+        if self.options.coriolis:  # 2 B_c: the factor 2 is exact in floating point
+            blocks.append(-2.0 * np.einsum("gkrj,gk->grkj", g, table.block_gamma).reshape(g_pts, 2 * n, -1))
+        self._m = np.ascontiguousarray(np.concatenate(blocks, axis=2))
         # jump[k][i]: the product of the k neighbouring projections from grid point i to i + k
         # (up) and from i + k to i (down), so a move of up to MAX_JUMP cells is one product
         jump_up = [np.zeros((0, n, n)), table.p_up]
@@ -296,17 +299,20 @@ class TabulatedStepper:
         target: NDArray[np.int64],
         q: NDArray[np.float64],
         qdot: NDArray[np.float64],
+        energy: NDArray[np.float64] | None = None,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """Project each state from grid point idx to target through every cell in between.
 
         The projections between neighbouring cells are applied in order (up to ``MAX_JUMP`` of them
-        as one precomputed product). Returns the projected q, qdot and the energy change (N,), J.
+        as one precomputed product). ``energy`` (N,) is the states' :meth:`energy` before the move
+        if the caller has it (it is computed otherwise). Returns the projected q, qdot and the
+        energy change (N,), J.
         """
         if len(idx) == 1:  # one beam: the same products, with plain integers for the bookkeeping
             i, j = int(idx[0]), int(target[0])
             if i == j:
                 return q, qdot, np.zeros(1)
-            e0 = self.energy(idx, q, qdot)
+            e0 = self.energy(idx, q, qdot) if energy is None else energy
             z = np.stack([q, qdot], axis=2)[0]
             kmax = self._kmax
             while i != j:
@@ -319,7 +325,7 @@ class TabulatedStepper:
         target = np.asarray(target, dtype=np.int64)
         if np.array_equal(idx, target):
             return q, qdot, np.zeros(idx.shape[0])
-        e0 = self.energy(idx, q, qdot)
+        e0 = self.energy(idx, q, qdot) if energy is None else energy
         z = np.stack([q, qdot], axis=2)  # (N, n, 2)
         cur = idx.copy()
         kmax = self._kmax
@@ -356,35 +362,33 @@ class TabulatedStepper:
         """
         t = self.table
         opts = self.options
-        if not (opts.centrifugal or opts.moving_mass) and q.shape[0] == 1:
-            n = q.shape[1]
-            i = int(idx[0])
-            z = self._a[i] @ np.concatenate((q[0], qdot[0])) + self._b[i] @ np.concatenate(
-                (accel_nodes[0], theta_ddot_nodes[0])
-            )
-            if opts.coriolis:
-                if theta_dot_nodes is None or x0_dot is None:
-                    raise ValueError("the coriolis option needs theta_dot_nodes and x0_dot")
-                z = z + self._bc[i] @ (2.0 * theta_dot_nodes[0] * np.asarray(x0_dot)[0])
-            return z[None, :n], z[None, n:]
+        if opts.coriolis and (theta_dot_nodes is None or x0_dot is None):
+            raise ValueError("the coriolis option needs theta_dot_nodes and x0_dot")
         if not (opts.centrifugal or opts.moving_mass):
             n = q.shape[1]
-            z = np.concatenate([q, qdot], axis=1)[:, :, None]
-            loads = np.concatenate([accel_nodes, theta_ddot_nodes], axis=1)[:, :, None]
-            z = self._a[idx] @ z + self._b[idx] @ loads
+            if q.shape[0] == 1:
+                xd = float(np.asarray(x0_dot).reshape(-1)[0]) if opts.coriolis else 0.0
+                z = self.advance_one(
+                    int(idx[0]),
+                    q[0],
+                    qdot[0],
+                    accel_nodes[0],
+                    theta_ddot_nodes[0],
+                    None if theta_dot_nodes is None else theta_dot_nodes[0],
+                    xd,
+                )
+                return z[None, :n], z[None, n:]
+            parts = [q, qdot, accel_nodes, theta_ddot_nodes]
             if opts.coriolis:
-                if theta_dot_nodes is None or x0_dot is None:
-                    raise ValueError("the coriolis option needs theta_dot_nodes and x0_dot")
-                z = z + self._bc[idx] @ (2.0 * theta_dot_nodes * np.asarray(x0_dot)[:, None])[:, :, None]
-            return z[:, :n, 0], z[:, n:, 0]
+                parts.append(theta_dot_nodes * np.asarray(x0_dot)[:, None])  # type: ignore[operator]
+            z = (self._m[idx] @ np.concatenate(parts, axis=1)[:, :, None])[:, :, 0]
+            return z[:, :n], z[:, n:]
         gamma = t.gamma[idx]  # (N, n, 2)
         force = -(
             gamma[:, :, 0, None] * accel_nodes[:, None, :]
             + gamma[:, :, 1, None] * theta_ddot_nodes[:, None, :]
         )
         if opts.coriolis:
-            if theta_dot_nodes is None or x0_dot is None:
-                raise ValueError("the coriolis option needs theta_dot_nodes and x0_dot")
             force = (
                 force
                 - t.block_gamma[idx][:, :, None]
@@ -419,6 +423,29 @@ class TabulatedStepper:
                 phi, g = modal_step.oscillator_step(w, zeta * omega / w, self.h)
                 q_out[b], v_out[b] = modal_step.propagate(q[b], qdot[b], phi, g, force[b])
         return q_out, v_out
+
+    def advance_one(
+        self,
+        i: int,
+        q: NDArray[np.float64],
+        qdot: NDArray[np.float64],
+        accel_nodes: NDArray[np.float64],
+        theta_ddot_nodes: NDArray[np.float64],
+        theta_dot_nodes: NDArray[np.float64] | None = None,
+        x0_dot: float = 0.0,
+    ) -> NDArray[np.float64]:
+        """:meth:`advance` of one beam at grid point i (no centrifugal or moving-mass option).
+
+        Takes q, qdot (n,), the loads (p + 1,) and x0_dot (a float); returns ``[q, qdot]`` (2n,)
+        after the substep, the same numbers :meth:`advance` gives.
+        """
+        if self.options.coriolis:
+            if theta_dot_nodes is None:
+                raise ValueError("the coriolis option needs theta_dot_nodes")
+            w = np.concatenate((q, qdot, accel_nodes, theta_ddot_nodes, theta_dot_nodes * x0_dot))
+        else:
+            w = np.concatenate((q, qdot, accel_nodes, theta_ddot_nodes))
+        return self._m[i] @ w
 
     # ------------------------------------------------------------------ outputs
     def tip_deflection(
@@ -501,3 +528,69 @@ class TabulatedStepper:
             for i in idx
         ]
         return np.stack([s.q for s in states]), np.stack([s.qdot for s in states])
+
+
+@dataclass(frozen=True)
+class _StackedRows:
+    """The table rows a :class:`StackedStepper` reads, stacked: row ``g * G + i`` is grid point i of
+    stepper g."""
+
+    omega: NDArray[np.float64]
+    tip: NDArray[np.float64]
+    residual: NDArray[np.float64]
+
+
+class StackedStepper(TabulatedStepper):
+    """Several steppers on one grid (one per payload) as one, so a batch of mixed payloads is one gather.
+
+    Beam b at grid point i of stepper g uses row ``g * G + i`` (G grid points): pass
+    ``idx + row_offset[g]`` wherever a :class:`TabulatedStepper` method takes ``idx``. The arrays
+    are the steppers' own, concatenated, and the methods are :class:`TabulatedStepper`'s, so every
+    beam gets the numbers its own stepper gives, bit for bit. Only the paths without the centrifugal
+    and moving-mass options (whose step matrices are rebuilt per beam) are supported, and only
+    :meth:`move`, :meth:`advance`, :meth:`outputs` and :meth:`energy`.
+
+    Args:
+        steppers: two or more steppers with the same grid, number of modes, h and options.
+
+    Attributes:
+        row_offset: (S,) first row of each stepper.
+    """
+
+    def __init__(self, steppers: list[TabulatedStepper] | tuple[TabulatedStepper, ...]) -> None:  # noqa: D107
+        steppers = list(steppers)
+        if len(steppers) < 2:
+            raise ValueError(f"StackedStepper needs at least 2 steppers, got {len(steppers)}")
+        first = steppers[0]
+        for s in steppers[1:]:
+            if (
+                s.table.x0.shape != first.table.x0.shape
+                or not np.array_equal(s.table.x0, first.table.x0)
+                or s.table.n_modes != first.table.n_modes
+                or s.h != first.h
+                or s.options != first.options
+                or s._kmax != first._kmax
+            ):
+                raise ValueError("StackedStepper needs steppers with one grid, n_modes, h and options")
+        if first.options.centrifugal or first.options.moving_mass:
+            raise ValueError("StackedStepper does not support the centrifugal or moving-mass options")
+        g_pts = first.table.x0.size
+        self.steppers = tuple(steppers)
+        self.h, self.options, self.nodes, self._kmax = first.h, first.options, first.nodes, first._kmax
+        self.row_offset = np.arange(len(steppers), dtype=np.int64) * g_pts
+        self.table = _StackedRows(  # type: ignore[assignment]
+            omega=np.concatenate([s.table.omega for s in steppers]),
+            tip=np.concatenate([s.table.tip for s in steppers]),
+            residual=np.concatenate([s.table.residual for s in steppers]),
+        )
+        self._m = np.concatenate([s._m for s in steppers])
+        # jumps[kmax + k, g * G + i]: stepper g's move from i to i + k (garbage where i + k leaves
+        # stepper g's grid, which a move inside the grid never reads)
+        self._jumps = np.concatenate([s._jumps for s in steppers], axis=1)
+        self._block_first = self._block_second = None
+
+    def deflection_curve(self, *args, **kwargs):  # noqa: D102
+        raise NotImplementedError("use the stepper of the beam's own payload (StackedStepper.steppers)")
+
+    def initial_modal_state(self, *args, **kwargs):  # noqa: D102
+        raise NotImplementedError("use the stepper of the beam's own payload (StackedStepper.steppers)")

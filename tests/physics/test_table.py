@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from beam_env.physics import BeamModel, BeamParams, Excitation
-from beam_env.physics.table import ModeTable, TabulatedStepper
+from beam_env.physics import BeamModel, BeamParams, Excitation, PhysicsOptions
+from beam_env.physics.table import ModeTable, StackedStepper, TabulatedStepper
 
 P = BeamParams.paper()
 
@@ -63,6 +63,47 @@ def test_batched_stepping_equals_single_beams(table):
         np.testing.assert_array_equal(qs[0], qb[b])
         np.testing.assert_array_equal(vs[0], vb[b])
         assert es[0] == eb[b]
+
+
+def test_stacked_steppers_give_each_stepper_s_numbers(table):
+    """Mixed payloads on the stacked steppers: bit for bit what each beam's own stepper gives."""
+    other = ModeTable.build(P.replace(tip_mass=0.5), table.kind, (0.2, 0.8), n_modes=6, n_grid=121)
+    options = PhysicsOptions(coriolis=table.kind == "mass")
+    steppers = [TabulatedStepper(t, 0.005, options) for t in (table, other)]
+    stack = StackedStepper(steppers)
+    rng = np.random.default_rng(3)
+    n = 6
+    group = np.array([0, 1, 1, 0, 1, 0])
+    idx = rng.integers(20, 100, n)
+    target = idx + rng.integers(-12, 13, n)
+    q, v = rng.normal(size=(n, 6)) * 1e-4, rng.normal(size=(n, 6)) * 1e-2
+    acc, tdd, thd = rng.normal(size=(n, 5)), rng.normal(size=(n, 5)), rng.normal(size=(n, 5))
+    xd = rng.normal(size=n)
+    rows = stack.row_offset[group]
+    qb, vb, eb = stack.move(idx + rows, target + rows, q, v)
+    qb, vb = stack.advance(target + rows, qb, vb, acc, tdd, thd, x0_dot=xd)
+    yb = stack.outputs(target + rows, qb, vb, acc[:, -1], tdd[:, -1])
+    for g, st in enumerate(steppers):
+        s = np.flatnonzero(group == g)
+        qs, vs, es = st.move(idx[s], target[s], q[s], v[s])
+        qs, vs = st.advance(target[s], qs, vs, acc[s], tdd[s], thd[s], x0_dot=xd[s])
+        ys = st.outputs(target[s], qs, vs, acc[s, -1], tdd[s, -1])
+        np.testing.assert_array_equal(qb[s], qs)
+        np.testing.assert_array_equal(vb[s], vs)
+        np.testing.assert_array_equal(eb[s], es)
+        for a, b in zip(yb, ys, strict=True):
+            np.testing.assert_array_equal(a[s], b)
+
+
+def test_stacked_stepper_refuses_what_it_cannot_stack(table):
+    st = TabulatedStepper(table, 0.005)
+    with pytest.raises(ValueError, match="at least 2"):
+        StackedStepper([st])
+    with pytest.raises(ValueError, match="one grid"):
+        StackedStepper([st, TabulatedStepper(table, 0.0025)])
+    with pytest.raises(ValueError, match="centrifugal"):
+        slow = TabulatedStepper(table, 0.005, PhysicsOptions(centrifugal=True))
+        StackedStepper([slow, slow])
 
 
 def test_long_moves_follow_every_cell(table):
