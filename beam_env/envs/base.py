@@ -21,7 +21,8 @@ One control step of length ``dt`` (see :class:`BeamEnv` for the reasons behind t
 4. the outputs (tip deflection with the static correction, energy) are taken at the step's end.
 
 The maneuver does not depend on the actions, so the loads at every node time are computed ahead,
-``CHUNK_STEPS`` control steps at a time, from the episode's arm motion.
+a chunk of control steps at a time (the whole episode when it is at most ``CHUNK_STEPS`` long),
+from the episode's arm motion.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from beam_env.physics import BeamParams, PhysicsOptions
+from beam_env.physics.linkage import ArmState
 from beam_env.physics.modes import x0_limits
 from beam_env.physics.params import STANDARD_GRAVITY
 from beam_env.physics.table import ModeTable, StackedStepper, TabulatedStepper
@@ -55,8 +57,9 @@ __all__ = [
     "build_table",
 ]
 
-CHUNK_STEPS = 200
-"""Control steps whose loads are computed at once (per beam)."""
+CHUNK_STEPS = 500
+"""The most control steps whose loads are computed at once (per beam); a chunk is
+``min(episode steps, CHUNK_STEPS)`` long, so the default episodes (400 steps) need one."""
 
 OBS_BOUND = 1.0e4
 """Finite bound of the observation entries that have no natural bound (they are clipped there)."""
@@ -278,6 +281,7 @@ class BeamBatch:
         self.cfg = c = config
         self.n = n
         self.payloads = c.scenario.payload_set(c.params)
+        self._payload_masses = np.array(self.payloads, dtype=np.float64)
         self._params = [c.params.replace(tip_mass=m) for m in self.payloads]
         self._keys = [(p, c.kind, c.x0_bounds, c.n_modes, c.n_grid) for p in self._params]
         self.tables = [build_table(*k) for k in self._keys]
@@ -350,12 +354,18 @@ class BeamBatch:
         self.steps = np.zeros(n, dtype=np.int64)
         self.group = np.zeros(n, dtype=np.int64)
         self.episodes: list[Episode | None] = [None] * n
-        ks = CHUNK_STEPS * c.n_substeps
+        self.chunk_steps = cs = min(c.n_steps, CHUNK_STEPS)
+        ks = cs * c.n_substeps
+        # a chunk's loads are evaluated at its ks p + 1 distinct node times (see _fill_chunk):
+        # node j of substep k is time k p + j, the end of control step k the time (k + 1) ns p
+        p = self.n_nodes - 1
+        self._node_index = np.arange(ks)[:, None] * p + np.arange(p + 1)[None, :]
+        self._step_end_index = np.arange(1, cs + 1) * (c.n_substeps * p)
         self.chunk = np.zeros(n, dtype=np.int64)  # which chunk the load arrays hold
         self.accel_nodes = np.zeros((n, ks, self.n_nodes))
         self.theta_ddot_nodes = np.zeros((n, ks, self.n_nodes))
         self.theta_dot_nodes = np.zeros((n, ks, self.n_nodes)) if self._need_theta_dot else None
-        self.end_arm = np.zeros((n, CHUNK_STEPS, 4))  # theta, theta_dot, cos, sin at step ends
+        self.end_arm = np.zeros((n, cs, 4))  # theta, theta_dot, cos, sin at step ends
         # outputs at the current time
         self.tip = np.zeros(n)
         self.tip_velocity = np.zeros(n)
@@ -393,35 +403,41 @@ class BeamBatch:
     )
 
     # ------------------------------------------------------------------ loads
-    def _fill_chunk(self, i: int, chunk: int) -> None:
-        """Loads of beam i at every node time of control steps [chunk K, (chunk + 1) K)."""
+    def _fill_chunk(self, i: int, chunk: int) -> ArmState:
+        """Loads of beam i at every node time of control steps [chunk K, (chunk + 1) K).
+
+        Consecutive substeps share a node time (the last node of one is the first of the next), so
+        the arm is evaluated once per distinct time. Returns its state there (arrays (K ns p + 1,),
+        K ns substeps of p + 1 nodes; the first is the chunk's start).
+        """
         c = self.cfg
-        ks = CHUNK_STEPS * c.n_substeps
+        ks = self.chunk_steps * c.n_substeps
+        p = self.n_nodes - 1
         m = np.arange(chunk * ks, (chunk + 1) * ks, dtype=np.float64)
         times = (m[:, None] + self.nodes[None, :]) * c.h
+        distinct = np.append(times[:, :p].ravel(), times[-1, p])
         arm = self.episodes[i].arm  # type: ignore[union-attr]
-        s = arm.state(times)
-        last = np.arange(c.n_substeps - 1, ks, c.n_substeps)
-        theta_end = s.theta[last, -1]
+        s = arm.state(distinct)
+        nodes, ends = self._node_index, self._step_end_index
+        theta_end = s.theta[ends]
         values = {
-            "accel_nodes": c.params.gravity * np.cos(s.theta) + s.a_B_t,
-            "theta_ddot_nodes": s.theta_ddot,
-            "theta_dot_nodes": s.theta_dot if self.theta_dot_nodes is not None else None,
-            "end_arm": np.stack(
-                [theta_end, s.theta_dot[last, -1], np.cos(theta_end), np.sin(theta_end)], axis=1
-            ),
+            "accel_nodes": (c.params.gravity * np.cos(s.theta) + s.a_B_t)[nodes],
+            "theta_ddot_nodes": s.theta_ddot[nodes],
+            "theta_dot_nodes": s.theta_dot[nodes] if self.theta_dot_nodes is not None else None,
+            "end_arm": np.stack([theta_end, s.theta_dot[ends], np.cos(theta_end), np.sin(theta_end)], axis=1),
         }
         for name, value in values.items():
             if value is None:
                 continue
             if self.n == 1:
-                # copy on write: fresh read-only arrays, so saved states share the old ones
-                fresh = np.array(value[None], dtype=np.float64)
+                # copy on write: fresh read-only arrays (each value is new); saved states share the old
+                fresh = value[None]
                 fresh.setflags(write=False)
                 setattr(self, name, fresh)
             else:
                 getattr(self, name)[i] = value
         self.chunk[i] = chunk
+        return s
 
     def _regroup(self) -> None:
         self._groups = [(g, np.flatnonzero(self.group == g)) for g in range(len(self.payloads))]
@@ -465,7 +481,7 @@ class BeamBatch:
         self.effort[i] = 0.0
         idx = int(self.grid_index(np.array([x0]))[0])
         self.idx[i] = idx
-        self._fill_chunk(i, 0)
+        arm0 = self._fill_chunk(i, 0)  # its first node is t = 0
         g = ep.payload_index
         table = self.tables[g]
         accel0 = float(self.accel_nodes[i, 0, 0])
@@ -481,8 +497,8 @@ class BeamBatch:
         else:
             self.q[i] = 0.0
             self.qdot[i] = 0.0
-        s0 = ep.arm.state(np.zeros(1))
-        self.arm[i] = (s0.theta[0], s0.theta_dot[0], np.cos(s0.theta)[0], np.sin(s0.theta)[0])
+        theta0 = arm0.theta[:1]
+        self.arm[i] = (theta0[0], arm0.theta_dot[0], np.cos(theta0)[0], np.sin(theta0)[0])
         self.theta_ddot[i] = theta_ddot0
         self.accel[i] = accel0
         sel = np.array([i])
@@ -612,7 +628,7 @@ class BeamBatch:
 
         ``active`` (N,) bool selects the beams to step (None: all); the others are left as they are.
         """
-        ns = self.cfg.n_substeps
+        ns, cs = self.cfg.n_substeps, self.chunk_steps
         if active is not None and active.all():
             active = None
         if self.n == 1 and active is None:
@@ -622,17 +638,17 @@ class BeamBatch:
         s0 = int(steps[0])
         uniform = active is None and (self.n == 1 or bool((steps == s0).all()))  # all at one step
         if uniform:
-            k = s0 % CHUNK_STEPS
-            if k == 0 and s0 and (self.chunk != s0 // CHUNK_STEPS).any():
-                for i in np.flatnonzero(self.chunk != s0 // CHUNK_STEPS):
-                    self._fill_chunk(int(i), s0 // CHUNK_STEPS)
+            k = s0 % cs
+            if k == 0 and s0 and (self.chunk != s0 // cs).any():
+                for i in np.flatnonzero(self.chunk != s0 // cs):
+                    self._fill_chunk(int(i), s0 // cs)
         else:
-            offset = steps % CHUNK_STEPS
-            stale = steps // CHUNK_STEPS != self.chunk
+            offset = steps % cs
+            stale = steps // cs != self.chunk
             if active is not None:
                 stale &= active
             for i in np.flatnonzero(stale):
-                self._fill_chunk(int(i), int(steps[i] // CHUNK_STEPS))
+                self._fill_chunk(int(i), int(steps[i] // cs))
         # (stepper, beams, row offsets): one entry per payload group, or one for all on the stack
         groups: list[tuple[TabulatedStepper, NDArray[np.int64], NDArray[np.int64] | int]]
         if self._stack is not None:
@@ -722,11 +738,11 @@ class BeamBatch:
         gives the same numbers (the vector-vs-single test checks it) in fewer numpy calls.
         """
         c = self.cfg
-        ns, h, inv_h, nm = c.n_substeps, c.h, self._inv_h, c.n_modes
+        ns, h, inv_h, nm, cs = c.n_substeps, c.h, self._inv_h, c.n_modes, self.chunk_steps
         s0 = int(self.steps[0])
-        k = s0 % CHUNK_STEPS
-        if k == 0 and s0 and self.chunk[0] != s0 // CHUNK_STEPS:
-            self._fill_chunk(0, s0 // CHUNK_STEPS)
+        k = s0 % cs
+        if k == 0 and s0 and self.chunk[0] != s0 // cs:
+            self._fill_chunk(0, s0 // cs)
         g = int(self.group[0])
         st = self.steppers[g]
         x_start = x = float(self.x0[0])
@@ -866,7 +882,7 @@ class BeamBatch:
             "theta_ddot": self.theta_ddot.copy(),
             "energy": self.energy.copy(),
             "projection_energy": self.projection_energy.copy(),
-            "tip_mass": np.array([self.payloads[g] for g in self.group]),
+            "tip_mass": self._payload_masses[self.group],
         }
 
     def info(self, i: int) -> dict[str, float]:

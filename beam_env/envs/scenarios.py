@@ -317,6 +317,17 @@ class MoveSequence:
     def rate(self, t: ArrayLike) -> NDArray[np.float64]:
         return self._sum("rate", t)
 
+    def motion(self, t: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """``(angle, rate, accel)`` in one pass over the moves: the numbers of the three methods."""
+        angle = np.full(np.shape(t), self.moves[0].start)
+        rate = accel = None
+        for m in self.moves:
+            a, r, c = m.motion(t)
+            angle = angle + (a - m.start)
+            rate = r if rate is None else rate + r
+            accel = c if accel is None else accel + c
+        return angle, rate, accel  # type: ignore[return-value]
+
     def accel(self, t: ArrayLike) -> NDArray[np.float64]:
         return self._sum("accel", t)
 

@@ -463,6 +463,15 @@ class InputMotion(Protocol):
         ...
 
 
+def input_motion(motion: InputMotion, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(angle, rate, accel)`` of an input motion at ``t``: its ``motion(t)`` if it has one (one
+    pass, the same numbers), else the three methods."""
+    both = getattr(motion, "motion", None)
+    if both is not None:
+        return both(t)
+    return motion.angle(t), motion.rate(t), motion.accel(t)
+
+
 @dataclass(frozen=True)
 class LinearMotion:
     """Constant-rate motion ``q(t) = omega * (t + phase)``.
@@ -623,6 +632,17 @@ class PointToPointMotion:
         """``dq/dt``; exactly 0 outside ``(t_start, t_stop)``."""
         return self._derivative(t, 1, closed=False)
 
+    def motion(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(angle, rate, accel)`` at ``t`` in one pass: the numbers of the three methods."""
+        s = self._s(t)
+        clipped = np.clip(s, 0.0, 1.0)
+        inside = (s > 0.0) & (s < 1.0)
+        d = self.stop - self.start
+        angle = self.start + d * self._p(clipped, 0)
+        rate = np.where(inside, d / self.duration**1 * self._p(clipped, 1), 0.0)
+        accel = np.where(inside, d / self.duration**2 * self._p(clipped, 2), 0.0)
+        return angle, rate, accel
+
     def accel(self, t: ArrayLike) -> FloatArray:
         """``d^2q/dt^2``; exactly 0 outside ``(t_start, t_stop)``."""
         return self._derivative(t, 2, closed=False)
@@ -754,9 +774,8 @@ class ArmMotion:
         """
         if self.linkage is None or self.theta1_motion is None:
             raise ValueError("ArmMotion.linkage_kinematics needs a linkage (this is a direct ArmMotion)")
-        m1, m3 = self.theta1_motion, self.theta3_motion
         return self.linkage.kinematics(
-            m1.angle(t), m1.rate(t), m1.accel(t), m3.angle(t), m3.rate(t), m3.accel(t), branch=self.branch
+            *input_motion(self.theta1_motion, t), *input_motion(self.theta3_motion, t), branch=self.branch
         )
 
     def state(self, t: ArrayLike) -> ArmState:

@@ -10,6 +10,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from beam_env.envs.base import CHUNK_STEPS
 from beam_env.physics import PhysicsOptions
 
 
@@ -32,10 +33,12 @@ def test_reset_without_seed_continues_the_generator(env_id):
 
 @pytest.mark.parametrize("scenario", ["random-maneuver", "paper-fig7"])
 def test_get_state_set_state_round_trip(env_id, tools, scenario):
-    # horizon 1.5 s crosses a load-chunk boundary (200 steps); the reset inside exercises the rng
-    env = gym.make(env_id, scenario=scenario, horizon=1.5, render_mode="rgb_array").unwrapped
+    # horizon 2.75 s (550 steps) crosses a load-chunk boundary (CHUNK_STEPS = 500 steps) after the
+    # state is saved; the reset inside exercises the rng
+    assert CHUNK_STEPS == 500
+    env = gym.make(env_id, scenario=scenario, horizon=2.75, render_mode="rgb_array").unwrapped
     env.reset(seed=21)
-    warm = tools.random_actions(150, seed=1)
+    warm = tools.random_actions(450, seed=1)
     for a in warm:
         env.step(a)
     state = env.get_state()
@@ -51,7 +54,7 @@ def test_get_state_set_state_round_trip(env_id, tools, scenario):
     third = [env.render()] + [r[1:] for r in tools_steps(env, actions)]
     assert third[1:] == ref[1:]
     # a fresh env of the same keywords continues the same way from that state
-    other = gym.make(env_id, scenario=scenario, horizon=1.5, render_mode="rgb_array").unwrapped
+    other = gym.make(env_id, scenario=scenario, horizon=2.75, render_mode="rgb_array").unwrapped
     other.set_state(saved)
     assert [r[1:] for r in tools_steps(other, actions)] == ref[1:]
 
@@ -112,8 +115,8 @@ def test_vector_env_equals_single_envs(env_id, tools):
 
 
 def test_vector_env_equals_single_envs_long_episodes(env_id, tools):
-    # crosses a load-chunk boundary (200 steps) and runs paper maneuvers
-    _vector_vs_single(env_id, 3, 230, 3, tools, scenario="paper-fig5", horizon=2.0)
+    # crosses a load-chunk boundary (CHUNK_STEPS = 500 steps) and runs paper maneuvers
+    _vector_vs_single(env_id, 3, 530, 3, tools, scenario="paper-fig5", horizon=2.7)
 
 
 def test_vector_env_equals_single_envs_with_options(kind, env_id, tools):

@@ -11,7 +11,7 @@ import pytest
 
 from beam_env.envs import SCENARIOS, get_scenario
 from beam_env.envs.scenarios import reference_deflection
-from beam_env.physics import BeamParams
+from beam_env.physics import BeamParams, PhysicsOptions
 from beam_env.physics.modes import static_deflection_parts
 
 
@@ -134,3 +134,32 @@ def test_actuator_limits(env_id):
     assert max(np.abs(vs)) <= 0.5 + 1e-12
     assert xs[-1] == info["x0_command"] == pytest.approx(target, abs=1e-7) and vs[-1] == 0.0
     assert np.all(np.diff(xs) >= 0.0)  # no overshoot
+
+
+def test_loads_are_the_arm_motion_at_every_node_time(env_id):
+    """The chunk of loads (evaluated once per distinct node time) against the arm evaluated directly."""
+    two_moves = replace(get_scenario("random-maneuver"), name="two-moves", n_moves=2)
+    env = gym.make(
+        env_id, scenario=two_moves, n_substeps=2, options=PhysicsOptions(centrifugal=True)
+    ).unwrapped
+    env.reset(seed=3)
+    b, c = env._batch, env.config
+    arm = env.episode.arm
+    for t in (np.linspace(-0.5, 3.0, 97), np.zeros(1)):  # the moves' one-pass evaluation
+        for got, want in zip(
+            arm.theta1_motion.motion(t),
+            (arm.theta1_motion.angle(t), arm.theta1_motion.rate(t), arm.theta1_motion.accel(t)),
+            strict=True,
+        ):
+            np.testing.assert_array_equal(got, want)
+    ks = b.chunk_steps * c.n_substeps
+    times = (np.arange(ks)[:, None] + b.nodes[None, :]) * c.h
+    s = arm.state(times)
+    np.testing.assert_allclose(
+        b.accel_nodes[0], c.params.gravity * np.cos(s.theta) + s.a_B_t, rtol=1e-13, atol=1e-13
+    )
+    np.testing.assert_allclose(b.theta_ddot_nodes[0], s.theta_ddot, rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(b.theta_dot_nodes[0], s.theta_dot, rtol=1e-13, atol=1e-13)
+    ends = arm.state((np.arange(b.chunk_steps) + 1) * c.dt)
+    np.testing.assert_allclose(b.end_arm[0, :, 0], ends.theta, rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(b.end_arm[0, :, 1], ends.theta_dot, rtol=1e-13, atol=1e-13)

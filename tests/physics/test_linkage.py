@@ -384,6 +384,21 @@ def test_point_to_point_motion(profile, peak):
     np.testing.assert_allclose(m.jerk(t), _fd4(m.accel, t, h), rtol=0, atol=1e-7)
 
 
+@settings(max_examples=40, deadline=None)
+@given(
+    start=st.floats(-3.0, 3.0),
+    stop=st.floats(-3.0, 3.0),
+    duration=st.floats(0.05, 3.0),
+    t_start=st.floats(-1.0, 2.0),
+    profile=st.sampled_from(["quintic", "cycloidal"]),
+)
+def test_point_to_point_motion_in_one_pass_equals_the_three_methods(start, stop, duration, t_start, profile):
+    m = PointToPointMotion(start, stop, duration, t_start=t_start, profile=profile)
+    t = np.linspace(-1.5, 5.5, 301)
+    for got, want in zip(m.motion(t), (m.angle(t), m.rate(t), m.accel(t)), strict=True):
+        np.testing.assert_array_equal(got, want)
+
+
 def test_point_to_point_validation():
     with pytest.raises(ValueError, match=r"PointToPointMotion\.duration"):
         PointToPointMotion(0.0, 1.0, 0.0)
