@@ -3,15 +3,15 @@
 # Only keys the zoo understands: n_timesteps, n_envs, policy, normalize, policy_kwargs (and env_kwargs);
 # the rest go to stable_baselines3.PPO. These values produced the shipped agents (agents/pretrained/).
 beam_env/SlidingMassBeam-v0:
-  n_timesteps: 800000
+  n_timesteps: 2000000
   policy: MlpPolicy
   n_envs: 8
-  n_steps: 1024
+  n_steps: 2048
   batch_size: 512
   n_epochs: 10
-  gamma: 0.99
+  gamma: 0.995
   gae_lambda: 0.95
-  learning_rate: 0.001
+  learning_rate: 0.0005
   clip_range: 0.2
   ent_coef: 0.0
   vf_coef: 0.5

@@ -3,13 +3,13 @@
 # Only keys the zoo understands: n_timesteps, n_envs, policy, normalize, policy_kwargs (and env_kwargs);
 # the rest go to stable_baselines3.SAC. These values produced the shipped agents (agents/pretrained/).
 beam_env/SlidingMassBeam-v0:
-  n_timesteps: 100000
+  n_timesteps: 300000
   policy: MlpPolicy
   n_envs: 4
   learning_starts: 2000
   buffer_size: 200000
   batch_size: 256
-  gamma: 0.99
+  gamma: 0.995
   tau: 0.005
   learning_rate: 0.0003
   train_freq: 1

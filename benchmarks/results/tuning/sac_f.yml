@@ -1,0 +1,35 @@
+# SAC hyperparameters, rl-baselines3-zoo layout (top-level keys are env ids). Used by train.py
+# (`python train.py --algo sac`) and by the zoo (`python -m rl_zoo3.train --algo sac -conf configs/sac.yml`).
+# Only keys the zoo understands: n_timesteps, n_envs, policy, normalize, policy_kwargs (and env_kwargs);
+# the rest go to stable_baselines3.SAC. These values produced the shipped agents (agents/pretrained/).
+beam_env/SlidingMassBeam-v0:
+  n_timesteps: 300000
+  policy: MlpPolicy
+  n_envs: 4
+  learning_starts: 2000
+  buffer_size: 200000
+  batch_size: 256
+  gamma: 0.995
+  tau: 0.005
+  learning_rate: 0.0003
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  policy_kwargs: "dict(net_arch=[128, 128])"
+
+beam_env/MovableSupportBeam-v0:
+  n_timesteps: 100000
+  policy: MlpPolicy
+  n_envs: 4
+  learning_starts: 2000
+  buffer_size: 200000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.005
+  learning_rate: 0.0003
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  policy_kwargs: "dict(net_arch=[128, 128])"
