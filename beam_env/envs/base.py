@@ -631,6 +631,8 @@ class BeamBatch:
         ns, cs = self.cfg.n_substeps, self.chunk_steps
         if active is not None and active.all():
             active = None
+        if active is not None and not active.any():
+            return  # every beam is resetting this step (the vector env's autoreset)
         if self.n == 1 and active is None:
             self._step_one(float(command[0]))
             return
