@@ -939,7 +939,28 @@ class BeamBatch:
 
 
 # ---------------------------------------------------------------------- the single env
-class BeamEnv(gym.Env):
+class ConfigProperties:
+    """``dt``, ``x0_bounds`` and ``y_ref`` of an env's :class:`BeamConfig` (single and vector envs)."""
+
+    config: BeamConfig
+
+    @property
+    def dt(self) -> float:
+        """Control step, s."""
+        return self.config.dt
+
+    @property
+    def x0_bounds(self) -> tuple[float, float]:
+        """(low, high), m: the action range [-1, 1] is mapped linearly onto it."""
+        return self.config.x0_bounds
+
+    @property
+    def y_ref(self) -> float:
+        """Reference deflection of the reward and the observation, m."""
+        return self.config.y_ref
+
+
+class BeamEnv(ConfigProperties, gym.Env):
     """Shared single-environment base of :class:`MovableSupportBeamEnv` and :class:`SlidingMassBeamEnv`.
 
     See the subclasses' docstrings for the full description (spaces, reward, arguments).
@@ -1000,21 +1021,6 @@ class BeamEnv(gym.Env):
         self._renderer = None
 
     # ------------------------------------------------------------------ properties
-    @property
-    def dt(self) -> float:
-        """Control step, s."""
-        return self.config.dt
-
-    @property
-    def x0_bounds(self) -> tuple[float, float]:
-        """(low, high), m: the action range [-1, 1] is mapped linearly onto it."""
-        return self.config.x0_bounds
-
-    @property
-    def y_ref(self) -> float:
-        """Reference deflection of the reward and the observation, m."""
-        return self.config.y_ref
-
     @property
     def scenario(self) -> Scenario:
         return self.config.scenario

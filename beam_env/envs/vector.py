@@ -33,14 +33,14 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
-from .base import TRACE_LENGTH, BeamBatch, BeamConfig, _check_action
+from .base import TRACE_LENGTH, BeamBatch, BeamConfig, ConfigProperties, _check_action
 from .movable_support import MovableSupportBeamEnv
 from .sliding_mass import SlidingMassBeamEnv
 
 __all__ = ["BeamVectorEnv", "MovableSupportBeamVectorEnv", "SlidingMassBeamVectorEnv"]
 
 
-class BeamVectorEnv(VectorEnv):
+class BeamVectorEnv(ConfigProperties, VectorEnv):
     """N beams of one model as a Gymnasium vector env (see the module docstring)."""
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -76,21 +76,6 @@ class BeamVectorEnv(VectorEnv):
             [deque(maxlen=TRACE_LENGTH) for _ in range(self.num_envs)] if render_mode else None
         )
         self._renderer = None
-
-    # ------------------------------------------------------------------ properties
-    @property
-    def dt(self) -> float:
-        """Control step, s."""
-        return self.config.dt
-
-    @property
-    def x0_bounds(self) -> tuple[float, float]:
-        """(low, high), m: the action range [-1, 1] is mapped linearly onto it."""
-        return self.config.x0_bounds
-
-    @property
-    def y_ref(self) -> float:
-        return self.config.y_ref
 
     # ------------------------------------------------------------------ API
     def reset(
