@@ -9,7 +9,10 @@ Hyperparameters come from ``configs/{algo}.yml`` (or ``--config FILE``), keyed b
 rl-baselines3-zoo layout, so the same file works with ``python -m rl_zoo3.train -conf FILE``. Keys:
 ``n_timesteps``, ``n_envs``, ``policy``, ``normalize`` (bool, a dict or a zoo string such as
 ``"dict(norm_obs=True, norm_reward=False)"``), ``env_kwargs``, ``policy_kwargs`` (a dict or a zoo
-string), schedules ``"lin_<value>"``; every other key goes to the algorithm's constructor.
+string), schedules ``"lin_<value>"``, ``env_wrapper`` (zoo syntax; only
+``beam_env.envs.wrappers.ActionRepeat``, so that the agent can be replayed on the plain env: with it
+every agent step, and so ``n_timesteps``, ``--timesteps``, ``--eval-freq`` and ``--save-freq``,
+counts ``repeat`` env steps); every other key goes to the algorithm's constructor.
 
 Run directory (``--out DIR``, default ``runs/{algo}-{EnvName}-s{seed}-{date}-{time}``)::
 
@@ -77,7 +80,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from agents.sb3_policy import ModelFileError, env_name, load_model, load_sb3_policy
+from agents.sb3_policy import ModelFileError, action_repeat_of, env_name, load_model, load_sb3_policy
 
 ROOT = Path(__file__).resolve().parent
 CONFIG_DIR = ROOT / "configs"
@@ -92,10 +95,9 @@ TRAIN_SEED_STRIDE = 1_000
 MAX_SEED_BLOCK = 1_000  # n_envs, eval episodes and validation episodes are each at most this
 
 # zoo keys train.py handles itself (everything else goes to the algorithm's constructor)
-_OWN_KEYS = ("n_timesteps", "n_envs", "policy", "normalize", "env_kwargs", "policy_kwargs")
+_OWN_KEYS = ("n_timesteps", "n_envs", "policy", "normalize", "env_kwargs", "env_wrapper", "policy_kwargs")
 _UNSUPPORTED_KEYS = (
     "frame_stack",
-    "env_wrapper",
     "vec_env_wrapper",
     "callback",
     "monitor_kwargs",
@@ -250,6 +252,22 @@ def normalize_kwargs(hp: dict[str, Any]) -> dict[str, Any] | None:
     return kwargs
 
 
+def decision_repeat(hp: dict[str, Any]) -> int:
+    """Env steps per agent step: the ``repeat`` of the config's ActionRepeat ``env_wrapper`` (1 if none)."""
+    try:
+        return action_repeat_of(hp)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from exc
+
+
+def wrap_decisions(env: Any, hp: dict[str, Any]) -> Any:
+    """``env`` inside ActionRepeat when the config asks for it (after Monitor, as rl_zoo3 does)."""
+    from beam_env.envs.wrappers import ActionRepeat
+
+    repeat = decision_repeat(hp)
+    return ActionRepeat(env, repeat) if repeat > 1 else env
+
+
 def algo_kwargs(hp: dict[str, Any]) -> dict[str, Any]:
     """The constructor keywords of the algorithm (zoo semantics for schedules and policy_kwargs)."""
     from stable_baselines3.common.utils import LinearSchedule
@@ -281,7 +299,11 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--algo", choices=ALGOS, default=None, help="algorithm (default: ppo)")
     p.add_argument("--env", default=None, help=f"env id (default: {DEFAULT_ENV})")
     p.add_argument(
-        "--timesteps", type=int, default=None, help="total env steps (default: n_timesteps of the config)"
+        "--timesteps",
+        type=int,
+        default=None,
+        help="total agent steps (default: n_timesteps of the config); each is `repeat` env steps when "
+        "the config's env_wrapper is ActionRepeat, else one",
     )
     p.add_argument("--seed", type=int, default=None, help="run seed S >= 0 (default: 0)")
     p.add_argument("--n-envs", type=int, default=None, help="training envs (default: n_envs of the config)")
@@ -297,14 +319,14 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--eval-freq",
         type=int,
         default=None,
-        help="env steps between evaluations (default: n_timesteps / 20)",
+        help="agent steps between evaluations (default: n_timesteps / 20)",
     )
     p.add_argument("--eval-episodes", type=int, default=10, help="episodes per evaluation (default: 10)")
     p.add_argument(
         "--save-freq",
         type=int,
         default=None,
-        help="env steps between checkpoints (default: n_timesteps / 10)",
+        help="agent steps between checkpoints (default: n_timesteps / 10)",
     )
     p.add_argument(
         "--compare-episodes",
@@ -395,6 +417,7 @@ def new_config(args: argparse.Namespace) -> dict[str, Any]:
     _positive("--save-freq", save_freq)
     normalize_kwargs(hp)  # validate now
     algo_kwargs(hp)
+    decision_repeat(hp)
     return {
         "algo": algo,
         "env_id": env_id,
@@ -489,7 +512,7 @@ def make_train_env(cfg: dict[str, Any], run_dir: Path, append_monitor: bool) -> 
         def make() -> gym.Env:
             env = gym.make(cfg["env_id"], **env_kwargs)
             env = Monitor(env, str(run_dir / "monitor" / str(rank)), override_existing=not append_monitor)
-            return wrapper(env, train_seed(cfg["seed"], rank))
+            return wrapper(wrap_decisions(env, cfg["hyperparams"]), train_seed(cfg["seed"], rank))
 
         return make
 
@@ -502,7 +525,13 @@ def make_eval_env(cfg: dict[str, Any], n_envs: int, train_env: Any) -> Any:
     from stable_baselines3.common.vec_env import VecNormalize
 
     env_kwargs = dict(cfg["hyperparams"].get("env_kwargs") or {})
-    venv = make_vec_env(cfg["env_id"], n_envs=n_envs, seed=EVAL_SEED_BASE, env_kwargs=env_kwargs)
+    venv = make_vec_env(
+        cfg["env_id"],
+        n_envs=n_envs,
+        seed=EVAL_SEED_BASE,
+        env_kwargs=env_kwargs,
+        wrapper_class=lambda env: wrap_decisions(env, cfg["hyperparams"]),
+    )
     if isinstance(train_env, VecNormalize):
         venv = VecNormalize(
             venv,
@@ -762,8 +791,10 @@ def make_logger(run_dir: Path, segment: int) -> tuple[Any, list[str]]:
 
 
 # ---------------------------------------------------------------------- after training
-def plot_learning_curve(run_dir: Path, title: str, reference: dict[str, float] | None = None) -> Path | None:
-    """learning_curve.png: evaluation returns (mean and spread) and training returns against env steps."""
+def plot_learning_curve(
+    run_dir: Path, title: str, reference: dict[str, float] | None = None, repeat: int = 1
+) -> Path | None:
+    """learning_curve.png: evaluation and training returns against agent steps (``repeat`` env steps each)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -799,7 +830,7 @@ def plot_learning_curve(run_dir: Path, title: str, reference: dict[str, float] |
     if not ax.lines:
         plt.close(fig)
         return None
-    ax.set_xlabel("environment steps")
+    ax.set_xlabel("environment steps" if repeat == 1 else f"agent steps ({repeat} environment steps each)")
     ax.set_ylabel("episode return")
     ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
@@ -987,7 +1018,11 @@ def train(args: argparse.Namespace) -> int:
         return EXIT_INTERRUPTED
     if interrupt.stopped:
         checkpoint.save_now("interrupted")
-        plot_learning_curve(run_dir, f"{cfg['algo'].upper()} on {cfg['env_id']} (interrupted)")
+        plot_learning_curve(
+            run_dir,
+            f"{cfg['algo'].upper()} on {cfg['env_id']} (interrupted)",
+            repeat=decision_repeat(cfg["hyperparams"]),
+        )
         print(
             f"\ninterrupted at {model.num_timesteps:,d} of {cfg['n_timesteps']:,d} steps; checkpoint saved.\n"
             f"continue with: python train.py --resume {shlex.quote(str(run_dir))}"
@@ -998,8 +1033,10 @@ def train(args: argparse.Namespace) -> int:
     checkpoint.save_now("finished")
     state["steps_per_s"] = steps / wall if wall > 0 else None
     write_state(run_dir, state)
+    repeat = decision_repeat(cfg["hyperparams"])
+    held = f" of {repeat} env steps each" if repeat > 1 else ""
     print(
-        f"\ntrained {steps:,d} steps in {wall / 60:.1f} min ({steps / max(wall, 1e-9):,.0f} steps/s); "
+        f"\ntrained {steps:,d} steps{held} in {wall / 60:.1f} min ({steps / max(wall, 1e-9):,.0f} steps/s); "
         f"best evaluation return {state.get('best_mean_reward') or float('nan'):.3f} "
         f"at {state.get('best_timesteps', 0):,d} steps"
     )
@@ -1020,7 +1057,9 @@ def train(args: argparse.Namespace) -> int:
         atomic_text(run_dir / "comparison.json", json.dumps(results, indent=1) + "\n")
         print_comparison(results)
         reference = {"baseline (the same evaluation seeds)": float(np.mean(baseline_eval))}
-    png = plot_learning_curve(run_dir, f"{cfg['algo'].upper()} on {cfg['env_id']}", reference)
+    png = plot_learning_curve(
+        run_dir, f"{cfg['algo'].upper()} on {cfg['env_id']}", reference, decision_repeat(cfg["hyperparams"])
+    )
     print(f"\nrun directory: {run_dir}")
     print(
         "  best_model.zip (+ best_model_vecnormalize.pkl), model.zip, config.yml"
@@ -1055,6 +1094,7 @@ def ship(run_dir: Path, cfg: dict[str, Any], state: dict[str, Any]) -> list[Path
         atomic_write(stats_dst, lambda h: h.write(stats_src.read_bytes()))
         written.append(stats_dst)
     comparison = run_dir / "comparison.json"
+    repeat = decision_repeat(cfg["hyperparams"])
     provenance = {
         "algo": cfg["algo"],
         "env_id": cfg["env_id"],
@@ -1065,8 +1105,13 @@ def ship(run_dir: Path, cfg: dict[str, Any], state: dict[str, Any]) -> list[Path
         "best_timesteps": state.get("best_timesteps"),
         "best_mean_reward_eval_seeds": state.get("best_mean_reward"),
         "eval_seeds": cfg["seeds"]["evaluation"],
+        "action_repeat": repeat,
+        "env_steps": (state.get("num_timesteps") or 0) * repeat,
         "wall_s": state.get("wall_s"),
         "steps_per_s": (state.get("num_timesteps") or 0) / state["wall_s"] if state.get("wall_s") else None,
+        "env_steps_per_s": (state.get("num_timesteps") or 0) * repeat / state["wall_s"]
+        if state.get("wall_s")
+        else None,
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform()},
         "date": _dt.datetime.now().isoformat(timespec="seconds"),
         "versions": cfg["versions"],

@@ -17,10 +17,17 @@ The observation statistics are applied with ``training=False`` (frozen) and rewa
 normalized: the policy is fed the env's raw observations, exactly as the other policies are. When
 ``train.py``'s ``config.yml`` (next to the zip, or one folder up for a checkpoint) says the run used
 VecNormalize, missing statistics are an error rather than a silently wrong agent.
+
+An agent trained through :class:`beam_env.envs.wrappers.ActionRepeat` (the config's zoo-style
+``env_wrapper`` entry) decides every ``repeat`` steps: :class:`SB3Policy` holds each of its actions
+for that many steps of the plain env (:func:`action_repeat_of` reads it from the run's ``config.yml``
+or the shipped agent's provenance JSON), so it is evaluated on exactly the env every other policy
+sees.
 """
 
 from __future__ import annotations
 
+import importlib
 import json
 import pickle
 import re
@@ -39,10 +46,14 @@ __all__ = [
     "SHIPPED",
     "ModelFileError",
     "SB3Policy",
+    "action_repeat_of",
     "detect_algo",
+    "env_wrapper_specs",
     "load_sb3_policy",
     "path_loader",
+    "shipped_config",
     "shipped_files",
+    "zoo_hyperparams",
 ]
 
 PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
@@ -70,6 +81,68 @@ def shipped_files(name: str, env_id: str) -> tuple[Path, Path]:
         raise ValueError(f"unknown shipped agent {name!r}; shipped: {sorted(SHIPPED)}")
     stem = f"{SHIPPED[name]['algo']}-{env_name(env_id)}"
     return PRETRAINED_DIR / f"{stem}.zip", PRETRAINED_DIR / f"{stem}_vecnormalize.pkl"
+
+
+def env_wrapper_specs(hyperparams: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
+    """The zoo-style ``env_wrapper`` entry of ``hyperparams`` as ``(class path, kwargs)`` pairs, in order.
+
+    Accepted forms (rl-baselines3-zoo's): a dotted class path, a one-key mapping
+    ``{class path: kwargs}``, or a list of those. Absent or None: ``[]``.
+
+    Raises:
+        ValueError: any other form (the message shows the entry and what was expected).
+    """
+    spec = hyperparams.get("env_wrapper")
+    if spec is None:
+        return []
+    out = []
+    for item in spec if isinstance(spec, list) else [spec]:
+        if isinstance(item, str):
+            out.append((item, {}))
+            continue
+        if isinstance(item, dict) and len(item) == 1:
+            ((path, kwargs),) = item.items()
+            if isinstance(path, str) and (kwargs is None or isinstance(kwargs, dict)):
+                out.append((path, dict(kwargs or {})))
+                continue
+        raise ValueError(
+            f"env_wrapper: expected a class path such as 'beam_env.envs.wrappers.ActionRepeat', a mapping "
+            f"{{class path: {{keyword: value}}}} or a list of those, got {item!r}"
+        )
+    return out
+
+
+def _import_class(path: str) -> Any:
+    module, _, name = path.rpartition(".")
+    try:
+        return getattr(importlib.import_module(module), name) if module else None
+    except (ImportError, AttributeError):
+        return None
+
+
+def action_repeat_of(hyperparams: dict[str, Any]) -> int:
+    """How many env steps each decision of an agent trained with ``hyperparams`` holds its action.
+
+    1 without an ``env_wrapper``; the product of the ``repeat`` of its
+    :class:`~beam_env.envs.wrappers.ActionRepeat` entries otherwise.
+
+    Raises:
+        ValueError: an entry that is not ActionRepeat (an agent trained through another wrapper
+            could not be evaluated on the plain env the other policies see), or bad keywords.
+    """
+    from beam_env.envs.wrappers import ActionRepeat
+
+    repeat = 1
+    for path, kwargs in env_wrapper_specs(hyperparams):
+        if _import_class(path) is not ActionRepeat:
+            raise ValueError(
+                f"env_wrapper: {path!r} is not supported; the only wrapper an agent may be trained through "
+                f"is beam_env.envs.wrappers.ActionRepeat (its policy replays it on the plain env)"
+            )
+        if set(kwargs) - {"repeat"}:
+            raise ValueError(f"env_wrapper: ActionRepeat takes only 'repeat', got {sorted(kwargs)}")
+        repeat *= ActionRepeat.check_repeat(kwargs.get("repeat", ActionRepeat.DEFAULT_REPEAT))
+    return repeat
 
 
 def _algorithms() -> dict[str, type]:
@@ -127,6 +200,37 @@ def _run_config(model_path: Path) -> dict[str, Any] | None:
     return None
 
 
+class _ZooConfigLoader(yaml.SafeLoader):
+    """SafeLoader that also reads the OrderedDict rl_zoo3 dumps its config.yml as (nothing else unsafe)."""
+
+
+def _ordered_dict(loader: yaml.SafeLoader, node: yaml.Node) -> dict[Any, Any]:
+    args = loader.construct_sequence(node, deep=True)
+    return dict(args[0]) if args else {}
+
+
+_ZooConfigLoader.add_constructor(
+    "tag:yaml.org,2002:python/object/apply:collections.OrderedDict", _ordered_dict
+)
+
+
+def zoo_hyperparams(model_path: Path) -> dict[str, Any] | None:
+    """The hyperparameters of the rl_zoo3 run a model zip belongs to (``<log>/<EnvName>/config.yml``).
+
+    None when the zip is not in a zoo run folder (no sub-folder with both ``config.yml`` and
+    ``args.yml``) or that config cannot be read.
+    """
+    for folder in sorted(p for p in model_path.parent.iterdir() if p.is_dir()):
+        cfg = folder / "config.yml"
+        if cfg.is_file() and (folder / "args.yml").is_file():
+            try:
+                data = yaml.load(cfg.read_text(), Loader=_ZooConfigLoader)  # a SafeLoader
+            except yaml.YAMLError:
+                return None
+            return data if isinstance(data, dict) else None
+    return None
+
+
 def stats_candidates(model_path: Path, env_id: str | None = None) -> list[Path]:
     """Where the VecNormalize statistics of a model zip may be, in the order they are looked for."""
     folder, stem = model_path.parent, model_path.stem
@@ -169,7 +273,16 @@ class SB3Policy(Policy):
         vecnormalize: the VecNormalize statistics it was trained with, or None.
         name: the name it is reported under.
         path: the model file, for reports.
-        config: the run's resolved config (train.py's config.yml), if known.
+        config: the run's resolved config (train.py's config.yml, or a shipped agent's provenance
+            JSON), if known.
+        action_repeat: env steps each decision holds its action (default: :func:`action_repeat_of`
+            of the config's hyperparameters, 1 without a config).
+
+    With ``action_repeat`` k > 1 the model is asked for an action at the first step after
+    :meth:`reset` (or a ``predict`` with a true ``episode_start``) and every k-th step after it;
+    the steps between return the held action, as :class:`~beam_env.envs.wrappers.ActionRepeat` did
+    in training. Call ``reset`` at the start of each episode (evaluate.py does), and drive one env
+    (or one batch of envs stepped in lockstep) per policy object.
     """
 
     def __init__(
@@ -179,12 +292,20 @@ class SB3Policy(Policy):
         name: str = "sb3",
         path: Path | None = None,
         config: dict[str, Any] | None = None,
+        action_repeat: int | None = None,
     ) -> None:
+        from beam_env.envs.wrappers import ActionRepeat
+
         self.model = model
         self.vecnormalize = vecnormalize
         self.name = name
         self.path = path
         self.config = config
+        if action_repeat is None:
+            action_repeat = _config_repeat(config)
+        self.action_repeat = ActionRepeat.check_repeat(action_repeat)
+        self._held: NDArray[np.float32] | None = None
+        self._age = 0
 
     @property
     def env_kwargs(self) -> dict[str, Any]:
@@ -199,6 +320,10 @@ class SB3Policy(Policy):
             return obs
         return np.asarray(self.vecnormalize.normalize_obs(obs), dtype=np.float32)
 
+    def reset(self, env: Any = None) -> None:
+        """Start of an episode: the next ``predict`` asks the model (drops a held action)."""
+        self._held, self._age = None, 0
+
     def predict(
         self,
         observation: NDArray[np.float32],
@@ -206,11 +331,43 @@ class SB3Policy(Policy):
         episode_start: Any = None,
         deterministic: bool = True,
     ) -> tuple[NDArray[np.float32], Any]:
-        action, _ = self.model.predict(self.normalize(observation), deterministic=deterministic)
-        return np.asarray(action, dtype=np.float32), state
+        if episode_start is not None and np.any(episode_start):
+            self.reset()
+        batch_shape = np.shape(observation)[:-1]  # () for one observation, (n,) for a batch
+        if self._held is None or self._age >= self.action_repeat or self._held.shape[:-1] != batch_shape:
+            action, _ = self.model.predict(self.normalize(observation), deterministic=deterministic)
+            self._held, self._age = np.asarray(action, dtype=np.float32), 0
+        self._age += 1
+        return self._held.copy(), state
 
     def __repr__(self) -> str:
-        return f"SB3Policy(name={self.name!r}, path={str(self.path)!r})"
+        return f"SB3Policy(name={self.name!r}, path={str(self.path)!r}, action_repeat={self.action_repeat})"
+
+
+def _config_repeat(config: dict[str, Any] | None) -> int:
+    if not config or not isinstance(config.get("hyperparams"), dict):
+        return 1
+    return action_repeat_of(config["hyperparams"])
+
+
+def shipped_config(model_path: Path) -> dict[str, Any] | None:
+    """The provenance JSON written beside a shipped agent's zip by ``train.py --ship`` (None if absent).
+
+    Raises:
+        ModelFileError: the file exists but is not a JSON object with the agent's hyperparameters.
+    """
+    meta = model_path.with_suffix(".json")
+    if not meta.is_file():
+        return None
+    try:
+        data = json.loads(meta.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ModelFileError(
+            f"{meta}: corrupt provenance file ({exc}); expected the JSON that train.py --ship writes"
+        ) from exc
+    if not isinstance(data, dict) or not isinstance(data.get("hyperparams"), dict):
+        raise ModelFileError(f"{meta}: expected a JSON object with a 'hyperparams' mapping (train.py --ship)")
+    return data
 
 
 def _resolve_path(path: Path) -> Path:
@@ -252,8 +409,13 @@ def load_sb3_policy(
     *,
     device: str = "cpu",
     name: str | None = None,
+    action_repeat: int | None = None,
 ) -> SB3Policy:
     """A shipped agent (``"ppo"``, ``"sac"``: needs ``env_id``), a run directory or a model zip, as a policy.
+
+    ``action_repeat`` overrides the steps each decision holds (default: from the run's config or the
+    shipped agent's provenance JSON, or an rl_zoo3 run's ``<EnvName>/config.yml``; give it for a
+    model zip trained through ActionRepeat whose config is not beside it).
 
     Raises:
         ModelFileError: the model or its statistics are missing, corrupt or of the wrong kind (the
@@ -272,7 +434,7 @@ def load_sb3_policy(
             )
         model = load_model(model_path, SHIPPED[key]["algo"], device)
         stats = load_vecnormalize(stats_path) if SHIPPED[key]["normalize"] else None
-        return SB3Policy(model, stats, name=name or key, path=model_path)
+        return _policy(model, stats, name or key, model_path, shipped_config(model_path), action_repeat)
 
     path = Path(name_or_path)
     if not path.exists():
@@ -302,7 +464,20 @@ def load_sb3_policy(
             f"statistics are expected there"
         )
     label = name or (f"{config['algo']}:{model_path.parent.name}" if config else model_path.stem)
-    return SB3Policy(model, stats, name=label, path=model_path, config=config)
+    if config is None and action_repeat is None:  # a zoo run: its env_wrapper is replayed too
+        zoo = zoo_hyperparams(model_path)
+        if zoo is not None:
+            config = {"source": "rl_zoo3", "hyperparams": zoo}
+    return _policy(model, stats, label, model_path, config, action_repeat)
+
+
+def _policy(
+    model: Any, stats: Any, name: str, path: Path, config: dict[str, Any] | None, repeat: int | None
+) -> SB3Policy:
+    try:
+        return SB3Policy(model, stats, name=name, path=path, config=config, action_repeat=repeat)
+    except ValueError as exc:  # a config whose env_wrapper cannot be replayed
+        raise ModelFileError(f"{path}: {exc}") from exc
 
 
 def path_loader(path: str | Path, env_id: str | None = None) -> SB3Policy | None:

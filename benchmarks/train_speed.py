@@ -13,6 +13,10 @@ configs/ppo.yml and configs/sac.yml for each env:
 4. the wall time of the shipped agents' training, read from their provenance files
    (agents/pretrained/{algo}-{EnvName}.json, written when they were trained).
 
+A config whose ``env_wrapper`` is ActionRepeat makes each agent step ``repeat`` env steps (the
+agent decides every ``repeat`` dt): both rates are reported, ``steps_per_s`` (agent steps, SB3's
+timesteps) and ``env_steps_per_s`` (env steps = agent steps x repeat, what the budget is in).
+
 Evaluation and checkpoints are not included in 2-3 (train.py adds them: about 1 s per evaluation
 of 10 episodes). The machine is shared: the load average at the start is recorded with the numbers.
 """
@@ -75,6 +79,7 @@ def make_model(algo: str, env_id: str, vec: str = "dummy"):
         seed=0,
         env_kwargs=hp.get("env_kwargs") or {},
         vec_env_cls=SubprocVecEnv if vec == "subproc" else None,
+        wrapper_class=lambda env: train.wrap_decisions(env, hp),
     )
     nkw = train.normalize_kwargs(hp)
     if nkw is not None:
@@ -93,10 +98,13 @@ def ppo_speed(env_id: str, rollouts: int, vec: str = "dummy") -> dict:
     model.learn(rollouts * per_rollout, reset_num_timesteps=False)
     wall = time.perf_counter() - t0
     model.get_env().close()
+    repeat = train.decision_repeat(hp)
     return {
         "steps": rollouts * per_rollout,
         "wall_s": wall,
         "steps_per_s": rollouts * per_rollout / wall,
+        "action_repeat": repeat,
+        "env_steps_per_s": rollouts * per_rollout * repeat / wall,
         "n_envs": int(hp.get("n_envs", 1)),
         "vec_env": vec,
     }
@@ -112,10 +120,13 @@ def sac_speed(env_id: str, steps: int) -> dict:
     done = int(model.num_timesteps)
     model.get_env().close()
     gradient_steps = int(hp.get("gradient_steps", 1))
+    repeat = train.decision_repeat(hp)
     return {
         "steps": steps,
         "wall_s": wall,
         "steps_per_s": steps / wall,
+        "action_repeat": repeat,
+        "env_steps_per_s": steps * repeat / wall,
         "n_envs": n_envs,
         "gradient_steps_per_s": steps / n_envs * gradient_steps / wall,
         "num_timesteps": done,
@@ -131,7 +142,16 @@ def shipped_training() -> dict:
                 data = json.loads(meta.read_text())
                 out[f"{name}/{env_id}"] = {
                     k: data.get(k)
-                    for k in ("command", "num_timesteps", "wall_s", "steps_per_s", "machine", "date")
+                    for k in (
+                        "command",
+                        "num_timesteps",
+                        "env_steps",
+                        "wall_s",
+                        "steps_per_s",
+                        "env_steps_per_s",
+                        "machine",
+                        "date",
+                    )  # fmt: skip
                 }
     return out
 
@@ -163,15 +183,17 @@ def main() -> int:
         r["ppo"] = ppo_speed(env_id, rollouts)
         r["sac"] = sac_speed(env_id, sac_steps)
         results["envs"][env_id] = r
+        ppo, sac = r["ppo"], r["sac"]
         print(
-            f"{env_id}: env {r['env_alone_steps_per_s']:,.0f} steps/s, PPO {r['ppo']['steps_per_s']:,.0f} "
-            f"steps/s, SAC {r['sac']['steps_per_s']:,.0f} steps/s",
+            f"{env_id}: env {r['env_alone_steps_per_s']:,.0f} steps/s, PPO {ppo['env_steps_per_s']:,.0f} env "
+            f"steps/s (repeat {ppo['action_repeat']}), SAC {sac['env_steps_per_s']:,.0f} env steps/s "
+            f"(repeat {sac['action_repeat']})",
             flush=True,
         )
     # why DummyVecEnv: the same PPO run with SubprocVecEnv (on the default env)
     results["ppo_subproc_vec_env"] = ppo_speed(train.DEFAULT_ENV, rollouts, vec="subproc")
-    subproc = results["ppo_subproc_vec_env"]["steps_per_s"]
-    print(f"PPO with SubprocVecEnv on {train.DEFAULT_ENV}: {subproc:,.0f} steps/s")
+    subproc = results["ppo_subproc_vec_env"]["env_steps_per_s"]
+    print(f"PPO with SubprocVecEnv on {train.DEFAULT_ENV}: {subproc:,.0f} env steps/s")
     results["shipped_training"] = shipped_training()
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=1) + "\n")

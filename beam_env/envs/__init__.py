@@ -1,13 +1,15 @@
-"""Gymnasium environments of both models of the paper, their vector versions and scenarios."""
+"""Gymnasium environments of both models of the paper, their vector versions, scenarios and wrappers."""
 
 from .base import BeamEnv
 from .movable_support import MovableSupportBeamEnv
 from .scenarios import DEFAULT_SCENARIO, SCENARIOS, Episode, Scenario, get_scenario, register_scenario
 from .sliding_mass import SlidingMassBeamEnv
 from .vector import BeamVectorEnv, MovableSupportBeamVectorEnv, SlidingMassBeamVectorEnv
+from .wrappers import ActionRepeat
 
 __all__ = [
     "DEFAULT_SCENARIO",
+    "ActionRepeat",
     "SCENARIOS",
     "BeamEnv",
     "BeamVectorEnv",

@@ -108,7 +108,6 @@ def _vector_vs_single(env_id, n, n_steps, seed, tools, **kwargs):
     return n_resets
 
 
-
 def test_vector_env_equals_single_envs(env_id, tools):
     # payloads of the random maneuver differ between beams; horizon 0.1 s: many autoresets
     assert _vector_vs_single(env_id, 5, 90, 7, tools, horizon=0.1) > 5

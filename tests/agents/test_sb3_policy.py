@@ -1,0 +1,112 @@
+"""SB3Policy replays ActionRepeat on the plain env; the config's env_wrapper entry is parsed strictly."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+from agents.sb3_policy import ModelFileError, SB3Policy, action_repeat_of, env_wrapper_specs, load_sb3_policy
+from beam_env.envs import ActionRepeat
+
+ENV_ID = "beam_env/SlidingMassBeam-v0"
+REPEAT = "beam_env.envs.wrappers.ActionRepeat"
+
+
+class CountingModel:
+    """A stand-in for an SB3 model: a new action at every call, and the calls counted."""
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def predict(self, observation, deterministic=True):
+        self.calls += 1
+        n = np.shape(observation)[:-1]
+        return np.full((*n, 1), np.sin(self.calls), dtype=np.float32), None
+
+
+def test_the_policy_holds_each_action_for_repeat_steps() -> None:
+    model = CountingModel()
+    policy = SB3Policy(model, action_repeat=4)
+    obs = np.zeros(9, dtype=np.float32)
+    policy.reset()
+    actions = [policy.predict(obs)[0][0] for _ in range(10)]
+    assert model.calls == 3  # steps 0, 4, 8
+    assert actions[:4] == [actions[0]] * 4 and actions[4:8] == [actions[4]] * 4 and actions[8] != actions[4]
+    policy.reset()  # a new episode asks the model at once
+    policy.predict(obs)
+    assert model.calls == 4
+    policy.predict(obs, episode_start=np.array([True]))
+    assert model.calls == 5
+    batch, _ = policy.predict(np.zeros((3, 9), dtype=np.float32))  # a new batch shape asks again
+    assert batch.shape == (3, 1) and model.calls == 6
+
+
+def test_the_plain_env_return_is_the_wrapped_env_return() -> None:
+    """An agent trained through ActionRepeat, evaluated on the plain env, sees the same episode."""
+    from stable_baselines3 import PPO
+
+    repeat = 10
+    wrapped = ActionRepeat(gym.make(ENV_ID), repeat)
+    model = PPO("MlpPolicy", wrapped, n_steps=64, batch_size=64, seed=0, device="cpu")
+    obs, _ = wrapped.reset(seed=7)
+    expected, done = [], False
+    while not done:
+        action, _ = model.predict(obs, deterministic=True)
+        obs, reward, terminated, truncated, _ = wrapped.step(action)
+        expected.append(reward)
+        done = terminated or truncated
+    policy = SB3Policy(model, action_repeat=repeat)
+    env = gym.make(ENV_ID)
+    obs, _ = env.reset(seed=7)
+    policy.reset(env)
+    rewards, done = [], False
+    while not done:
+        action, _ = policy.predict(obs)
+        obs, reward, terminated, truncated, _ = env.step(action)
+        rewards.append(reward)
+        done = terminated or truncated
+    per_decision = [sum(rewards[i : i + repeat], 0.0) for i in range(0, len(rewards), repeat)]
+    assert per_decision == expected
+
+
+def test_env_wrapper_forms() -> None:
+    assert env_wrapper_specs({}) == [] and env_wrapper_specs({"env_wrapper": None}) == []
+    assert env_wrapper_specs({"env_wrapper": REPEAT}) == [(REPEAT, {})]
+    assert env_wrapper_specs({"env_wrapper": [{REPEAT: {"repeat": 5}}, REPEAT]}) == [
+        (REPEAT, {"repeat": 5}),
+        (REPEAT, {}),
+    ]
+    assert action_repeat_of({}) == 1
+    assert action_repeat_of({"env_wrapper": REPEAT}) == ActionRepeat.DEFAULT_REPEAT
+    assert action_repeat_of({"env_wrapper": [{REPEAT: {"repeat": 5}}]}) == 5
+    two = [{"beam_env.envs.ActionRepeat": {"repeat": 2}}, {REPEAT: None}]  # an alias, and the default 10
+    assert action_repeat_of({"env_wrapper": two}) == 20
+    with pytest.raises(ValueError, match="expected a class path"):
+        env_wrapper_specs({"env_wrapper": [{"a.B": {}, "c.D": {}}]})
+    with pytest.raises(ValueError, match="expected a class path"):
+        env_wrapper_specs({"env_wrapper": 3})
+    with pytest.raises(ValueError, match="'gymnasium.wrappers.ClipReward' is not supported"):
+        action_repeat_of({"env_wrapper": "gymnasium.wrappers.ClipReward"})
+    with pytest.raises(ValueError, match="'no.such.Wrapper' is not supported"):
+        action_repeat_of({"env_wrapper": "no.such.Wrapper"})
+    with pytest.raises(ValueError, match="takes only 'repeat'"):
+        action_repeat_of({"env_wrapper": [{REPEAT: {"repeats": 5}}]})
+    with pytest.raises(ValueError, match="repeat must be an integer >= 1"):
+        action_repeat_of({"env_wrapper": [{REPEAT: {"repeat": 0}}]})
+
+
+def test_a_run_whose_wrapper_cannot_be_replayed_is_refused(tmp_path) -> None:
+    from stable_baselines3 import PPO
+
+    PPO("MlpPolicy", gym.make(ENV_ID), n_steps=64, batch_size=64, device="cpu").save(tmp_path / "model.zip")
+    hyperparams = {"env_wrapper": "gymnasium.wrappers.ClipReward"}
+    config = {"algo": "ppo", "env_id": ENV_ID, "hyperparams": hyperparams}
+    (tmp_path / "config.yml").write_text(yaml.safe_dump(config))
+    with pytest.raises(ModelFileError, match=r"model\.zip: env_wrapper: 'gymnasium.wrappers.ClipReward'"):
+        load_sb3_policy(tmp_path, ENV_ID)
+    config["hyperparams"]["env_wrapper"] = [{REPEAT: {"repeat": 3}}]
+    (tmp_path / "config.yml").write_text(yaml.safe_dump(config))
+    assert load_sb3_policy(tmp_path, ENV_ID).action_repeat == 3
+    assert load_sb3_policy(tmp_path, ENV_ID, action_repeat=1).action_repeat == 1
