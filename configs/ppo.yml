@@ -1,15 +1,20 @@
 # PPO hyperparameters, rl-baselines3-zoo layout (top-level keys are env ids). Used by train.py
 # (`python train.py --algo ppo`) and by the zoo (`python -m rl_zoo3.train --algo ppo -conf configs/ppo.yml`).
-# Only keys the zoo understands: n_timesteps, n_envs, policy, normalize, policy_kwargs (and env_kwargs);
-# the rest go to stable_baselines3.PPO. These values produced the shipped agents (agents/pretrained/).
+# Only keys the zoo understands: n_timesteps, n_envs, policy, normalize, policy_kwargs, env_wrapper
+# (and env_kwargs); the rest go to stable_baselines3.PPO. These values produced the shipped agents (agents/pretrained/).
 beam_env/SlidingMassBeam-v0:
-  n_timesteps: 2000000
+  # the agent decides every 10 steps (50 ms): ActionRepeat holds each action for 10 env steps and sums
+  # their rewards, so n_timesteps, n_steps and gamma are per decision (2M env steps; 0.995 per env step)
+  env_wrapper:
+    - beam_env.envs.wrappers.ActionRepeat:
+        repeat: 10
+  n_timesteps: 200000
   policy: MlpPolicy
   n_envs: 8
-  n_steps: 2048
+  n_steps: 256
   batch_size: 512
   n_epochs: 10
-  gamma: 0.995
+  gamma: 0.951
   gae_lambda: 0.95
   learning_rate: 0.0005
   clip_range: 0.2

@@ -1,15 +1,20 @@
 # SAC hyperparameters, rl-baselines3-zoo layout (top-level keys are env ids). Used by train.py
 # (`python train.py --algo sac`) and by the zoo (`python -m rl_zoo3.train --algo sac -conf configs/sac.yml`).
-# Only keys the zoo understands: n_timesteps, n_envs, policy, normalize, policy_kwargs (and env_kwargs);
-# the rest go to stable_baselines3.SAC. These values produced the shipped agents (agents/pretrained/).
+# Only keys the zoo understands: n_timesteps, n_envs, policy, normalize, policy_kwargs, env_wrapper
+# (and env_kwargs); the rest go to stable_baselines3.SAC. These values produced the shipped agents (agents/pretrained/).
 beam_env/SlidingMassBeam-v0:
-  n_timesteps: 300000
+  # the agent decides every 10 steps (50 ms): ActionRepeat holds each action for 10 env steps and sums
+  # their rewards, so n_timesteps, learning_starts and gamma are per decision (1M env steps)
+  env_wrapper:
+    - beam_env.envs.wrappers.ActionRepeat:
+        repeat: 10
+  n_timesteps: 100000
   policy: MlpPolicy
   n_envs: 4
-  learning_starts: 2000
+  learning_starts: 800
   buffer_size: 200000
   batch_size: 256
-  gamma: 0.995
+  gamma: 0.951
   tau: 0.005
   learning_rate: 0.0003
   train_freq: 1

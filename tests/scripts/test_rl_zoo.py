@@ -52,5 +52,7 @@ def test_zoo_trains_with_the_project_config(tmp_path: Path) -> None:
 
     policy = load_sb3_policy(run, ENV_ID)
     assert policy.vecnormalize is not None
+    # the zoo applied configs/ppo.yml's ActionRepeat; the project reads it back from the zoo's config.yml
+    assert policy.action_repeat == 10
     action, _ = policy.predict(np.zeros(9, dtype=np.float32))
     assert action.shape == (1,)

@@ -112,6 +112,27 @@ def test_ppo_run_loads_as_policy(ppo_run: Path) -> None:
     assert ckpt.vecnormalize is not None
 
 
+def test_ppo_run_decides_as_configured_on_the_plain_env(ppo_run: Path) -> None:
+    """The config's ActionRepeat: Monitor counts env steps, and the EvalCallback's returns are the
+    returns of the same model replayed by SB3Policy on the plain env (the seeds 10000+k)."""
+    import csv
+
+    from agents.sb3_policy import load_sb3_policy
+
+    cfg = yaml.safe_load((ppo_run / "config.yml").read_text())
+    repeat = train.decision_repeat(cfg["hyperparams"])
+    assert repeat == 10  # configs/ppo.yml: the agent decides every 10 steps
+    with open(ppo_run / "monitor" / "0.monitor.csv") as handle:
+        next(handle)  # Monitor's JSON header line
+        lengths = [int(row["l"]) for row in csv.DictReader(handle)]
+    assert lengths and set(lengths) == {400}  # whole episodes of 400 env steps (2 s)
+    policy = load_sb3_policy(ppo_run / "model.zip", ENV_ID)  # the model evaluated at the last step
+    assert policy.action_repeat == repeat
+    replayed = train.run_episodes(policy, ENV_ID, {}, [train.EVAL_SEED_BASE, train.EVAL_SEED_BASE + 1])
+    with np.load(ppo_run / "eval" / "evaluations.npz") as h:
+        np.testing.assert_allclose(h["results"][-1], replayed, rtol=1e-5)  # Monitor rounds to 6 digits
+
+
 def test_sac_smoke(tmp_path: Path) -> None:
     out = tmp_path / "run"
     rc = run_train(
