@@ -20,9 +20,9 @@ VecNormalize, missing statistics are an error rather than a silently wrong agent
 
 An agent trained through :class:`beam_env.envs.wrappers.ActionRepeat` (the config's zoo-style
 ``env_wrapper`` entry) decides every ``repeat`` steps: :class:`SB3Policy` holds each of its actions
-for that many steps of the plain env (:func:`action_repeat_of` reads it from the run's ``config.yml``
-or the shipped agent's provenance JSON), so it is evaluated on exactly the env every other policy
-sees.
+for that many steps of the plain env (:func:`action_repeat_of` reads it from the run's ``config.yml``,
+the shipped agent's provenance JSON or an rl_zoo3 run's ``<EnvName>/config.yml``), so it is
+evaluated on exactly the env every other policy sees.
 """
 
 from __future__ import annotations
@@ -350,15 +350,19 @@ def _config_repeat(config: dict[str, Any] | None) -> int:
     return action_repeat_of(config["hyperparams"])
 
 
-def shipped_config(model_path: Path) -> dict[str, Any] | None:
-    """The provenance JSON written beside a shipped agent's zip by ``train.py --ship`` (None if absent).
+def shipped_config(model_path: Path) -> dict[str, Any]:
+    """The provenance JSON written beside a shipped agent's zip by ``train.py --ship``.
 
     Raises:
-        ModelFileError: the file exists but is not a JSON object with the agent's hyperparameters.
+        ModelFileError: the file is missing (it says how the agent decides: its ``env_wrapper``), or
+            is not a JSON object with the agent's hyperparameters.
     """
     meta = model_path.with_suffix(".json")
     if not meta.is_file():
-        return None
+        raise ModelFileError(
+            f"{meta}: missing; a shipped agent comes with the provenance JSON that train.py --ship writes "
+            f"beside its zip (its hyperparameters say how often the agent decides)"
+        )
     try:
         data = json.loads(meta.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:

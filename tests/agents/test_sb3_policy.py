@@ -110,3 +110,29 @@ def test_a_run_whose_wrapper_cannot_be_replayed_is_refused(tmp_path) -> None:
     (tmp_path / "config.yml").write_text(yaml.safe_dump(config))
     assert load_sb3_policy(tmp_path, ENV_ID).action_repeat == 3
     assert load_sb3_policy(tmp_path, ENV_ID, action_repeat=1).action_repeat == 1
+
+
+def test_shipped_agents_decide_as_they_were_trained(tmp_path, monkeypatch) -> None:
+    """The shipped SlidingMassBeam-v0 agents were trained through ActionRepeat; their provenance JSON
+    says so, and a missing or corrupt JSON is an error rather than an agent acting at the wrong rate."""
+    import shutil
+
+    import agents.sb3_policy as sb3_policy
+
+    for name in ("ppo", "sac"):
+        model_path, _ = sb3_policy.shipped_files(name, ENV_ID)
+        expected = action_repeat_of(sb3_policy.shipped_config(model_path)["hyperparams"])
+        assert expected == 10 and load_sb3_policy(name, ENV_ID).action_repeat == expected
+    model_path, stats_path = sb3_policy.shipped_files("ppo", ENV_ID)
+    for path in (model_path, stats_path):
+        shutil.copy(path, tmp_path / path.name)
+    monkeypatch.setattr(sb3_policy, "PRETRAINED_DIR", tmp_path)
+    meta = tmp_path / model_path.with_suffix(".json").name
+    with pytest.raises(ModelFileError, match=r"ppo-SlidingMassBeam-v0\.json: missing"):
+        load_sb3_policy("ppo", ENV_ID)
+    meta.write_text('{"algo": "ppo", "hyperparams": {')
+    with pytest.raises(ModelFileError, match="corrupt provenance file"):
+        load_sb3_policy("ppo", ENV_ID)
+    meta.write_text('{"algo": "ppo"}')
+    with pytest.raises(ModelFileError, match="'hyperparams' mapping"):
+        load_sb3_policy("ppo", ENV_ID)
