@@ -985,9 +985,11 @@ def train(args: argparse.Namespace) -> int:
     start_steps = int(model.num_timesteps)
     state.update(status="running", segments=segment + 1)
     write_state(run_dir, state)
+    repeat = decision_repeat(cfg["hyperparams"])
+    held = f" (decisions, {repeat} env steps each)" if repeat > 1 else ""
     print(
         f"{'resuming' if args.resume else 'training'} {cfg['algo'].upper()} on {cfg['env_id']} "
-        f"from {start_steps:,d} to {cfg['n_timesteps']:,d} steps with {cfg['n_envs']} envs -> {run_dir}"
+        f"from {start_steps:,d} to {cfg['n_timesteps']:,d} steps{held} with {cfg['n_envs']} envs -> {run_dir}"
     )
     if "tensorboard" not in formats:
         print("  (tensorboard is not installed: logs are CSV, logs/segment-*/progress.csv)")
@@ -1033,7 +1035,6 @@ def train(args: argparse.Namespace) -> int:
     checkpoint.save_now("finished")
     state["steps_per_s"] = steps / wall if wall > 0 else None
     write_state(run_dir, state)
-    repeat = decision_repeat(cfg["hyperparams"])
     held = f" of {repeat} env steps each" if repeat > 1 else ""
     print(
         f"\ntrained {steps:,d} steps{held} in {wall / 60:.1f} min ({steps / max(wall, 1e-9):,.0f} steps/s); "
