@@ -80,7 +80,14 @@ from typing import Any
 import numpy as np
 import yaml
 
-from agents.sb3_policy import ModelFileError, action_repeat_of, env_name, load_model, load_sb3_policy
+from agents.sb3_policy import (
+    REPEAT_ATTRIBUTE,
+    ModelFileError,
+    action_repeat_of,
+    env_name,
+    load_model,
+    load_sb3_policy,
+)
 
 ROOT = Path(__file__).resolve().parent
 CONFIG_DIR = ROOT / "configs"
@@ -751,6 +758,7 @@ def build_model(cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None
             verbose=0,
             **algo_kwargs(hp),
         )
+        setattr(model, REPEAT_ATTRIBUTE, decision_repeat(hp))  # saved in every zip of the run
         return model, venv
     ckpt = state["checkpoint"]
     if nkw is not None:
@@ -766,6 +774,7 @@ def build_model(cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None
     model_path = run_dir / ckpt["model"]
     load_model(model_path, cfg["algo"], cfg["device"])  # a clear error for a missing or corrupt file
     model = algorithm.load(model_path, env=venv, device=cfg["device"])
+    setattr(model, REPEAT_ATTRIBUTE, decision_repeat(hp))
     if ckpt.get("replay_buffer"):
         path = run_dir / ckpt["replay_buffer"]
         try:
@@ -1023,7 +1032,7 @@ def train(args: argparse.Namespace) -> int:
         plot_learning_curve(
             run_dir,
             f"{cfg['algo'].upper()} on {cfg['env_id']} (interrupted)",
-            repeat=decision_repeat(cfg["hyperparams"]),
+            repeat=repeat,
         )
         print(
             f"\ninterrupted at {model.num_timesteps:,d} of {cfg['n_timesteps']:,d} steps; checkpoint saved.\n"
@@ -1058,9 +1067,7 @@ def train(args: argparse.Namespace) -> int:
         atomic_text(run_dir / "comparison.json", json.dumps(results, indent=1) + "\n")
         print_comparison(results)
         reference = {"baseline (the same evaluation seeds)": float(np.mean(baseline_eval))}
-    png = plot_learning_curve(
-        run_dir, f"{cfg['algo'].upper()} on {cfg['env_id']}", reference, decision_repeat(cfg["hyperparams"])
-    )
+    png = plot_learning_curve(run_dir, f"{cfg['algo'].upper()} on {cfg['env_id']}", reference, repeat)
     print(f"\nrun directory: {run_dir}")
     print(
         "  best_model.zip (+ best_model_vecnormalize.pkl), model.zip, config.yml"

@@ -21,13 +21,13 @@ VecNormalize, missing statistics are an error rather than a silently wrong agent
 An agent trained through :class:`beam_env.envs.wrappers.ActionRepeat` (the config's zoo-style
 ``env_wrapper`` entry) decides every ``repeat`` steps: :class:`SB3Policy` holds each of its actions
 for that many steps of the plain env (:func:`action_repeat_of` reads it from the run's ``config.yml``,
-the shipped agent's provenance JSON or an rl_zoo3 run's ``<EnvName>/config.yml``), so it is
-evaluated on exactly the env every other policy sees.
+the shipped agent's provenance JSON or an rl_zoo3 run's ``<EnvName>/config.yml``; a zip on its own
+carries it as :data:`REPEAT_ATTRIBUTE`), so it is evaluated on exactly the env every other policy
+sees.
 """
 
 from __future__ import annotations
 
-import importlib
 import json
 import pickle
 import re
@@ -45,6 +45,8 @@ __all__ = [
     "PRETRAINED_DIR",
     "SHIPPED",
     "ModelFileError",
+    "ACTION_REPEAT_PATHS",
+    "REPEAT_ATTRIBUTE",
     "SB3Policy",
     "action_repeat_of",
     "detect_algo",
@@ -112,12 +114,12 @@ def env_wrapper_specs(hyperparams: dict[str, Any]) -> list[tuple[str, dict[str, 
     return out
 
 
-def _import_class(path: str) -> Any:
-    module, _, name = path.rpartition(".")
-    try:
-        return getattr(importlib.import_module(module), name) if module else None
-    except (ImportError, AttributeError):
-        return None
+REPEAT_ATTRIBUTE = "beam_env_action_repeat"
+"""The model attribute train.py sets to the run's action repeat (saved in the zip's data, so a zip
+copied away from its run still decides at its rate)."""
+
+ACTION_REPEAT_PATHS = ("beam_env.envs.wrappers.ActionRepeat", "beam_env.envs.ActionRepeat")
+"""The class paths an ``env_wrapper`` entry may name (matched as text: nothing is imported)."""
 
 
 def action_repeat_of(hyperparams: dict[str, Any]) -> int:
@@ -134,14 +136,17 @@ def action_repeat_of(hyperparams: dict[str, Any]) -> int:
 
     repeat = 1
     for path, kwargs in env_wrapper_specs(hyperparams):
-        if _import_class(path) is not ActionRepeat:
+        if path not in ACTION_REPEAT_PATHS:
             raise ValueError(
                 f"env_wrapper: {path!r} is not supported; the only wrapper an agent may be trained through "
                 f"is beam_env.envs.wrappers.ActionRepeat (its policy replays it on the plain env)"
             )
         if set(kwargs) - {"repeat"}:
             raise ValueError(f"env_wrapper: ActionRepeat takes only 'repeat', got {sorted(kwargs)}")
-        repeat *= ActionRepeat.check_repeat(kwargs.get("repeat", ActionRepeat.DEFAULT_REPEAT))
+        try:
+            repeat *= ActionRepeat.check_repeat(kwargs.get("repeat", ActionRepeat.DEFAULT_REPEAT))
+        except ValueError as exc:
+            raise ValueError(f"env_wrapper: ActionRepeat: {exc}") from exc
     return repeat
 
 
@@ -201,7 +206,9 @@ def _run_config(model_path: Path) -> dict[str, Any] | None:
 
 
 class _ZooConfigLoader(yaml.SafeLoader):
-    """SafeLoader that also reads the OrderedDict rl_zoo3 dumps its config.yml as (nothing else unsafe)."""
+    """SafeLoader for the config.yml rl_zoo3 dumps with Python tags: its OrderedDict becomes a dict, a
+    tuple a tuple, and any other Python object (``nn.Tanh``, ...) the text of its tag. Nothing is
+    imported or called."""
 
 
 def _ordered_dict(loader: yaml.SafeLoader, node: yaml.Node) -> dict[Any, Any]:
@@ -209,25 +216,38 @@ def _ordered_dict(loader: yaml.SafeLoader, node: yaml.Node) -> dict[Any, Any]:
     return dict(args[0]) if args else {}
 
 
+def _python_tag(loader: yaml.SafeLoader, suffix: str, node: yaml.Node) -> Any:
+    if suffix == "tuple" and isinstance(node, yaml.SequenceNode):
+        return tuple(loader.construct_sequence(node, deep=True))
+    return f"!!python/{suffix}"
+
+
 _ZooConfigLoader.add_constructor(
     "tag:yaml.org,2002:python/object/apply:collections.OrderedDict", _ordered_dict
 )
+_ZooConfigLoader.add_multi_constructor("tag:yaml.org,2002:python/", _python_tag)
 
 
 def zoo_hyperparams(model_path: Path) -> dict[str, Any] | None:
     """The hyperparameters of the rl_zoo3 run a model zip belongs to (``<log>/<EnvName>/config.yml``).
 
     None when the zip is not in a zoo run folder (no sub-folder with both ``config.yml`` and
-    ``args.yml``) or that config cannot be read.
+    ``args.yml``).
+
+    Raises:
+        ModelFileError: the zoo's config.yml is there but is not a readable mapping (guessing would
+            risk an agent acting at the wrong rate).
     """
     for folder in sorted(p for p in model_path.parent.iterdir() if p.is_dir()):
         cfg = folder / "config.yml"
         if cfg.is_file() and (folder / "args.yml").is_file():
             try:
                 data = yaml.load(cfg.read_text(), Loader=_ZooConfigLoader)  # a SafeLoader
-            except yaml.YAMLError:
-                return None
-            return data if isinstance(data, dict) else None
+            except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+                raise ModelFileError(f"{cfg}: cannot read this rl_zoo3 config ({exc})") from exc
+            if not isinstance(data, dict):
+                raise ModelFileError(f"{cfg}: expected the rl_zoo3 hyperparameters (a mapping), got {data!r}")
+            return data
     return None
 
 
@@ -276,13 +296,20 @@ class SB3Policy(Policy):
         config: the run's resolved config (train.py's config.yml, or a shipped agent's provenance
             JSON), if known.
         action_repeat: env steps each decision holds its action (default: :func:`action_repeat_of`
-            of the config's hyperparameters, 1 without a config).
+            of the config's hyperparameters; else the model's :data:`REPEAT_ATTRIBUTE`, which
+            train.py saves in the zip; else 1).
+
+    Raises:
+        ValueError: ``action_repeat`` is not an integer >= 1, or the config's ``env_wrapper``
+            cannot be replayed.
 
     With ``action_repeat`` k > 1 the model is asked for an action at the first step after
-    :meth:`reset` (or a ``predict`` with a true ``episode_start``) and every k-th step after it;
-    the steps between return the held action, as :class:`~beam_env.envs.wrappers.ActionRepeat` did
-    in training. Call ``reset`` at the start of each episode (evaluate.py does), and drive one env
-    (or one batch of envs stepped in lockstep) per policy object.
+    :meth:`reset` (or with a true ``episode_start``) and every k-th step after it; the steps
+    between return the held action, as :class:`~beam_env.envs.wrappers.ActionRepeat` did in
+    training. For a batch of observations (one row per env) each row keeps its own hold, and
+    ``episode_start`` (one flag per row) restarts only the rows whose episode starts. Call
+    ``reset`` at the start of each episode (evaluate.py does) and use one policy object per env or
+    batch of envs.
     """
 
     def __init__(
@@ -294,18 +321,19 @@ class SB3Policy(Policy):
         config: dict[str, Any] | None = None,
         action_repeat: int | None = None,
     ) -> None:
-        from beam_env.envs.wrappers import ActionRepeat
-
         self.model = model
         self.vecnormalize = vecnormalize
         self.name = name
         self.path = path
         self.config = config
-        if action_repeat is None:
-            action_repeat = _config_repeat(config)
-        self.action_repeat = ActionRepeat.check_repeat(action_repeat)
-        self._held: NDArray[np.float32] | None = None
-        self._age = 0
+        if action_repeat is not None:
+            self.action_repeat = _check_action_repeat(action_repeat)
+        elif config and isinstance(config.get("hyperparams"), dict):
+            self.action_repeat = action_repeat_of(config["hyperparams"])
+        else:
+            self.action_repeat = _check_action_repeat(getattr(model, REPEAT_ATTRIBUTE, 1))
+        self._held: NDArray[np.float32] | None = None  # (rows, action dims): the held actions
+        self._age = np.zeros(0, dtype=np.int64)  # steps each row's action has been held
 
     @property
     def env_kwargs(self) -> dict[str, Any]:
@@ -321,8 +349,8 @@ class SB3Policy(Policy):
         return np.asarray(self.vecnormalize.normalize_obs(obs), dtype=np.float32)
 
     def reset(self, env: Any = None) -> None:
-        """Start of an episode: the next ``predict`` asks the model (drops a held action)."""
-        self._held, self._age = None, 0
+        """Start of an episode: the next ``predict`` asks the model (drops the held actions)."""
+        self._held = None
 
     def predict(
         self,
@@ -331,23 +359,45 @@ class SB3Policy(Policy):
         episode_start: Any = None,
         deterministic: bool = True,
     ) -> tuple[NDArray[np.float32], Any]:
-        if episode_start is not None and np.any(episode_start):
-            self.reset()
-        batch_shape = np.shape(observation)[:-1]  # () for one observation, (n,) for a batch
-        if self._held is None or self._age >= self.action_repeat or self._held.shape[:-1] != batch_shape:
-            action, _ = self.model.predict(self.normalize(observation), deterministic=deterministic)
-            self._held, self._age = np.asarray(action, dtype=np.float32), 0
+        obs = np.asarray(observation, dtype=np.float32)
+        batch_shape = obs.shape[:-1]  # () for one observation, (n,) for a batch
+        rows = obs.reshape(-1, obs.shape[-1])
+        n = rows.shape[0]
+        if self._held is None or self._held.shape[0] != n:
+            self._held, need = None, np.ones(n, dtype=bool)
+        else:
+            need = self._age >= self.action_repeat
+        if episode_start is not None:
+            start = np.asarray(episode_start, dtype=bool).reshape(-1)
+            if start.size not in (1, n):
+                raise ValueError(
+                    f"episode_start: expected 1 or {n} flags (one per observation), got {start.size}"
+                )
+            need = need | start
+        if need.any():
+            action, _ = self.model.predict(self.normalize(rows), deterministic=deterministic)
+            action = np.asarray(action, dtype=np.float32).reshape(n, -1)
+            if self._held is None:
+                self._held, self._age = action.copy(), np.zeros(n, dtype=np.int64)
+            else:
+                self._held[need] = action[need]
+            self._age[need] = 0
         self._age += 1
-        return self._held.copy(), state
+        return self._held.reshape(*batch_shape, -1).copy(), state
 
     def __repr__(self) -> str:
         return f"SB3Policy(name={self.name!r}, path={str(self.path)!r}, action_repeat={self.action_repeat})"
 
 
-def _config_repeat(config: dict[str, Any] | None) -> int:
-    if not config or not isinstance(config.get("hyperparams"), dict):
-        return 1
-    return action_repeat_of(config["hyperparams"])
+def _check_action_repeat(value: Any) -> int:
+    from beam_env.envs.wrappers import ActionRepeat
+
+    try:
+        return ActionRepeat.check_repeat(value)
+    except ValueError:
+        raise ValueError(
+            f"action_repeat must be an integer >= 1 (env steps per decision), got {value!r}"
+        ) from None
 
 
 def shipped_config(model_path: Path) -> dict[str, Any]:
@@ -426,6 +476,8 @@ def load_sb3_policy(
             message names the path and what was expected).
         ValueError: an unknown shipped name, or a shipped name without an env id.
     """
+    if action_repeat is not None:
+        _check_action_repeat(action_repeat)  # a bad argument is the caller's error, not the file's
     key = str(name_or_path)
     if key in SHIPPED:
         if env_id is None:

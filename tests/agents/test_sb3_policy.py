@@ -136,3 +136,64 @@ def test_shipped_agents_decide_as_they_were_trained(tmp_path, monkeypatch) -> No
     meta.write_text('{"algo": "ppo"}')
     with pytest.raises(ModelFileError, match="'hyperparams' mapping"):
         load_sb3_policy("ppo", ENV_ID)
+
+
+def test_each_row_of_a_batch_keeps_its_own_hold() -> None:
+    model = CountingModel()
+    policy = SB3Policy(model, action_repeat=3)
+    obs = np.zeros((2, 9), dtype=np.float32)
+    first, _ = policy.predict(obs)
+    policy.predict(obs)
+    restarted, _ = policy.predict(obs, episode_start=np.array([True, False]))  # env 0's episode starts
+    assert model.calls == 2 and restarted[0, 0] != first[0, 0] and restarted[1, 0] == first[1, 0]
+    after, _ = policy.predict(obs)  # env 1's hold of 3 ends; env 0 is in the middle of its new one
+    assert model.calls == 3 and after[0, 0] == restarted[0, 0] and after[1, 0] != first[1, 0]
+    with pytest.raises(ValueError, match="episode_start: expected 1 or 2 flags"):
+        policy.predict(obs, episode_start=np.array([True, False, True]))
+
+
+@pytest.mark.parametrize("bad", [0, -1, 2.5, "10", True])
+def test_a_bad_action_repeat_argument_is_named(bad, tmp_path) -> None:
+    with pytest.raises(ValueError, match=r"action_repeat must be an integer >= 1.*got") as info:
+        SB3Policy(CountingModel(), action_repeat=bad)
+    assert not isinstance(info.value, ModelFileError)
+    with pytest.raises(ValueError, match=r"action_repeat must be an integer >= 1") as info:
+        load_sb3_policy("ppo", ENV_ID, action_repeat=bad)
+    assert not isinstance(info.value, ModelFileError)
+
+
+def test_wrapper_paths_are_matched_as_text_without_importing() -> None:
+    import sys
+
+    assert "antigravity" not in sys.modules  # importing it would open a web browser
+    with pytest.raises(ValueError, match="'antigravity.Wrapper' is not supported"):
+        action_repeat_of({"env_wrapper": "antigravity.Wrapper"})
+    assert "antigravity" not in sys.modules
+
+
+def test_a_zoo_run_s_config_is_read_with_its_python_tags(tmp_path) -> None:
+    """rl_zoo3 writes <log>/<EnvName>/config.yml with yaml.dump of an OrderedDict holding Python objects."""
+    from collections import OrderedDict
+
+    from stable_baselines3 import PPO
+    from torch import nn
+
+    PPO("MlpPolicy", gym.make(ENV_ID), n_steps=64, batch_size=64, device="cpu").save(
+        tmp_path / "beam_env-SlidingMassBeam-v0.zip"
+    )
+    params = tmp_path / "beam_env-SlidingMassBeam-v0"
+    params.mkdir()
+    (params / "args.yml").write_text(yaml.dump(OrderedDict([("algo", "ppo")])))
+    hyperparams = OrderedDict(
+        [
+            ("env_wrapper", [{REPEAT: {"repeat": 4}}]),
+            ("policy_kwargs", {"activation_fn": nn.Tanh}),
+            ("train_freq", (1, "step")),
+        ]
+    )
+    (params / "config.yml").write_text(yaml.dump(hyperparams))  # what rl_zoo3's ExperimentManager does
+    policy = load_sb3_policy(tmp_path, ENV_ID)
+    assert policy.action_repeat == 4 and policy.config["hyperparams"]["train_freq"] == (1, "step")
+    (params / "config.yml").write_text("env_wrapper: [unclosed")
+    with pytest.raises(ModelFileError, match="cannot read this rl_zoo3 config"):
+        load_sb3_policy(tmp_path, ENV_ID)

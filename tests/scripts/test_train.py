@@ -129,6 +129,12 @@ def test_ppo_run_decides_as_configured_on_the_plain_env(ppo_run: Path) -> None:
     policy = load_sb3_policy(ppo_run / "model.zip", ENV_ID)  # the model evaluated at the last step
     assert policy.action_repeat == repeat
     replayed = train.run_episodes(policy, ENV_ID, {}, [train.EVAL_SEED_BASE, train.EVAL_SEED_BASE + 1])
+    # a zip copied away from its run keeps its rate: train.py saves it in the model's data
+    copied = ppo_run.parent / "copied"
+    copied.mkdir(exist_ok=True)
+    for name in ("model.zip", "model_vecnormalize.pkl"):
+        (copied / name).write_bytes((ppo_run / name).read_bytes())
+    assert load_sb3_policy(copied / "model.zip", ENV_ID).action_repeat == repeat
     with np.load(ppo_run / "eval" / "evaluations.npz") as h:
         np.testing.assert_allclose(h["results"][-1], replayed, rtol=1e-5)  # Monitor rounds to 6 digits
 
@@ -307,6 +313,22 @@ def test_resume_with_a_corrupt_checkpoint_fails_clearly(ppo_run: Path, tmp_path:
 def test_usage_errors(args: list[str], message: str, tmp_path: Path, capsys) -> None:
     assert run_train(*args, "--out", tmp_path / "x") == 2
     assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("wrapper", "message"),
+    [
+        ("gymnasium.wrappers.ClipReward", "'gymnasium.wrappers.ClipReward' is not supported"),
+        ([{"beam_env.envs.wrappers.ActionRepeat": {"repeat": 0}}], "repeat must be an integer >= 1"),
+        ([{"beam_env.envs.wrappers.ActionRepeat": {"k": 5}}], "takes only 'repeat'"),
+    ],
+)
+def test_a_bad_env_wrapper_is_a_usage_error(wrapper, message: str, tmp_path: Path, capsys) -> None:
+    config = small_config(tmp_path, "ppo", env_wrapper=wrapper)
+    assert run_train("--config", config, "--timesteps", 64, "--out", tmp_path / "run") == 2
+    err = capsys.readouterr().err
+    assert "train.py: error: env_wrapper" in err and message in err
+    assert not (tmp_path / "run").exists()  # refused before anything was written
 
 
 def test_resume_cannot_change_settings(ppo_run: Path, capsys) -> None:
