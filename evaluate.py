@@ -335,6 +335,8 @@ def main(argv: list[str] | None = None) -> int:
         episodes = [run_episode(env, policy, seed) for seed in seeds]
         results[name] = summarize(episodes)
         results[name]["wall_time_s"] = time.perf_counter() - t0
+        # env steps each decision holds its action (agents trained through ActionRepeat; else 1)
+        results[name]["action_repeat"] = int(getattr(policy, "action_repeat", 1))
         histories[name] = episodes[0]
         print(f"  {name}: {len(seeds)} episodes in {results[name]['wall_time_s']:.1f} s", flush=True)
 

@@ -91,6 +91,7 @@ def test_tiny_run_writes_the_json_schema_and_a_plot(tmp_path, capsys):
         assert len(r["returns"]) == 2 and all(isinstance(v, float) for v in r["returns"])
         assert r["mean_return"] == pytest.approx(sum(r["returns"]) / 2)
         assert r["rms_tip"] > 0 and r["max_tip"] >= r["rms_tip"]
+        assert r["action_repeat"] == 1  # these decide every step (shipped agents: 10 on this env)
     assert data["policies"]["baseline"]["diff_vs_reference"]["mean"] == 0.0
     assert (tmp_path / "plots" / "SlidingMassBeam-v0_seed3.png").stat().st_size > 1000
 
