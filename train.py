@@ -758,7 +758,6 @@ def build_model(cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None
             verbose=0,
             **algo_kwargs(hp),
         )
-        setattr(model, REPEAT_ATTRIBUTE, decision_repeat(hp))  # saved in every zip of the run
         return model, venv
     ckpt = state["checkpoint"]
     if nkw is not None:
@@ -774,7 +773,6 @@ def build_model(cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None
     model_path = run_dir / ckpt["model"]
     load_model(model_path, cfg["algo"], cfg["device"])  # a clear error for a missing or corrupt file
     model = algorithm.load(model_path, env=venv, device=cfg["device"])
-    setattr(model, REPEAT_ATTRIBUTE, decision_repeat(hp))
     if ckpt.get("replay_buffer"):
         path = run_dir / ckpt["replay_buffer"]
         try:
@@ -986,6 +984,8 @@ def train(args: argparse.Namespace) -> int:
     )
 
     model, venv = build_model(cfg, run_dir, state if args.resume is not None else None)
+    repeat = decision_repeat(cfg["hyperparams"])
+    setattr(model, REPEAT_ATTRIBUTE, repeat)  # saved in every zip of the run (agents.sb3_policy reads it)
     logger, formats = make_logger(run_dir, segment)
     model.set_logger(logger)
     eval_env = make_eval_env(cfg, cfg["eval_episodes"], venv)
@@ -994,7 +994,6 @@ def train(args: argparse.Namespace) -> int:
     start_steps = int(model.num_timesteps)
     state.update(status="running", segments=segment + 1)
     write_state(run_dir, state)
-    repeat = decision_repeat(cfg["hyperparams"])
     held = f" (decisions, {repeat} env steps each)" if repeat > 1 else ""
     print(
         f"{'resuming' if args.resume else 'training'} {cfg['algo'].upper()} on {cfg['env_id']} "
