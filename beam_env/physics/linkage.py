@@ -87,6 +87,7 @@ __all__ = [
     "PointToPointMotion",
     "Profile",
     "PROFILES",
+    "profile_peaks",
     "ArmMotion",
     "ArmState",
     "PAPER_L1",
@@ -95,8 +96,8 @@ __all__ = [
 ]
 
 Branch = Literal[1, -1]
-Profile = Literal["quintic", "cycloidal"]
-PROFILES: tuple[str, ...] = ("quintic", "cycloidal")
+Profile = Literal["quintic", "cycloidal", "trapezoidal", "bang-bang", "s-curve"]
+PROFILES: tuple[str, ...] = ("quintic", "cycloidal", "trapezoidal", "bang-bang", "s-curve")
 
 PAPER_L1 = 0.3  # m, l1 = l4 of ArmMotion.paper() (the paper gives only l1 = l4, l2 = l3, Eq 94)
 PAPER_L2 = 0.5  # m, l2 = l3 of ArmMotion.paper()
@@ -543,20 +544,178 @@ class ConstantMotion:
         return np.zeros(np.shape(t))
 
 
+# ---------------------------------------------------------------------- motion profiles
+class _Piecewise(NamedTuple):
+    """A piecewise-cubic profile ``p(s)`` on ``[0, 1]``, point-symmetric about ``s = 1/2``.
+
+    Segment ``k`` covers ``[breaks[k], breaks[k + 1])`` (the last one ``[breaks[-1], 1]``). On it
+    ``p(s) = f_k(s)``, or, on a mirrored segment, ``p(s) = 1 - f_k(1 - s)`` (so ``p^(n)(s) =
+    (-1)^(n + 1) f_k^(n)(1 - s)``; ``1 - s`` is exact for ``s >= 1/2``), with ``f_k`` the cubic of
+    ascending coefficients ``coeffs[0][k]``; ``coeffs[n]`` are those of its n-th derivative.
+    """
+
+    breaks: FloatArray
+    mirrored: NDArray[np.bool_]
+    coeffs: tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+
+
+def _piecewise(*segments: tuple[float, bool, tuple[float, float, float, float]]) -> _Piecewise:
+    """Build a :class:`_Piecewise` from ``(left break, mirrored, (c0, c1, c2, c3))`` per segment."""
+    c = np.array([seg[2] for seg in segments], dtype=np.float64)
+    orders = [c]
+    for _ in range(3):
+        d = np.zeros_like(c)
+        d[:, :3] = orders[-1][:, 1:] * np.arange(1.0, 4.0)  # small integers times dyadic or exact
+        orders.append(d)
+    return _Piecewise(
+        np.array([seg[0] for seg in segments], dtype=np.float64),
+        np.array([seg[1] for seg in segments], dtype=bool),
+        (orders[0], orders[1], orders[2], orders[3]),
+    )
+
+
+# Trapezoidal velocity (bang-coast-bang acceleration), thirds of the move:
+#   p = 9/4 s^2 on [0, 1/3),  3/2 s - 1/4 on [1/3, 2/3),  1 - 9/4 (1 - s)^2 on [2/3, 1].
+_TRAPEZOIDAL = _piecewise(
+    (0.0, False, (0.0, 0.0, 2.25, 0.0)),
+    (1.0 / 3.0, False, (-0.25, 1.5, 0.0, 0.0)),
+    (2.0 / 3.0, True, (0.0, 0.0, 2.25, 0.0)),
+)
+# Triangular velocity: p = 2 s^2 on [0, 1/2),  1 - 2 (1 - s)^2 on [1/2, 1].
+_BANG_BANG = _piecewise(
+    (0.0, False, (0.0, 0.0, 2.0, 0.0)),
+    (0.5, True, (0.0, 0.0, 2.0, 0.0)),
+)
+# Jerk-limited seven segments (jerk +-72, peak acceleration 6, cruise rate 3/2), with u = 1 - s:
+#   [0, 1/12):     12 s^3                            p''' = +72
+#   [1/12, 1/4):   1/144 - s/4 + 3 s^2               p''  = +6
+#   [1/4, 1/3):    7/36 - 5/2 s + 12 s^2 - 12 s^3    p''' = -72  (= 1/4 - 3/2 v + 12 v^3, v = 1/3 - s)
+#   [1/3, 2/3):    3/2 s - 1/4                       cruise
+#   [2/3, 3/4):    1 - (7/36 - 5/2 u + 12 u^2 - 12 u^3)  p''' = -72
+#   [3/4, 11/12):  1 - (1/144 - u/4 + 3 u^2)         p''  = -6
+#   [11/12, 1]:    1 - 12 u^3                        p''' = +72
+_S_CURVE = _piecewise(
+    (0.0, False, (0.0, 0.0, 0.0, 12.0)),
+    (1.0 / 12.0, False, (1.0 / 144.0, -0.25, 3.0, 0.0)),
+    (0.25, False, (7.0 / 36.0, -2.5, 12.0, -12.0)),
+    (1.0 / 3.0, False, (-0.25, 1.5, 0.0, 0.0)),
+    (2.0 / 3.0, True, (7.0 / 36.0, -2.5, 12.0, -12.0)),
+    (0.75, True, (1.0 / 144.0, -0.25, 3.0, 0.0)),
+    (11.0 / 12.0, True, (0.0, 0.0, 0.0, 12.0)),
+)
+_PIECEWISE: dict[str, _Piecewise] = {
+    "trapezoidal": _TRAPEZOIDAL,
+    "bang-bang": _BANG_BANG,
+    "s-curve": _S_CURVE,
+}
+
+# max |p'| and max |p''| over [0, 1] of each profile (see profile_peaks)
+_PEAKS: dict[str, tuple[float, float]] = {
+    "quintic": (1.875, 10.0 / math.sqrt(3.0)),  # p'(1/2); p'' at s = 1/2 -+ 1/(2 sqrt 3)
+    "cycloidal": (2.0, _TWO_PI),  # p'(1/2); p''(1/4)
+    "trapezoidal": (1.5, 4.5),
+    "bang-bang": (2.0, 4.0),
+    "s-curve": (1.5, 6.0),
+}
+
+
+def _eval_piecewise(pw: _Piecewise, s: FloatArray, order: int) -> FloatArray:
+    """``d^order p / ds^order`` of a piecewise profile; at a break the segment starting there."""
+    seg = np.clip(np.searchsorted(pw.breaks, s, side="right") - 1, 0, pw.breaks.size - 1)
+    c = pw.coeffs[order][seg]
+    mirrored = pw.mirrored[seg]
+    x = np.where(mirrored, 1.0 - s, s)
+    f = ((c[..., 3] * x + c[..., 2]) * x + c[..., 1]) * x + c[..., 0]
+    if order == 0:
+        return np.where(mirrored, 1.0 - f, f)
+    return np.where(mirrored, -f, f) if order == 2 else f
+
+
+def profile_peaks(profile: str) -> tuple[float, float]:
+    """Peak rate and peak acceleration coefficients of a :class:`PointToPointMotion` profile.
+
+    A move over ``A = |stop - start|`` in ``T = duration`` peaks at
+    ``|rate| = peak_rate_coeff * A / T`` and ``|accel| = peak_accel_coeff * A / T**2``:
+
+    ============  ===============  ===========================
+    profile       peak_rate_coeff  peak_accel_coeff
+    ============  ===============  ===========================
+    quintic       15/8 = 1.875     10/sqrt(3) = 5.7735...
+    cycloidal     2                2 pi = 6.2832...
+    trapezoidal   3/2              9/2
+    bang-bang     2                4
+    s-curve       3/2              6 (peak jerk 72 A/T**3)
+    ============  ===============  ===========================
+
+    Parameters
+    ----------
+    profile : str
+        One of :data:`PROFILES`.
+
+    Returns
+    -------
+    peak_rate_coeff, peak_accel_coeff : float
+
+    Raises
+    ------
+    ValueError
+        Naming ``profile``, if it is not one of :data:`PROFILES`.
+    """
+    if not isinstance(profile, str) or profile not in _PEAKS:
+        raise ValueError(f"profile must be one of {PROFILES}, got {profile!r}")
+    return _PEAKS[profile]
+
+
 @dataclass(frozen=True)
 class PointToPointMotion:
-    """Rest-to-rest maneuver from ``start`` to ``stop`` with continuous acceleration.
+    """Rest-to-rest maneuver from ``start`` to ``stop``.
 
     ``q(t) = start + (stop - start) p(s)``, ``s = (t - t_start) / duration`` clipped to ``[0, 1]``,
-    with the profile ``p``
+    with the profile ``p`` (``p(0) = 0``, ``p(1) = 1`` exactly, ``p(1 - s) = 1 - p(s)``, monotone;
+    the peak coefficients are :func:`profile_peaks`; ``A = |stop - start|``, ``T = duration``)
 
     * ``"quintic"``: ``p = 10 s^3 - 15 s^4 + 6 s^5`` (peak rate ``1.875 |stop - start| / duration``);
-    * ``"cycloidal"``: ``p = s - sin(2 pi s) / (2 pi)`` (peak rate ``2 |stop - start| / duration``).
+    * ``"cycloidal"``: ``p = s - sin(2 pi s) / (2 pi)`` (peak rate ``2 |stop - start| / duration``);
+    * ``"trapezoidal"``: trapezoidal velocity (bang-coast-bang acceleration): ``p = 9/4 s^2`` on
+      ``[0, 1/3)``, ``3/2 s - 1/4`` (cruise) on ``[1/3, 2/3)``, ``1 - 9/4 (1 - s)^2`` on
+      ``[2/3, 1]``; ``p'' = 9/2, 0, -9/2``: peak rate ``1.5 A / T``, peak acceleration
+      ``4.5 A / T^2``. The acceleration jumps at ``s = 0, 1/3, 2/3, 1``: make ``duration`` a
+      multiple of ``3 dt`` (see below);
+    * ``"bang-bang"``: triangular velocity: ``p = 2 s^2`` on ``[0, 1/2)``, ``1 - 2 (1 - s)^2`` on
+      ``[1/2, 1]``; ``p'' = 4, -4``: peak rate ``2 A / T``, peak acceleration ``4 A / T^2``. The
+      acceleration jumps at ``s = 0, 1/2, 1``: make ``duration`` a multiple of ``2 dt``;
+    * ``"s-curve"``: the jerk-limited seven-segment profile: an acceleration phase on ``[0, 1/3)``
+      whose acceleration ramps linearly up over ``[0, 1/12)`` and down over ``[1/4, 1/3)``
+      (constant in between), cruise on ``[1/3, 2/3)``, and the mirror image as deceleration phase.
+      With ``u = 1 - s``: ``p = 12 s^3`` on ``[0, 1/12)``, ``1/144 - s/4 + 3 s^2`` on
+      ``[1/12, 1/4)``, ``7/36 - 5/2 s + 12 s^2 - 12 s^3`` on ``[1/4, 1/3)``, ``3/2 s - 1/4`` on
+      ``[1/3, 2/3)``, then ``1 - p(u)`` with the first three on ``[2/3, 3/4)``, ``[3/4, 11/12)``,
+      ``[11/12, 1]``; ``p''' = 72, 0, -72, 0, -72, 0, 72``. Continuous acceleration, peak rate
+      ``1.5 A / T``, peak acceleration ``6 A / T^2``, jerk ``+-72 A / T^3``. The jerk jumps at the
+      eight breaks: make ``duration`` a multiple of ``12 dt``.
 
-    Both have ``p' = p'' = 0`` at ``s = 0`` and ``s = 1``, so rate and acceleration are continuous
-    and the motion is at rest before ``t_start`` and after ``t_stop``. The jerk jumps at both ends;
-    it is evaluated with the interior formula on the closed interval ``[t_start, t_stop]`` and is 0
-    outside.
+    The quintic and cycloidal have ``p' = p'' = 0`` at ``s = 0`` and ``s = 1``, the s-curve too, with
+    ``p''`` continuous, so rate and acceleration are continuous; the trapezoidal and bang-bang have
+    a continuous rate only. The motion is at rest before ``t_start`` and after ``t_stop``: rate and
+    acceleration are exactly 0 outside the open interval ``(t_start, t_stop)``, at ``t_start`` and
+    ``t_stop`` themselves included. Inside, a piecewise profile takes at a break the segment that
+    starts there, so where the acceleration jumps (trapezoidal at ``s = 1/3, 2/3``, bang-bang at
+    ``s = 1/2``) ``accel`` is its right-hand limit: for the trapezoidal ``0`` at ``s = 1/3`` and
+    ``-4.5 (stop - start) / T^2`` at ``s = 2/3``, for the bang-bang ``-4 (stop - start) / T^2`` at
+    ``s = 1/2``. A break is the double nearest to it (``1.0 / 3.0``, ...), and an ``s`` computed
+    from a time in floating point may round to either side of it. The jerk is evaluated with the
+    interior formula on the closed interval ``[t_start, t_stop]`` (the right-hand segment at a break
+    and at ``s = 0``, the last segment at ``s = 1``) and is 0 outside; for the trapezoidal and
+    bang-bang it is 0 everywhere (the impulses at the jumps are not represented).
+
+    Time grid: the env's solver samples the loads with a polynomial inside each (sub)step, exact
+    only where they are smooth, so a scenario using a piecewise profile should put its breaks on
+    control-step boundaries: ``t_start`` a multiple of ``dt`` and ``duration`` a multiple of
+    ``3 dt`` (trapezoidal), ``2 dt`` (bang-bang) or ``12 dt`` (s-curve). For the s-curve that makes
+    the loads smooth inside every step. Where the acceleration jumps, the solver's node on a step
+    boundary is shared by the steps on both sides and gets one value (here the right-hand limit), so
+    the step that ends at a jump still sees the new value at its last node: an error of order
+    ``jump * h`` per jump that aligning the grid does not remove.
 
     Parameters
     ----------
@@ -566,7 +725,7 @@ class PointToPointMotion:
         Length of the maneuver, s (> 0).
     t_start : float, optional
         Time at which it begins, s (default 0).
-    profile : {"quintic", "cycloidal"}, optional
+    profile : {"quintic", "cycloidal", "trapezoidal", "bang-bang", "s-curve"}, optional
         The shape ``p(s)`` (default ``"quintic"``).
 
     Raises
@@ -608,6 +767,8 @@ class PointToPointMotion:
             if order == 2:
                 return 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s)
             return 60.0 * (1.0 + s * (-6.0 + 6.0 * s))
+        if self.profile != "cycloidal":
+            return _eval_piecewise(_PIECEWISE[self.profile], s, order)
         w = _TWO_PI * s
         if order == 0:
             return s - np.sin(w) / _TWO_PI
@@ -624,7 +785,11 @@ class PointToPointMotion:
 
     def _derivative(self, t: ArrayLike, order: int, closed: bool) -> FloatArray:
         s = self._s(t)
-        inside = (s >= 0.0) & (s <= 1.0) if closed else (s > 0.0) & (s < 1.0)
+        if closed:  # also on t itself: s underflows to -0.0 (or rounds to 1) just outside the interval
+            tt = _t(t)
+            inside = (s >= 0.0) & (s <= 1.0) & (tt >= self.t_start) & (tt <= self.t_stop)
+        else:
+            inside = (s > 0.0) & (s < 1.0)
         value = (self.stop - self.start) / self.duration**order * self._p(np.clip(s, 0.0, 1.0), order)
         return np.where(inside, value, 0.0)
 

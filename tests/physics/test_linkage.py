@@ -7,18 +7,21 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
+from scipy.integrate import quad
 from scipy.optimize import root
 
 from beam_env.physics.linkage import (
     PAPER_THETA3,
+    PROFILES,
     ArmMotion,
     ConstantMotion,
     FourBarLinkage,
     InputMotion,
     LinearMotion,
     PointToPointMotion,
+    profile_peaks,
 )
 
 G = 9.81
@@ -390,13 +393,302 @@ def test_point_to_point_motion(profile, peak):
     stop=st.floats(-3.0, 3.0),
     duration=st.floats(0.05, 3.0),
     t_start=st.floats(-1.0, 2.0),
-    profile=st.sampled_from(["quintic", "cycloidal"]),
+    profile=st.sampled_from(PROFILES),
 )
 def test_point_to_point_motion_in_one_pass_equals_the_three_methods(start, stop, duration, t_start, profile):
     m = PointToPointMotion(start, stop, duration, t_start=t_start, profile=profile)
-    t = np.linspace(-1.5, 5.5, 301)
+    # a grid, and the breaks of the piecewise profiles and the ends exactly as the motion sees them
+    t = np.concatenate(
+        [np.linspace(-1.5, 5.5, 301), t_start + duration * np.asarray((0.0, *BREAKS[profile], 1.0))]
+    )
     for got, want in zip(m.motion(t), (m.angle(t), m.rate(t), m.accel(t)), strict=True):
         np.testing.assert_array_equal(got, want)
+
+
+# ---------------------------------------------------------------- motion profiles
+# the breaks of p(s) inside (0, 1), where a piecewise profile changes segment
+BREAKS = {
+    "quintic": (),
+    "cycloidal": (),
+    "trapezoidal": (1 / 3, 2 / 3),
+    "bang-bang": (1 / 2,),
+    "s-curve": (1 / 12, 1 / 4, 1 / 3, 2 / 3, 3 / 4, 11 / 12),
+}
+# where the acceleration jumps inside (0, 1), with p'' left and right of the jump
+ACCEL_JUMPS = {
+    "trapezoidal": ((1 / 3, 4.5, 0.0), (2 / 3, 0.0, -4.5)),
+    "bang-bang": ((1 / 2, 4.0, -4.0),),
+}
+PIECEWISE = ("trapezoidal", "bang-bang", "s-curve")
+# the documented peak coefficients (rate, accel) of profile_peaks
+PEAKS = {
+    "quintic": (1.875, 10 / math.sqrt(3)),
+    "cycloidal": (2.0, 2 * PI),
+    "trapezoidal": (1.5, 4.5),
+    "bang-bang": (2.0, 4.0),
+    "s-curve": (1.5, 6.0),
+}
+
+
+def _unit(profile):
+    """The unit move: angle(s) = p(s), rate = p'(s), accel = p''(s), jerk = p'''(s) for s in (0, 1)."""
+    return PointToPointMotion(0.0, 1.0, 1.0, profile=profile)
+
+
+def _away_from_breaks(profile, s, margin):
+    """The s of the array that lie at least margin from 0, 1 and every break of the profile."""
+    points = np.asarray((0.0, *BREAKS[profile], 1.0))
+    return s[np.min(np.abs(s[:, None] - points[None, :]), axis=1) > margin]
+
+
+def test_profiles_registered():
+    assert PROFILES == ("quintic", "cycloidal", "trapezoidal", "bang-bang", "s-curve")
+    for profile in PROFILES:
+        assert isinstance(PointToPointMotion(0, 1, 1, profile=profile), InputMotion)
+
+
+@pytest.mark.parametrize("profile", PROFILES)
+def test_profile_end_values_exact(profile):
+    m = _unit(profile)
+    assert m.angle(0.0) == 0.0 and m.angle(1.0) == 1.0 and m.angle(0.5) == 0.5
+    # a general move lands exactly on its ends
+    g = PointToPointMotion(0.3, -1.1, 1.7, t_start=0.4, profile=profile)
+    assert g.angle(0.4) == 0.3 and g.angle(g.t_stop) == -1.1
+
+
+@pytest.mark.parametrize(
+    "profile, s, p, dp",
+    [
+        ("trapezoidal", 1 / 3, 1 / 4, 3 / 2),
+        ("trapezoidal", 2 / 3, 3 / 4, 3 / 2),
+        ("trapezoidal", 1 / 6, 1 / 16, 3 / 4),
+        ("bang-bang", 1 / 4, 1 / 8, 1.0),
+        ("bang-bang", 3 / 4, 7 / 8, 1.0),
+        ("s-curve", 1 / 12, 1 / 144, 1 / 4),
+        ("s-curve", 1 / 4, 19 / 144, 5 / 4),
+        ("s-curve", 1 / 3, 1 / 4, 3 / 2),
+        ("s-curve", 3 / 4, 125 / 144, 5 / 4),
+        ("s-curve", 11 / 12, 143 / 144, 1 / 4),
+    ],
+)
+def test_piecewise_profile_values(profile, s, p, dp):
+    m = _unit(profile)
+    assert m.angle(s) == pytest.approx(p, rel=1e-15, abs=1e-16)
+    assert m.rate(s) == pytest.approx(dp, rel=1e-14)
+
+
+def test_piecewise_segments_join_exactly():
+    """The segment cubics, read back as rationals, join with C^1 (C^2 for the s-curve) and end at 1."""
+    from fractions import Fraction
+
+    from beam_env.physics.linkage import _PIECEWISE
+
+    for profile, pw in _PIECEWISE.items():
+        breaks = [Fraction(b).limit_denominator(144) for b in pw.breaks]
+        coeffs = [[Fraction(c).limit_denominator(144) for c in row] for row in pw.coeffs[0]]
+        assert [float(c) for row in coeffs for c in row] == list(pw.coeffs[0].ravel())
+
+        def p(k, s, n, breaks=breaks, coeffs=coeffs, pw=pw):
+            """n-th derivative of segment k at the rational s."""
+            x = 1 - s if pw.mirrored[k] else s
+            c = coeffs[k]
+            d = [c[0] + c[1] * x + c[2] * x**2 + c[3] * x**3, c[1] + 2 * c[2] * x + 3 * c[3] * x**2]
+            d += [2 * c[2] + 6 * c[3] * x, 6 * c[3]]
+            if pw.mirrored[k]:
+                return 1 - d[0] if n == 0 else (-1) ** (n + 1) * d[n]
+            return d[n]
+
+        assert breaks[0] == 0 and p(0, Fraction(0), 0) == 0 and p(len(breaks) - 1, Fraction(1), 0) == 1
+        assert p(0, Fraction(0), 1) == 0 and p(len(breaks) - 1, Fraction(1), 1) == 0
+        orders = 3 if profile == "s-curve" else 2
+        for k in range(1, len(breaks)):
+            for n in range(orders):
+                assert p(k - 1, breaks[k], n) == p(k, breaks[k], n), (profile, k, n)
+        if profile == "s-curve":
+            assert p(0, Fraction(0), 2) == 0 and p(len(breaks) - 1, Fraction(1), 2) == 0
+            assert breaks == [Fraction(k, 12) for k in (0, 1, 3, 4, 8, 9, 11)]
+            jerks = [
+                p(k, (breaks[k] + (breaks[k + 1] if k + 1 < len(breaks) else 1)) / 2, 3) for k in range(7)
+            ]
+            assert jerks == [72, 0, -72, 0, -72, 0, 72]
+
+
+@settings(max_examples=200, deadline=None)
+@given(profile=st.sampled_from(PROFILES), s=st.floats(0.0, 1.0))
+def test_property_profile_symmetric_and_bounded(profile, s):
+    m = _unit(profile)
+    p, q = float(m.angle(s)), float(m.angle(1.0 - s))
+    # the piecewise profiles stay in [0, 1] exactly; the quintic rounds to 1 + 1.3e-15 at s = 1 - ulp
+    slack = 0.0 if profile in PIECEWISE else 4e-15
+    assert -slack <= p <= 1.0 + slack
+    # 1 - s is rounded for s < 1/2 (by at most 2^-54; p' <= 2); the quintic's polynomial in s
+    # rounds by a few ulp near s = 1
+    assert abs(q - (1.0 - p)) <= (4e-16 if profile in PIECEWISE else 4e-15)
+    assert float(m.rate(s)) == pytest.approx(float(m.rate(1.0 - s)), abs=1e-14)
+    # the acceleration is odd about s = 1/2 (away from the ends, at rest, and the breaks, right-hand)
+    if _away_from_breaks(profile, np.array([s]), 1e-12).size:
+        assert float(m.accel(s)) == pytest.approx(-float(m.accel(1.0 - s)), abs=1e-12)
+
+
+@settings(max_examples=100, deadline=None)
+@given(profile=st.sampled_from(PROFILES), s=st.lists(st.floats(0.0, 1.0), min_size=2, max_size=50))
+def test_property_profile_monotone(profile, s):
+    s = np.sort(np.concatenate([np.asarray(s), np.asarray(BREAKS[profile])]))
+    m = _unit(profile)
+    assert np.all(np.diff(m.angle(s)) >= -1e-16)
+    assert np.all(m.rate(s) >= 0.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    profile=st.sampled_from(PROFILES),
+    start=st.floats(-3.0, 3.0),
+    stop=st.floats(-3.0, 3.0),
+    duration=st.floats(0.05, 3.0),
+    t_start=st.floats(-1.0, 2.0),
+)
+def test_property_derivatives_match_central_differences(profile, start, stop, duration, t_start):
+    m = PointToPointMotion(start, stop, duration, t_start=t_start, profile=profile)
+    hs = 1e-4  # step in s; the five-point stencil spans 2 hs either side
+    s = _away_from_breaks(profile, np.linspace(0.0, 1.0, 401), 3 * hs)
+    t, h = t_start + duration * s, hs * duration
+    d = abs(stop - start)
+    scale = 1.0 + abs(start) + abs(stop)
+    # the piecewise cubics are differentiated exactly by the stencil: only rounding is left, ~eps q / h
+    tol = 1e-12 * scale / hs + 1e-9 * d
+    np.testing.assert_allclose(m.rate(t) * duration, _fd4(m.angle, t, h) * duration, rtol=0, atol=tol)
+    tol = 1e-12 * (1.0 + d) / hs + 1e-8 * d
+    np.testing.assert_allclose(m.accel(t) * duration**2, _fd4(m.rate, t, h) * duration**2, rtol=0, atol=tol)
+    tol = 1e-11 * (1.0 + d) / hs + 1e-7 * d
+    np.testing.assert_allclose(m.jerk(t) * duration**3, _fd4(m.accel, t, h) * duration**3, rtol=0, atol=tol)
+
+
+@pytest.mark.parametrize("profile", PROFILES)
+@pytest.mark.parametrize("start, stop, duration, t_start", [(0.3, -1.1, 1.7, 0.4), (-2.0, 1.0, 0.06, 5.0)])
+def test_profile_integrals(profile, start, stop, duration, t_start):
+    m = PointToPointMotion(start, stop, duration, t_start=t_start, profile=profile)
+    points = [t_start + duration * b for b in BREAKS[profile]] or None
+    a, b = t_start, m.t_stop
+    d = abs(stop - start)
+
+    def integral(f, scale):
+        return quad(lambda x: float(f(x)), a, b, points=points, epsabs=1e-12 * scale, epsrel=0, limit=200)[0]
+
+    assert integral(m.rate, d) == pytest.approx(stop - start, rel=1e-11)
+    assert abs(integral(m.accel, d / duration)) < 1e-11 * d / duration
+    # the jerk integrates to the net change of the acceleration inside: 0, except for the profiles
+    # whose acceleration jumps (their jerk leaves the impulses out; it is 0 everywhere)
+    assert abs(integral(m.jerk, d / duration**2)) < 1e-10 * d / duration**2
+
+
+@pytest.mark.parametrize("profile", PROFILES)
+def test_profile_peaks_match_dense_sampling(profile):
+    rate_coeff, accel_coeff = profile_peaks(profile)
+    assert (rate_coeff, accel_coeff) == pytest.approx(PEAKS[profile], rel=1e-15)
+    s = np.linspace(0.0, 1.0, 240_001)  # contains every break and the quintic's s = 1/2
+    m = _unit(profile)
+    rate, accel = np.abs(m.rate(s)), np.abs(m.accel(s))
+    assert rate.max() == pytest.approx(rate_coeff, rel=1e-12)
+    assert accel.max() == pytest.approx(accel_coeff, rel=1e-9)
+    assert rate.max() <= rate_coeff * (1 + 1e-14) and accel.max() <= accel_coeff * (1 + 1e-14)
+    # a general move: coeff * A / T and coeff * A / T^2
+    start, stop, T = 0.3, -1.1, 1.7
+    g = PointToPointMotion(start, stop, T, t_start=0.4, profile=profile)
+    t = 0.4 + T * s
+    assert np.abs(g.rate(t)).max() == pytest.approx(rate_coeff * 1.4 / T, rel=1e-9)
+    assert np.abs(g.accel(t)).max() == pytest.approx(accel_coeff * 1.4 / T**2, rel=1e-9)
+
+
+def test_profile_peaks_closed_forms():
+    assert profile_peaks("quintic") == (1.875, 10 / math.sqrt(3))
+    assert profile_peaks("quintic")[1] == pytest.approx(5.7735, abs=1e-4)
+    assert profile_peaks("cycloidal") == (2.0, 2 * PI)
+    assert profile_peaks("trapezoidal") == (1.5, 4.5)
+    assert profile_peaks("bang-bang") == (2.0, 4.0)
+    assert profile_peaks("s-curve") == (1.5, 6.0)
+    # the s-curve's jerk is 72 A / T^3 on its ramps
+    m = PointToPointMotion(1.0, 3.0, 2.0, profile="s-curve")
+    t = np.array([0.0, 0.1, 0.6, 0.75, 1.4, 1.9, 2.0])  # s = 0, 1/20, 3/10, 3/8, 7/10, 19/20, 1
+    np.testing.assert_array_equal(m.jerk(t), 72 * 2.0 / 8 * np.array([1, 1, -1, 0, -1, 1, 1]))
+
+
+@pytest.mark.parametrize("bad", ["cubic", "Quintic", "", None, 3])
+def test_profile_peaks_unknown_profile(bad):
+    with pytest.raises(ValueError, match=r"profile must be one of .*s-curve"):
+        profile_peaks(bad)
+
+
+@pytest.mark.parametrize("profile", ["trapezoidal", "bang-bang"])
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_accel_jumps_take_the_right_hand_limit(profile, sign):
+    # T = 1 and t_start = 0: s = t exactly, so t can be the break's double and its neighbours
+    T, d = 1.0, sign * 0.9
+    m = PointToPointMotion(0.5, 0.5 + d, T, profile=profile)
+    c = d / T**2
+    for s_break, left, right in ACCEL_JUMPS[profile]:
+        tb = s_break
+        below = np.nextafter(tb, -math.inf)
+        assert float(m.accel(tb)) == pytest.approx(right * c, rel=1e-15, abs=0)
+        assert float(m.accel(below)) == pytest.approx(left * c, rel=1e-15, abs=0)
+        assert float(m.accel(np.nextafter(tb, math.inf))) == pytest.approx(right * c, rel=1e-15, abs=0)
+        # a longer move whose breaks fall at integer times: T = 3 (2), where t / T is the break's double
+        long_T = 3.0 if profile == "trapezoidal" else 2.0
+        g = PointToPointMotion(0.5, 0.5 + d, long_T, profile=profile)
+        assert round(s_break * long_T) / long_T == s_break
+        assert float(g.accel(round(s_break * long_T))) == pytest.approx(right * d / long_T**2, rel=1e-15)
+        _, _, acc = m.motion(np.array([below, tb]))
+        np.testing.assert_array_equal(acc, [m.accel(below), m.accel(tb)])
+        # the rate and the angle are continuous through the jump
+        assert float(m.rate(tb)) == pytest.approx(float(m.rate(below)), rel=1e-14)
+        assert float(m.angle(tb)) == pytest.approx(float(m.angle(below)), rel=1e-15)
+    # the ends are at rest (the jumps from and to 0 happen there): exactly 0 at t_start and t_stop
+    assert m.accel(0.0) == 0.0 and m.accel(T) == 0.0 and m.rate(0.0) == 0.0 and m.rate(T) == 0.0
+    assert abs(float(m.accel(1e-12))) == pytest.approx(PEAKS[profile][1] * abs(c), rel=1e-15)
+    assert abs(float(m.accel(np.nextafter(T, 0.0)))) == pytest.approx(PEAKS[profile][1] * abs(c), rel=1e-15)
+    # between the jumps the acceleration is exactly constant and the jerk exactly 0
+    t = np.linspace(0.0, T, 3001)
+    np.testing.assert_array_equal(m.jerk(t), 0.0)
+    assert set(np.unique(m.accel(t) / c).round(12)) <= {0.0, 4.5, -4.5, 4.0, -4.0}
+
+
+def test_s_curve_accel_continuous():
+    start, stop, T, t0 = 0.2, 1.4, 1.2, 0.3
+    m = PointToPointMotion(start, stop, T, t_start=t0, profile="s-curve")
+    c = (stop - start) / T**2
+    jerk = 72 * (stop - start) / T**3
+    for b in (0.0, *BREAKS["s-curve"], 1.0):
+        tb = t0 + T * b
+        for delta in (1e-6, 1e-9):
+            left, right = m.accel(tb - delta * T), m.accel(tb + delta * T)
+            assert abs(left - right) <= jerk * 2 * delta * T * (1 + 1e-6) + 1e-12 * c
+    # a dense sample: the largest step in the acceleration is the jerk times the sample step
+    t = np.linspace(t0 - 0.1, t0 + T + 0.1, 200_001)
+    assert np.max(np.abs(np.diff(m.accel(t)))) <= jerk * (t[1] - t[0]) * (1 + 1e-6)
+    assert np.max(np.abs(np.diff(m.accel(t)))) > 0.5 * jerk * (t[1] - t[0])
+    # the acceleration phase: ramps of T/12, constant 6 A/T^2 in between, 0 in the cruise
+    np.testing.assert_allclose(m.accel(t0 + T * np.array([1 / 12, 1 / 6, 1 / 4])), 6 * c, rtol=1e-13)
+    np.testing.assert_allclose(m.accel(t0 + T * np.array([1 / 3, 1 / 2, 0.6])), 0.0, atol=1e-13 * c)
+    np.testing.assert_allclose(
+        m.rate(t0 + T * np.array([1 / 3, 1 / 2, 0.6])), 1.5 * (stop - start) / T, rtol=1e-14
+    )
+
+
+@pytest.mark.parametrize("profile", PIECEWISE)
+def test_piecewise_profile_outside_at_rest(profile):
+    m = PointToPointMotion(0.3, -1.1, 2.0, t_start=0.5, profile=profile)  # s exact at both ends
+    before = np.linspace(-2.0, 0.5, 20)
+    after = np.linspace(m.t_stop, 5.0, 20)
+    np.testing.assert_array_equal(m.angle(before), 0.3)
+    np.testing.assert_array_equal(m.angle(after), -1.1)
+    for f in (m.rate, m.accel):
+        np.testing.assert_array_equal(f(before), 0.0)
+        np.testing.assert_array_equal(f(after), 0.0)
+    np.testing.assert_array_equal(m.jerk(before[:-1]), 0.0)
+    np.testing.assert_array_equal(m.jerk(after[1:]), 0.0)
+    # the jerk on the closed interval: the first segment at t_start, the last at t_stop
+    j = 72 * -1.4 / 2.0**3 if profile == "s-curve" else 0.0
+    assert m.jerk(0.5) == pytest.approx(j, rel=1e-14) and m.jerk(m.t_stop) == pytest.approx(j, rel=1e-14)
+    assert m.angle(0.3).shape == () and m.accel(np.zeros((2, 3))).shape == (2, 3)
 
 
 def test_point_to_point_validation():
@@ -410,6 +702,8 @@ def test_point_to_point_validation():
         PointToPointMotion(0.0, 1.0, 1.0, t_start=math.inf)
     with pytest.raises(ValueError, match=r"PointToPointMotion\.profile"):
         PointToPointMotion(0.0, 1.0, 1.0, profile="cubic")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"PointToPointMotion\.profile must be one of .*'s-curve'.*'scurve'"):
+        PointToPointMotion(0.0, 1.0, 1.0, profile="scurve")  # type: ignore[arg-type]
 
 
 # ---------------------------------------------------------------- property tests
@@ -494,8 +788,9 @@ def test_property_parallelogram(a, b, th1, th3, w1, al1, w3, al3):
 @settings(max_examples=100, deadline=None)
 @given(
     st.floats(-5, 5), st.floats(-5, 5), st.floats(0.01, 10), st.floats(-5, 5),
-    st.sampled_from(["quintic", "cycloidal"]), st.lists(st.floats(-20, 20), min_size=1, max_size=20),
+    st.sampled_from(PROFILES), st.lists(st.floats(-20, 20), min_size=1, max_size=20),
 )  # fmt: skip
+@example(0.0, 1.0, 1.0, 5e-324, "quintic", [0.0])  # s underflows to -0.0 just before t_start
 def test_property_point_to_point_stays_between_and_monotone(start, stop, T, t0, profile, ts):
     m = PointToPointMotion(start, stop, T, t_start=t0, profile=profile)
     t = np.sort(np.asarray(ts))
