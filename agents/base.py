@@ -64,6 +64,7 @@ CONFIG_KEYWORDS = (
     "n_modes",
     "n_grid",
     "options",
+    "objective",
 )
 """The keywords of a beam_env env that its ``config`` records (everything but the render mode)."""
 
@@ -198,13 +199,12 @@ class Lookahead:
 
     def beam_objective(self) -> NDArray[np.float64]:
         """(K,) Eq 69: the integral of y(x)^2 over the beam, m^3 (trapezoid on the render points)."""
-        b = self.batch
-        out = np.empty(self.k)
-        for g in np.unique(b.group):
-            sel = np.flatnonzero(b.group == g)
-            y = b.steppers[int(g)].deflection_curve(b.idx[sel], b.q[sel], b.accel[sel], b.theta_ddot[sel])
-            out[sel] = np.trapezoid(y**2, b.table.render_x, axis=1)
-        return out
+        return self.batch.beam_integral()
+
+    @property
+    def tip_vibration(self) -> NDArray[np.float64]:
+        """(K,) the tip's deviation from its quasi-static equilibrium, ``tip - tip_static``, m."""
+        return self.batch.tip - self.batch.tip_static
 
     def rollout(
         self, x0_commands: NDArray[np.float64], record: bool = False

@@ -18,7 +18,11 @@ The search (CEM with elitism):
 2. every generation samples ``population`` knot vectors from a Gaussian (mean, per-knot std)
    clipped into the bounds, keeps the best trajectory found so far in the population, and moves
    the mean and std toward the ``elite`` best (smoothing ``smoothing``);
-3. after ``iterations`` generations the best trajectory ever evaluated is the plan.
+3. after ``iterations`` generations, each of the ``refinements`` ``(n_knots, iterations)`` continues
+   the search on a finer knot grid: its mean starts at the best trajectory so far (sampled at the new
+   knots), its std at ``refine_std``; so coarse generations find the course and fine ones the fast
+   motions (the vibration tier's budget, :data:`VIBRATION_BUDGET`);
+4. the best trajectory ever evaluated is the plan.
 
 Budget (the default): 1 + 30 generations of 64 rollouts of the episode, 1984 rollouts, after the
 warm starts (the best-fixed search, 63 rollouts, and one run of the stepwise optimizer); with the
@@ -36,7 +40,17 @@ from numpy.typing import NDArray
 
 from .base import Lookahead, Policy, clip_action, clone_env
 
-__all__ = ["CEMOracle", "RecedingHorizonOracle", "knot_commands"]
+__all__ = ["VIBRATION_BUDGET", "CEMOracle", "RecedingHorizonOracle", "knot_commands"]
+
+VIBRATION_BUDGET: dict[str, Any] = {
+    "n_knots": 21,
+    "population": 96,
+    "iterations": 30,
+    "refinements": ((81, 60), (301, 150)),
+}
+"""The oracle's search on the vibration tier (``beam_env/*Vibration-v0``): 21 knots, then 81, then one
+knot a step (1.5 s episodes: 301 knots), 240 generations of 96 rollouts in all; the study of its
+convergence in budget is in ``benchmarks/results/vibration_tier.md``."""
 
 
 def knot_commands(knots: NDArray[np.float64], n_steps: int) -> NDArray[np.float64]:
@@ -62,6 +76,9 @@ class CEMOracle(Policy):
         init_std: initial std of every knot, as a fraction of the x0 range.
         min_std: floor of the std (fraction of the range), so the search keeps exploring.
         smoothing: weight of the new elite statistics in the mean/std update (0 < s <= 1).
+        refinements: further stages ``(n_knots, iterations)`` on finer knot grids, each started at
+            the best trajectory so far (see the module docstring); none by default.
+        refine_std: the initial std of a refinement stage, as a fraction of the x0 range.
         seed: seed of the sampler (the plan is a deterministic function of seed and env state).
         warm_start: reference plans put into generation 0: ``"best-fixed"`` (the refined best constant
             command of :class:`~agents.fixed.BestFixedPolicy`) and ``"baseline"`` (the trajectory
@@ -89,6 +106,8 @@ class CEMOracle(Policy):
         smoothing: float = 0.7,
         seed: int = 0,
         warm_start: tuple[str, ...] = ("best-fixed", "baseline"),
+        refinements: tuple[tuple[int, int], ...] = (),
+        refine_std: float = 0.1,
         name: str = "oracle",
     ) -> None:
         unknown = set(warm_start) - {"best-fixed", "baseline"}
@@ -103,6 +122,16 @@ class CEMOracle(Policy):
             raise ValueError(f"elite must be an integer with 2 <= elite < population, got {elite!r}")
         if not 0.0 < smoothing <= 1.0:
             raise ValueError(f"smoothing must be in (0, 1], got {smoothing!r}")
+        refinements = tuple(tuple(r) for r in refinements)
+        for r in refinements:
+            if len(r) != 2 or int(r[0]) != r[0] or r[0] < 2 or int(r[1]) != r[1] or r[1] < 0:
+                raise ValueError(
+                    f"refinements must be pairs (n_knots >= 2, iterations >= 0), got {refinements!r}"
+                )
+        if not 0.0 < refine_std:
+            raise ValueError(f"refine_std must be > 0, got {refine_std!r}")
+        self.refinements = tuple((int(k), int(i)) for k, i in refinements)
+        self.refine_std = float(refine_std)
         self.n_knots = int(n_knots)
         self.population = int(population)
         self.elite = int(elite)
@@ -188,21 +217,27 @@ class CEMOracle(Policy):
             mean = cmds[i, np.linspace(0, n_steps - 1, self.n_knots).astype(np.int64)]
         std = np.full(self.n_knots, self.init_std * span)
         self.history = [best_r]
-        for _ in range(self.iterations):
-            knots = np.clip(mean + std * rng.standard_normal((pop, self.n_knots)), lo, hi)
-            knots[0] = mean if best_knots is None else best_knots  # elitism
-            cmds = knot_commands(knots, n_steps)
-            returns = self._evaluate(env_state, cmds)
-            order = np.argsort(returns)[::-1]
-            if returns[order[0]] > best_r:
-                best_r = float(returns[order[0]])
-                best_cmds = cmds[order[0]].copy()
-                best_knots = knots[order[0]].copy()
-            el = knots[order[: self.elite]]
-            s = self.smoothing
-            mean = (1.0 - s) * mean + s * el.mean(axis=0)
-            std = np.maximum((1.0 - s) * std + s * el.std(axis=0), self.min_std * span)
-            self.history.append(best_r)
+        stages = [(self.n_knots, self.iterations), *self.refinements]
+        for stage, (n_knots, iterations) in enumerate(stages):
+            if stage:  # a finer grid: start at the best trajectory so far
+                mean = best_cmds[np.linspace(0, n_steps - 1, n_knots).round().astype(np.int64)]
+                std = np.full(n_knots, self.refine_std * span)
+                best_knots = None
+            for _ in range(iterations):
+                knots = np.clip(mean + std * rng.standard_normal((pop, n_knots)), lo, hi)
+                knots[0] = mean if best_knots is None else best_knots  # elitism
+                cmds = knot_commands(knots, n_steps)
+                returns = self._evaluate(env_state, cmds)
+                order = np.argsort(returns)[::-1]
+                if returns[order[0]] > best_r:
+                    best_r = float(returns[order[0]])
+                    best_cmds = cmds[order[0]].copy()
+                    best_knots = knots[order[0]].copy()
+                el = knots[order[: self.elite]]
+                s = self.smoothing
+                mean = (1.0 - s) * mean + s * el.mean(axis=0)
+                std = np.maximum((1.0 - s) * std + s * el.std(axis=0), self.min_std * span)
+                self.history.append(best_r)
         return best_cmds, best_r
 
     def _evaluate(self, env_state: dict[str, Any], cmds: NDArray[np.float64]) -> NDArray[np.float64]:

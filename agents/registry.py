@@ -9,7 +9,8 @@ name                   policy
 ``fixed``              support or block held at its starting position (the paper's "without
                        minimization")
 ``best-fixed``         the single constant x0 best over the episode (searched on the simulator)
-``baseline``           the paper's stepwise optimizer, tip objective (Eq 68), robust search
+``baseline``           the paper's stepwise optimizer on the env's objective (per step; Eq 68 on
+                       the tip envs), robust search
 ``baseline-gradient``  the same with the paper's finite-difference gradient search
 ``baseline-beam``      the same with the whole-beam objective (Eq 69)
 ``oracle``             CEM over x0(t) on the exact simulator, knowing the episode (an upper
@@ -37,9 +38,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from beam_env import VIBRATION_ENV_IDS
+
 from .base import Policy
 from .fixed import BestFixedPolicy, FixedPolicy
-from .oracle import CEMOracle, RecedingHorizonOracle
+from .oracle import VIBRATION_BUDGET, CEMOracle, RecedingHorizonOracle
 from .sb3_policy import SHIPPED, load_sb3_policy, path_loader
 from .stepwise import StepwiseOptimizer
 
@@ -120,7 +123,9 @@ def load_policy(name: str, env_id: str | None = None, **kwargs: Any) -> Policy:
 register_policy("fixed", lambda env_id, **kw: FixedPolicy(**kw), "held at the starting position")
 register_policy("best-fixed", lambda env_id, **kw: BestFixedPolicy(**kw), "best constant x0 (searched)")
 register_policy(
-    "baseline", lambda env_id, **kw: StepwiseOptimizer(**kw), "the paper's stepwise optimizer (Eq 68, robust)"
+    "baseline",
+    lambda env_id, **kw: StepwiseOptimizer(**kw),
+    "the paper's stepwise optimizer (the env's objective, robust)",
 )
 register_policy(
     "baseline-gradient",
@@ -132,7 +137,15 @@ register_policy(
     lambda env_id, **kw: StepwiseOptimizer(objective="beam", **kw),
     "stepwise optimizer, whole-beam objective (Eq 69)",
 )
-register_policy("oracle", lambda env_id, **kw: CEMOracle(**kw), "CEM over x0(t) knowing the episode")
+
+
+def _oracle(env_id: str | None, **kwargs: Any) -> CEMOracle:
+    """The oracle, with the vibration tier's larger search on the tier's ids (VIBRATION_BUDGET)."""
+    base = dict(VIBRATION_BUDGET) if env_id in VIBRATION_ENV_IDS else {}
+    return CEMOracle(**{**base, **kwargs})
+
+
+register_policy("oracle", _oracle, "CEM over x0(t) knowing the episode")
 register_policy(
     "oracle-mpc",
     lambda env_id, **kw: RecedingHorizonOracle(**kw),

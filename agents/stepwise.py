@@ -47,7 +47,7 @@ from .base import Lookahead, Policy, clip_action
 
 __all__ = ["OBJECTIVES", "SEARCHES", "StepwiseOptimizer"]
 
-OBJECTIVES = ("tip", "beam")
+OBJECTIVES = ("tip", "beam", "vibration")
 SEARCHES = ("robust", "gradient")
 
 
@@ -55,7 +55,10 @@ class StepwiseOptimizer(Policy):
     """At each step, the reachable x0 that minimizes F at the end of the step (Eqs 67-70).
 
     Args:
-        objective: ``"tip"`` (Eq 68, y(l)^2) or ``"beam"`` (Eq 69, the integral of y^2 over the beam).
+        objective: ``None`` (the default: the env's own objective, its per-step form), ``"tip"``
+            (Eq 68, y(l)^2), ``"beam"`` (Eq 69, the integral of y^2 over the beam) or
+            ``"vibration"`` ((y(l) - y_qs)^2: the tip's deviation from its quasi-static equilibrium,
+            see :data:`beam_env.envs.base.OBJECTIVES`).
         method: ``"robust"`` (coarse grid + bounded Brent, the default) or ``"gradient"`` (the
             paper's finite-difference gradient search).
         n_grid: points of the robust search's coarse grid (>= 3).
@@ -75,7 +78,7 @@ class StepwiseOptimizer(Policy):
 
     def __init__(
         self,
-        objective: str = "tip",
+        objective: str | None = None,
         method: str = "robust",
         n_grid: int = 9,
         xtol: float | None = None,
@@ -83,8 +86,8 @@ class StepwiseOptimizer(Policy):
         max_iter: int = 20,
         name: str = "baseline",
     ) -> None:
-        if objective not in OBJECTIVES:
-            raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
+        if objective is not None and objective not in OBJECTIVES:
+            raise ValueError(f"objective must be None or one of {OBJECTIVES}, got {objective!r}")
         if method not in SEARCHES:
             raise ValueError(f"method must be one of {SEARCHES}, got {method!r}")
         if int(n_grid) != n_grid or n_grid < 3:
@@ -135,8 +138,11 @@ class StepwiseOptimizer(Policy):
         look.load(env_state)
         look.step(cmds)
         self.evaluations += cmds.size
-        if self.objective == "tip":
+        objective = self.objective or self._env.config.objective
+        if objective == "tip":
             return look.tip**2
+        if objective == "vibration":
+            return look.tip_vibration**2
         return look.beam_objective()
 
     def reach(self, env_state: dict[str, Any]) -> tuple[float, float]:

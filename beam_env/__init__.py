@@ -12,14 +12,25 @@ id                                 model                                    clas
 =================================  ======================================  ==============
 ``beam_env/MovableSupportBeam-v0`` model 1: movable pin support (Eqs 14-21)  MovableSupportBeamEnv
 ``beam_env/SlidingMassBeam-v0``    model 2: sliding block (Eqs 71-89)        SlidingMassBeamEnv
+``.../MovableSupportVibration-v0`` model 1, vibration tier                   MovableSupportVibrationEnv
+``.../SlidingMassVibration-v0``    model 2, vibration tier                   SlidingMassVibrationEnv
 =================================  ======================================  ==============
+
+The vibration tier scores the tip's vibration about its quasi-static equilibrium (``objective=
+"vibration"``) on fast indexing moves; the -v0 envs above score the whole tip deflection.
 """
 
 from __future__ import annotations
 
 __version__ = "0.1.0"
 
-ENV_IDS = ("beam_env/MovableSupportBeam-v0", "beam_env/SlidingMassBeam-v0")
+ENV_IDS = (
+    "beam_env/MovableSupportBeam-v0",
+    "beam_env/SlidingMassBeam-v0",
+    "beam_env/MovableSupportVibration-v0",
+    "beam_env/SlidingMassVibration-v0",
+)
+VIBRATION_ENV_IDS = ENV_IDS[2:]
 
 
 def _register() -> None:
@@ -28,6 +39,8 @@ def _register() -> None:
     entries = (
         (ENV_IDS[0], "movable_support:MovableSupportBeamEnv", "vector:MovableSupportBeamVectorEnv"),
         (ENV_IDS[1], "sliding_mass:SlidingMassBeamEnv", "vector:SlidingMassBeamVectorEnv"),
+        (ENV_IDS[2], "movable_support:MovableSupportVibrationEnv", "vector:MovableSupportVibrationVectorEnv"),
+        (ENV_IDS[3], "sliding_mass:SlidingMassVibrationEnv", "vector:SlidingMassVibrationVectorEnv"),
     )
     for env_id, entry, vector_entry in entries:
         if env_id in registry:
@@ -43,4 +56,4 @@ def _register() -> None:
 
 _register()
 
-__all__ = ["ENV_IDS", "__version__"]
+__all__ = ["ENV_IDS", "VIBRATION_ENV_IDS", "__version__"]

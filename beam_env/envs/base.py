@@ -27,6 +27,7 @@ from the episode's arm motion.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from collections import deque
@@ -43,11 +44,12 @@ from beam_env.physics import BeamParams, PhysicsOptions
 from beam_env.physics.linkage import ArmState
 from beam_env.physics.modes import x0_limits
 from beam_env.physics.params import STANDARD_GRAVITY
-from beam_env.physics.table import ModeTable, StackedStepper, TabulatedStepper
+from beam_env.physics.table import ModeTable, StackedStepper, TabulatedStepper, payload_projection
 
 from .scenarios import DEFAULT_SCENARIO, Episode, Scenario, get_scenario, reference_deflection
 
 __all__ = [
+    "OBJECTIVES",
     "BeamBatch",
     "BeamConfig",
     "BeamEnv",
@@ -60,6 +62,20 @@ __all__ = [
 CHUNK_STEPS = 500
 """The most control steps whose loads are computed at once (per beam); a chunk is
 ``min(episode steps, CHUNK_STEPS)`` long, so the default episodes (400 steps) need one."""
+
+OBJECTIVES = ("tip", "beam", "vibration")
+"""What the reward scores (the ``objective`` keyword); a step's reward is minus its value at the step's end:
+
+* ``"tip"``: ``(y_tip / y_ref)^2``, the paper's tip objective (Eq 67 with Eq 68's integrand);
+* ``"beam"``: ``(1 / l) int_0^l (y(x) / y_ref)^2 dx``, the whole-beam objective (Eq 69) as the mean
+  square over the beam, so it is O(1) per step like the tip's (the trapezoid rule on the 41 render
+  points, with the static correction);
+* ``"vibration"``: ``(y_vib / y_ref)^2`` with ``y_vib = y_tip - y_qs``, the tip's deviation from its
+  quasi-static equilibrium ``y_qs``: the static tip deflection of the same beam (the episode's
+  payload, the support or block at the grid point the solver has it) under the loads at the step's
+  end (``g cos(theta) + a_B^t``, ``x theta_ddot`` and, with the Coriolis option, the block's
+  ``2 theta_dot x0_dot``). The predictable sag is left out; what is scored is the vibration about it.
+"""
 
 OBS_BOUND = 1.0e4
 """Finite bound of the observation entries that have no natural bound (they are clipped there)."""
@@ -76,6 +92,7 @@ OBS_NAMES = (
     "time_left",
 )
 _BOUNDED = (2, 3, 4, 5, 8)  # entries with natural bounds
+NO_EVENT = np.iinfo(np.int64).max  # BeamBatch.next_event of a beam whose payload stays
 _TIME_LEFT = 8
 
 
@@ -156,6 +173,7 @@ class BeamConfig:
     n_modes: int
     n_grid: int
     options: PhysicsOptions
+    objective: str = "tip"
 
     @classmethod
     def make(
@@ -176,6 +194,7 @@ class BeamConfig:
         n_modes: int = 8,
         n_grid: int = 1001,
         options: PhysicsOptions | None = None,
+        objective: str = "tip",
     ) -> BeamConfig:
         sc = get_scenario(scenario)
         if params is None:
@@ -221,10 +240,15 @@ class BeamConfig:
             raise ValueError(f"n_grid must be an integer >= 2, got {n_grid!r}")
         if options is None:
             options = sc.options
+            if kind == "support" and (options.coriolis or options.moving_mass):
+                # a scenario's block-only terms do not apply to the support model: dropped
+                options = dataclasses.replace(options, coriolis=False, moving_mass=False)
         if not isinstance(options, PhysicsOptions):
             raise ValueError(f"options must be a PhysicsOptions, got {options!r}")
         if kind == "support" and (options.coriolis or options.moving_mass):
             raise ValueError("options coriolis and moving_mass apply to the sliding-mass model only")
+        if not isinstance(objective, str) or objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
         if y_ref is None:
             y_ref = reference_deflection(params, sc.reference_payload_mass(params))
         y_ref = _number("y_ref", y_ref)
@@ -245,6 +269,7 @@ class BeamConfig:
             int(n_modes),
             int(n_grid),
             options,
+            objective,
         )
 
     @property
@@ -299,6 +324,8 @@ class BeamBatch:
         self._need_theta_dot = c.options.centrifugal or c.options.coriolis
         self._need_x0_dot = c.options.coriolis or c.options.moving_mass
         self._need_x0_ddot = c.options.moving_mass
+        self._coriolis = c.options.coriolis
+        self._objective = c.objective
         self._lo, self._hi = c.x0_bounds
         self._range = self._hi - self._lo
         self._inv_range = 1.0 / self._range
@@ -353,6 +380,10 @@ class BeamBatch:
         self.x0_command = np.zeros(n)
         self.steps = np.zeros(n, dtype=np.int64)
         self.group = np.zeros(n, dtype=np.int64)
+        # pick and release (Scenario.pick_and_release): the step at which each beam's payload changes
+        # next (NO_EVENT: never) and how many of its episode's events have happened
+        self.next_event = np.full(n, NO_EVENT, dtype=np.int64)
+        self.events_done = np.zeros(n, dtype=np.int64)
         self.episodes: list[Episode | None] = [None] * n
         self.chunk_steps = cs = min(c.n_steps, CHUNK_STEPS)
         ks = cs * c.n_substeps
@@ -369,6 +400,8 @@ class BeamBatch:
         # outputs at the current time
         self.tip = np.zeros(n)
         self.tip_velocity = np.zeros(n)
+        self.tip_static = np.zeros(n)  # y_qs: the quasi-static tip deflection (see OBJECTIVES)
+        self.coriolis_load = np.zeros(n)  # the block's 2 theta_dot x0_dot at the step's end, m/s^2
         self.energy = np.zeros(n)
         self.projection_energy = np.zeros(n)
         self.accel = np.zeros(n)
@@ -387,6 +420,8 @@ class BeamBatch:
         "x0_command",
         "steps",
         "group",
+        "next_event",
+        "events_done",
         "chunk",
         "accel_nodes",
         "theta_ddot_nodes",
@@ -394,6 +429,8 @@ class BeamBatch:
         "end_arm",
         "tip",
         "tip_velocity",
+        "tip_static",
+        "coriolis_load",
         "energy",
         "projection_energy",
         "accel",
@@ -472,17 +509,20 @@ class BeamBatch:
         if x0 is None:
             x0 = self.draw_x0(rng, ep)
         self.episodes[i] = ep
-        self.group[i] = ep.payload_index
+        self.group[i] = ep.initial_index
         self.steps[i] = 0
+        self.events_done[i] = 0
+        self.next_event[i] = self._event_step(ep, 0)
         self.x0[i] = x0
         self.x0_dot[i] = 0.0
         self.x0_command[i] = x0
         self.projection_energy[i] = 0.0
         self.effort[i] = 0.0
+        self.coriolis_load[i] = 0.0  # the block starts at rest
         idx = int(self.grid_index(np.array([x0]))[0])
         self.idx[i] = idx
         arm0 = self._fill_chunk(i, 0)  # its first node is t = 0
-        g = ep.payload_index
+        g = ep.initial_index
         table = self.tables[g]
         accel0 = float(self.accel_nodes[i, 0, 0])
         theta_ddot0 = float(self.theta_ddot_nodes[i, 0, 0])
@@ -505,6 +545,41 @@ class BeamBatch:
         self._outputs(self.steppers[g], sel, self.idx[sel], self.q[sel], self.qdot[sel])
 
     def finish_reset(self) -> None:
+        self._regroup()
+
+    # ------------------------------------------------------------------ pick and release
+    def _event_step(self, ep: Episode, k: int) -> int:
+        """The control step at whose start event k of the episode happens (NO_EVENT if none)."""
+        if k >= len(ep.payload_events):
+            return NO_EVENT
+        return int(round(ep.payload_events[k][0] / self.cfg.dt))
+
+    def _payload_events(self, active: NDArray[np.bool_] | None) -> None:
+        """Change the payload of every (active) beam whose next event is now (see Scenario.pick_and_release).
+
+        The beam keeps its deflection and velocity: its modal state is projected onto the new
+        payload's modes at its grid point (:func:`~beam_env.physics.table.payload_projection`), and
+        its outputs at the current time are recomputed with the new payload.
+        """
+        due = self.steps == self.next_event
+        if active is not None:
+            due &= active
+        if not due.any():
+            return
+        c = self.cfg
+        self.q, self.qdot = self.q.copy(), self.qdot.copy()
+        for i in np.flatnonzero(due):
+            ep = self.episodes[i]
+            k = int(self.events_done[i])
+            g_old, g_new = int(self.group[i]), int(ep.payload_events[k][1])  # type: ignore[union-attr]
+            x_grid = float(self.table.x0[self.idx[i]])
+            p = payload_projection(self._params[g_new], self._params[g_old], c.kind, x_grid, c.n_modes)
+            self.q[i], self.qdot[i] = p @ self.q[i], p @ self.qdot[i]
+            self.group[i] = g_new
+            self.events_done[i] = k + 1
+            self.next_event[i] = self._event_step(ep, k + 1)  # type: ignore[arg-type]
+            sel = np.array([i])
+            self._outputs(self.steppers[g_new], sel, self.idx[sel], self.q[sel], self.qdot[sel])
         self._regroup()
 
     # ------------------------------------------------------------------ step
@@ -636,6 +711,7 @@ class BeamBatch:
         if self.n == 1 and active is None:
             self._step_one(float(command[0]))
             return
+        self._payload_events(active)
         steps = self.steps
         s0 = int(steps[0])
         uniform = active is None and (self.n == 1 or bool((steps == s0).all()))  # all at one step
@@ -711,11 +787,15 @@ class BeamBatch:
                 self.q, self.qdot, self.idx = q, qdot, idx - rows
                 self.projection_energy = np.zeros(self.n) if proj is None else proj
                 self.accel, self.theta_ddot = accel_end, theta_ddot_end
+                if self._coriolis:
+                    self.coriolis_load = 2.0 * thd[:, -1] * xd[ns - 1]
                 self._outputs(st, None, idx, q, qdot)
             else:
                 self.q[sel], self.qdot[sel], self.idx[sel] = q, qdot, idx - rows
                 self.projection_energy[sel] = 0.0 if proj is None else proj
                 self.accel[sel], self.theta_ddot[sel] = accel_end, theta_ddot_end
+                if self._coriolis:
+                    self.coriolis_load[sel] = 2.0 * thd[:, -1] * xd[ns - 1]
                 self._outputs(st, sel, idx, q, qdot)
         arm = self.end_arm[:, k].copy() if uniform else self.end_arm[np.arange(self.n), offset]
         d = (x - self.x0) * self._inv_range
@@ -742,6 +822,8 @@ class BeamBatch:
         c = self.cfg
         ns, h, inv_h, nm, cs = c.n_substeps, c.h, self._inv_h, c.n_modes, self.chunk_steps
         s0 = int(self.steps[0])
+        if s0 == self.next_event.item(0):
+            self._payload_events(None)
         k = s0 % cs
         if k == 0 and s0 and self.chunk[0] != s0 // cs:
             self._fill_chunk(0, s0 // cs)
@@ -752,6 +834,7 @@ class BeamBatch:
         q, qdot, idx = self.q, self.qdot, self.idx
         i_now = int(idx[0])
         proj = 0.0
+        xd_last = 0.0
         for j in range(ns):
             if self._speed_only:
                 e = command - x
@@ -770,9 +853,10 @@ class BeamBatch:
             m = k * ns + j
             acc, thdd = self.accel_nodes[:, m], self.theta_ddot_nodes[:, m]
             thd = self.theta_dot_nodes[:, m] if self._need_theta_dot else None  # type: ignore[index]
+            xd_last = (x_new - x) * inv_h
             if self._one_fast:
                 thd0 = None if thd is None else thd[0]
-                z = st.advance_one(i_now, q[0], qdot[0], acc[0], thdd[0], thd0, (x_new - x) * inv_h)
+                z = st.advance_one(i_now, q[0], qdot[0], acc[0], thdd[0], thd0, xd_last)
                 q, qdot = z[None, :nm], z[None, nm:]
             else:
                 xd = np.array([(x_new - x) * inv_h]) if self._need_x0_dot else None
@@ -783,6 +867,8 @@ class BeamBatch:
         self.projection_energy[0] = proj
         self.accel[0] = acc[0, -1]
         self.theta_ddot[0] = thdd[0, -1]
+        if self._coriolis:
+            self.coriolis_load[0] = 2.0 * thd[0, -1] * xd_last  # type: ignore[index]
         self._outputs(st, None, idx, q, qdot)
         self.arm[0] = self.end_arm[0, k]
         d = (x - x_start) * self._inv_range
@@ -797,29 +883,56 @@ class BeamBatch:
     def _outputs(
         self, st: TabulatedStepper, sel: NDArray[np.int64] | None, idx: NDArray, q: NDArray, qdot: NDArray
     ) -> None:
-        """Tip deflection, tip velocity and energy of beams sel (None: all) from their state on st."""
+        """Tip deflection, tip velocity, quasi-static tip deflection and energy of beams sel (None: all)
+        from their state on st (the loads of the step's end already set)."""
+        cor = self.coriolis_load if self._coriolis else None
         if sel is None:  # every beam
             self.tip, self.tip_velocity, self.energy = st.outputs(idx, q, qdot, self.accel, self.theta_ddot)
+            self.tip_static = st.static_tip(idx, self.accel, self.theta_ddot, cor)
             return
         self.tip[sel], self.tip_velocity[sel], self.energy[sel] = st.outputs(
             idx, q, qdot, self.accel[sel], self.theta_ddot[sel]
         )
+        self.tip_static[sel] = st.static_tip(
+            idx, self.accel[sel], self.theta_ddot[sel], None if cor is None else cor[sel]
+        )
 
     # ------------------------------------------------------------------ outputs
     def reward(self) -> NDArray[np.float64]:
-        """(N,) ``-(tip / y_ref)^2 - effort_weight * (delta x0 / range)^2``."""
+        """(N,) ``-F - effort_weight * (delta x0 / range)^2`` with F the objective (:data:`OBJECTIVES`)."""
         w = self.cfg.effort_weight
-        if self.n == 1:  # Python floats: the same operations as the array path
-            t = float(self.tip[0]) * self._inv_y_ref
+        if self.n == 1 and self._objective != "beam":  # Python floats: the same operations as below
+            y = float(self.tip[0])
+            if self._objective == "vibration":
+                y = y - float(self.tip_static[0])
+            t = y * self._inv_y_ref
             r = -(t * t)
             if w:
                 r = r - w * float(self.effort[0])
             return np.array([r])
-        t = self.tip * self._inv_y_ref
-        r = -(t * t)
+        r = -self.objective_value()
         if w:
             r = r - w * self.effort
         return r
+
+    def objective_value(self) -> NDArray[np.float64]:
+        """(N,) the objective F at the current time, without the effort term (:data:`OBJECTIVES`)."""
+        if self._objective == "beam":
+            return self.beam_integral() * (self._inv_y_ref * self._inv_y_ref / self.cfg.params.length)
+        y = self.tip - self.tip_static if self._objective == "vibration" else self.tip
+        t = y * self._inv_y_ref
+        return t * t
+
+    def beam_integral(self) -> NDArray[np.float64]:
+        """(N,) Eq 69's integrand ``int_0^l y(x)^2 dx``, m^3 (trapezoid rule on the render points)."""
+        out = np.empty(self.n)
+        x = self.table.render_x
+        for g in np.unique(self.group):
+            sel = np.flatnonzero(self.group == g)
+            st = self.steppers[int(g)]
+            y = st.deflection_curve(self.idx[sel], self.q[sel], self.accel[sel], self.theta_ddot[sel])
+            out[sel] = np.trapezoid(y**2, x, axis=1)
+        return out
 
     def observation(self) -> NDArray[np.float32]:
         """(N, d) float32 observations (see the env docstrings for the table)."""
@@ -876,6 +989,8 @@ class BeamBatch:
             "time": self.times(),
             "tip_deflection": self.tip.copy(),
             "tip_velocity": self.tip_velocity.copy(),
+            "tip_static": self.tip_static.copy(),
+            "tip_vibration": self.tip - self.tip_static,
             "x0": self.x0.copy(),
             "x0_command": self.x0_command.copy(),
             "x0_dot": self.x0_dot.copy(),
@@ -894,6 +1009,8 @@ class BeamBatch:
             "time": self.steps.item(i) * self.cfg.dt,
             "tip_deflection": self.tip.item(i),
             "tip_velocity": self.tip_velocity.item(i),
+            "tip_static": self.tip_static.item(i),
+            "tip_vibration": self.tip.item(i) - self.tip_static.item(i),
             "x0": self.x0.item(i),
             "x0_command": self.x0_command.item(i),
             "x0_dot": self.x0_dot.item(i),
@@ -970,6 +1087,7 @@ class BeamEnv(ConfigProperties, gym.Env):
     kind: ClassVar[str] = ""
     default_x0_bounds: ClassVar[tuple[float, float]] = (0.1, 0.95)
     default_scenario: ClassVar[str] = DEFAULT_SCENARIO
+    default_objective: ClassVar[str] = "tip"
 
     def __init__(
         self,
@@ -988,6 +1106,7 @@ class BeamEnv(ConfigProperties, gym.Env):
         n_modes: int = 8,
         n_grid: int = 1001,
         options: PhysicsOptions | None = None,
+        objective: str | None = None,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
@@ -1010,6 +1129,7 @@ class BeamEnv(ConfigProperties, gym.Env):
             n_modes=n_modes,
             n_grid=n_grid,
             options=options,
+            objective=self.default_objective if objective is None else objective,
         )
         self.render_mode = render_mode
         self.metadata = dict(self.metadata, render_fps=max(1, int(round(1.0 / self.config.dt / 4))))

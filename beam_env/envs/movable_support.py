@@ -6,7 +6,7 @@ from typing import ClassVar
 
 from .base import BeamEnv
 
-__all__ = ["MovableSupportBeamEnv"]
+__all__ = ["MovableSupportBeamEnv", "MovableSupportVibrationEnv"]
 
 
 class MovableSupportBeamEnv(BeamEnv):
@@ -75,7 +75,11 @@ class MovableSupportBeamEnv(BeamEnv):
     scenario's largest payload in 1 g: ``g (m l^4 / (8 EI) + m_p l^3 / (3 EI))``, 0.397 mm for
     m_p = 2 kg and 0.524 mm for 3 kg with the paper's beam. So a cantilever hanging still in 1 g
     earns -1 per step; the paper's tip objective (Eq 67, the integral of y(l)^2) is
-    ``-y_ref**2 * dt * return``.
+    ``-y_ref**2 * dt * return``. That is ``objective="tip"``, the default; ``objective="beam"`` scores
+    Eq 69 as the mean square over the beam, ``(1/l) int (y / y_ref)^2 dx``, and
+    ``objective="vibration"`` the tip's deviation from its quasi-static equilibrium,
+    ``((y_tip - y_qs) / y_ref)^2`` (:data:`beam_env.envs.base.OBJECTIVES`; the vibration tier's ids
+    use it). ``effort_weight`` applies to every objective.
 
     ## Starting state
 
@@ -99,7 +103,9 @@ class MovableSupportBeamEnv(BeamEnv):
     ``tip_deflection`` (m), ``tip_velocity`` (m/s), ``x0`` (m, achieved), ``x0_command`` (m, after
     clipping), ``x0_dot`` (m/s), ``theta`` (rad), ``theta_dot`` (rad/s), ``theta_ddot`` (rad/s^2),
     ``energy`` (J, modal energy of the beam), ``projection_energy`` (J, the energy the projections
-    onto the moved support's modes changed in this step) and ``tip_mass`` (kg, the payload).
+    onto the moved support's modes changed in this step), ``tip_mass`` (kg, the payload now),
+    ``tip_static`` (m, ``y_qs``: the static tip deflection of the beam as it is, under the loads at
+    the step's end) and ``tip_vibration`` (m, ``tip_deflection - tip_static``), under every objective.
 
     ## Arguments
 
@@ -126,6 +132,8 @@ class MovableSupportBeamEnv(BeamEnv):
       unlimited).
     * ``horizon``: episode length in s (default: the scenario's; a whole number of steps).
     * ``effort_weight`` (0): weight of the actuator-effort penalty.
+    * ``objective`` (``"tip"``): what the reward scores, ``"tip"``, ``"beam"`` or ``"vibration"``
+      (see Rewards).
     * ``observe_modes`` (False): append the scaled modal state to the observation.
     * ``y_ref``: override the reference deflection (m).
     * ``n_modes`` (8), ``n_grid`` (1001): modes kept and x0 grid points of the mode table (built
@@ -148,8 +156,37 @@ class MovableSupportBeamEnv(BeamEnv):
 
     ## Version history
 
-    * v0: initial version.
+    * v0: initial version; later, without changing its default behaviour or numbers: the
+      ``objective`` keyword and the ``tip_static`` / ``tip_vibration`` info keys.
     """
 
     kind: ClassVar[str] = "support"
     default_x0_bounds: ClassVar[tuple[float, float]] = (0.10, 0.95)
+
+
+class MovableSupportVibrationEnv(MovableSupportBeamEnv):
+    """The vibration tier of model 1: :class:`MovableSupportBeamEnv` scored on the vibration alone.
+
+    Everything is as in :class:`MovableSupportBeamEnv` (spaces, physics, keywords) except three
+    defaults:
+
+    * ``objective="vibration"``: ``reward = -(y_vib / y_ref)**2 - effort_weight * (...)`` with
+      ``y_vib = y_tip - y_qs`` the tip's deviation from its quasi-static equilibrium ``y_qs``, the
+      exact static tip deflection of the same beam (payload, support where the solver has it) under
+      the loads at the step's end (:data:`beam_env.envs.base.OBJECTIVES`). ``info["tip_static"]`` is
+      ``y_qs`` and ``info["tip_vibration"]`` is ``y_vib`` (m).
+    * ``scenario="fast-indexing"``: two fast indexing moves per 1.5 s episode (5-20 deg in
+      0.15-0.3 s, quintic; up to 8.9 g at the tip), payloads 0-1 kg, from static equilibrium
+      (:data:`beam_env.envs.scenarios.VIBRATION_SCENARIO`; its block-only Coriolis load is dropped).
+    * ``x0_bounds = (0.10 l, 0.50 l)``: a support that rides on the inner half of the arm. On the
+      -v0 env's track to 0.95 l a support parked near the tip all but pins it, and every policy's
+      vibration is ~0 (``benchmarks/results/vibration_tier.md`` measures it): nothing to control.
+
+    ## Version history
+
+    * v0: initial version.
+    """
+
+    default_x0_bounds: ClassVar[tuple[float, float]] = (0.1, 0.5)
+    default_scenario: ClassVar[str] = "fast-indexing"
+    default_objective: ClassVar[str] = "vibration"

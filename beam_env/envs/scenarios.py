@@ -67,6 +67,7 @@ from beam_env.physics.params import STANDARD_GRAVITY
 __all__ = [
     "DEFAULT_SCENARIO",
     "INITIAL_SHAPES",
+    "VIBRATION_SCENARIO",
     "MANEUVERS",
     "SCENARIOS",
     "Episode",
@@ -131,6 +132,13 @@ class Scenario:
         options: optional physics the paper drops (:class:`beam_env.physics.PhysicsOptions`).
         reference_payload: the payload y_ref is computed with (``None``: the largest of
             ``payloads``, or ``params.tip_mass``); see :func:`reference_deflection`.
+        pick_and_release: a pick-and-place cycle as load steps (needs ``n_moves = 2`` and 0 among
+            ``payloads``): the arm starts empty (payload 0), picks the part (the drawn payload, one
+            of the non-zero ``payloads``) at the end of the first move and releases it at the end
+            of the second. At each event the payload mass changes at once and the beam keeps its
+            displacement and velocity (the state is projected onto the new payload's modes in its
+            mass inner product, see ``BeamBatch``); the new payload's weight and inertia load the
+            beam from then on, a load step that excites vibration.
     """
 
     name: str
@@ -153,6 +161,7 @@ class Scenario:
     actuator_accel: float = math.inf
     options: PhysicsOptions = field(default_factory=PhysicsOptions)
     reference_payload: float | None = None
+    pick_and_release: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -214,6 +223,19 @@ class Scenario:
             object.__setattr__(self, "x0_init", v)
         if not isinstance(self.options, PhysicsOptions):
             raise ValueError(f"Scenario.options must be a PhysicsOptions, got {self.options!r}")
+        if not isinstance(self.pick_and_release, (bool, np.bool_)):
+            raise ValueError(f"Scenario.pick_and_release must be a bool, got {self.pick_and_release!r}")
+        if self.pick_and_release and (
+            self.maneuver != "point-to-point"
+            or self.n_moves != 2
+            or self.payloads is None
+            or 0.0 not in self.payloads
+            or all(m == 0.0 for m in self.payloads)
+        ):
+            raise ValueError(
+                "Scenario.pick_and_release needs maneuver='point-to-point', n_moves=2 and payloads "
+                f"holding 0 and a non-zero mass, got {self.maneuver!r}, {self.n_moves!r}, {self.payloads!r}"
+            )
         if self.reference_payload is not None and not (
             math.isfinite(self.reference_payload) and self.reference_payload >= 0
         ):
@@ -237,7 +259,11 @@ class Scenario:
         The starting x0 is not drawn here (it depends on the env's bounds); see ``Episode.x0``.
         """
         payloads = self.payload_set(params)
-        payload_index = int(rng.integers(len(payloads))) if len(payloads) > 1 else 0
+        if self.pick_and_release:  # the part: one of the non-zero payloads
+            parts = [i for i, m in enumerate(payloads) if m != 0.0]
+            payload_index = parts[int(rng.integers(len(parts)))] if len(parts) > 1 else parts[0]
+        else:
+            payload_index = int(rng.integers(len(payloads))) if len(payloads) > 1 else 0
         if self.maneuver == "paper":
             arm = ArmMotion.paper(self.theta1_rate, self.theta1_phase)
             return Episode(payload_index, payloads[payload_index], arm, ())
@@ -268,6 +294,10 @@ class Scenario:
             ConstantMotion(PAPER_THETA3),
             branch=1,
         )
+        if self.pick_and_release:
+            empty = payloads.index(0.0)
+            events = ((moves[0].t_stop, payload_index), (moves[1].t_stop, empty))
+            return Episode(payload_index, payloads[payload_index], arm, tuple(moves), empty, events)
         return Episode(payload_index, payloads[payload_index], arm, tuple(moves))
 
 
@@ -280,12 +310,23 @@ class Episode:
         tip_mass: the payload m_p, kg.
         arm: the arm motion (:class:`beam_env.physics.linkage.ArmMotion`).
         moves: the point-to-point moves of theta1 (empty for the paper maneuver).
+        start_index: the payload carried at t = 0 (None: ``payload_index``; 0 kg with
+            ``pick_and_release``).
+        payload_events: ``(time, payload index)`` pairs, s: the payload changes then (pick and
+            release); empty for a constant payload.
     """
 
     payload_index: int
     tip_mass: float
     arm: ArmMotion
     moves: tuple[PointToPointMotion, ...]
+    start_index: int | None = None
+    payload_events: tuple[tuple[float, int], ...] = ()
+
+    @property
+    def initial_index(self) -> int:
+        """The payload index at t = 0."""
+        return self.payload_index if self.start_index is None else self.start_index
 
 
 @dataclass(frozen=True)
@@ -422,3 +463,56 @@ register_scenario(
 )
 """The default of SlidingMassBeam-v0, chosen by the headroom study (benchmarks/results/headroom.md):
 the long-horizon oracle beats the paper's stepwise optimizer by more than 5 % in mean return."""
+
+VIBRATION_SCENARIO = "fast-indexing"
+"""The default scenario of the vibration tier (``*Vibration-v0``)."""
+
+_FAST = register_scenario(
+    dataclasses.replace(
+        SCENARIOS["pick-and-place"],
+        name="fast-indexing",
+        description="two short fast indexing moves (5-20 deg in 0.15-0.3 s, quintic), payloads 0-1 kg, "
+        "from static equilibrium, 1.5 s",
+        horizon=1.5,
+        amplitude_range=(math.radians(5.0), math.radians(20.0)),
+        duration_range=(0.15, 0.3),
+        dwell_range=(0.0, 0.25),
+        n_moves=2,
+    )
+)
+"""The vibration tier's default: fast indexing moves as a pick-and-place cell makes them. The peak
+angular acceleration of a quintic move is ``10 / sqrt(3) A / T^2``: 20 deg in 0.15 s gives 90 rad/s^2,
+8.9 g at the tip (l = 1 m; the parallelogram gives a_B^t = 0), within the ~10 g industrial arms reach;
+the mildest (5 deg in 0.3 s) 5.6 rad/s^2, 0.6 g. The Coriolis load is on (the block model; the support
+model has no Coriolis term and drops it). The moves take at most 1.1 s, so at least 0.4 s of the
+1.5 s episode is settling."""
+
+register_scenario(
+    dataclasses.replace(
+        _FAST,
+        name="fast-indexing-trapezoidal",
+        description="fast-indexing with the trapezoidal-velocity and S-curve profiles of motion "
+        "controllers (durations on a 60 ms grid, so every switch of the profiles falls on a step)",
+        profiles=("trapezoidal", "s-curve"),
+        duration_range=(0.18, 0.3),
+        time_quantum=0.06,
+    )
+)
+"""Fast indexing with the profiles motion controllers use (``linkage.PROFILES``): trapezoidal velocity
+(peak acceleration 4.5 A / T^2: 20 deg in 0.18 s, 48 rad/s^2, 4.9 g at the tip) and the jerk-limited
+S-curve (6 A / T^2: 65 rad/s^2, 6.6 g). Durations 0.18, 0.24 or 0.3 s (multiples of 12 dt, so the
+S-curve's and the trapezoid's switching times are step boundaries); the trapezoid's acceleration
+jumps there, which the solver's per-step load polynomial smooths over one step (the FEM replay of the
+vibration study measures what that costs)."""
+
+register_scenario(
+    dataclasses.replace(
+        _FAST,
+        name="pick-and-release",
+        description="fast-indexing as a pick-and-place cycle: empty to the part, pick it (0.5 or 1 kg) "
+        "at the end of the first move, carry it, release it at the end of the second",
+        pick_and_release=True,
+    )
+)
+"""Fast indexing with the payload as load steps: the arm starts empty, the part (0.5 or 1 kg) is
+picked at the end of the first move and released at the end of the second (``pick_and_release``)."""

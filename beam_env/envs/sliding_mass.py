@@ -6,7 +6,7 @@ from typing import ClassVar
 
 from .base import BeamEnv
 
-__all__ = ["SlidingMassBeamEnv"]
+__all__ = ["SlidingMassBeamEnv", "SlidingMassVibrationEnv"]
 
 
 class SlidingMassBeamEnv(BeamEnv):
@@ -77,7 +77,11 @@ class SlidingMassBeamEnv(BeamEnv):
     scenario's largest payload in 1 g: ``g (m l^4 / (8 EI) + m_p l^3 / (3 EI))``, 0.397 mm for
     m_p = 2 kg and 0.524 mm for 3 kg with the paper's beam. So a cantilever hanging still in 1 g
     earns -1 per step; the paper's tip objective (Eq 67, the integral of y(l)^2) is
-    ``-y_ref**2 * dt * return``.
+    ``-y_ref**2 * dt * return``. That is ``objective="tip"``, the default; ``objective="beam"`` scores
+    Eq 69 as the mean square over the beam, ``(1/l) int (y / y_ref)^2 dx``, and
+    ``objective="vibration"`` the tip's deviation from its quasi-static equilibrium,
+    ``((y_tip - y_qs) / y_ref)^2`` (:data:`beam_env.envs.base.OBJECTIVES`; the vibration tier's ids
+    use it). ``effort_weight`` applies to every objective.
 
     ## Starting state
 
@@ -105,7 +109,9 @@ class SlidingMassBeamEnv(BeamEnv):
     ``tip_deflection`` (m), ``tip_velocity`` (m/s), ``x0`` (m, achieved), ``x0_command`` (m, after
     clipping), ``x0_dot`` (m/s), ``theta`` (rad), ``theta_dot`` (rad/s), ``theta_ddot`` (rad/s^2),
     ``energy`` (J, modal energy of the beam), ``projection_energy`` (J, the energy the projections
-    onto the moved block's modes changed in this step) and ``tip_mass`` (kg, the payload).
+    onto the moved block's modes changed in this step), ``tip_mass`` (kg, the payload now),
+    ``tip_static`` (m, ``y_qs``: the static tip deflection of the beam as it is, under the loads at
+    the step's end) and ``tip_vibration`` (m, ``tip_deflection - tip_static``), under every objective.
 
     ## Arguments
 
@@ -131,6 +137,8 @@ class SlidingMassBeamEnv(BeamEnv):
       unlimited).
     * ``horizon``: episode length in s (default: the scenario's; a whole number of steps).
     * ``effort_weight`` (0): weight of the actuator-effort penalty.
+    * ``objective`` (``"tip"``): what the reward scores, ``"tip"``, ``"beam"`` or ``"vibration"``
+      (see Rewards).
     * ``observe_modes`` (False): append the scaled modal state to the observation.
     * ``y_ref``: override the reference deflection (m).
     * ``n_modes`` (8), ``n_grid`` (1001): modes kept and x0 grid points of the mode table (built
@@ -153,9 +161,40 @@ class SlidingMassBeamEnv(BeamEnv):
 
     ## Version history
 
-    * v0: initial version (default scenario ``"pick-and-place"``).
+    * v0: initial version (default scenario ``"pick-and-place"``); later, without changing its
+      default behaviour or numbers: the ``objective`` keyword and the ``tip_static`` /
+      ``tip_vibration`` info keys.
     """
 
     kind: ClassVar[str] = "mass"
     default_x0_bounds: ClassVar[tuple[float, float]] = (0.05, 0.95)
     default_scenario: ClassVar[str] = "pick-and-place"
+
+
+class SlidingMassVibrationEnv(SlidingMassBeamEnv):
+    """The vibration tier of model 2: :class:`SlidingMassBeamEnv` scored on the vibration alone.
+
+    Everything is as in :class:`SlidingMassBeamEnv` (spaces, physics, keywords) except two defaults:
+
+    * ``objective="vibration"``: ``reward = -(y_vib / y_ref)**2 - effort_weight * (...)`` with
+      ``y_vib = y_tip - y_qs`` the tip's deviation from its quasi-static equilibrium ``y_qs``, the
+      exact static tip deflection of the same beam (payload, block where the solver has it) under the
+      loads at the step's end (gravity and the arm's motion, and the block's Coriolis load): the
+      predictable sag, which calibration or feedforward removes, is not scored; the vibration about
+      it, what limits a fast arm's settling, is (:data:`beam_env.envs.base.OBJECTIVES`).
+      ``info["tip_static"]`` is ``y_qs`` and ``info["tip_vibration"]`` is ``y_vib`` (m).
+    * ``scenario="fast-indexing"``: two fast indexing moves per 1.5 s episode (5-20 deg in
+      0.15-0.3 s, quintic; up to 8.9 g at the tip), payloads 0-1 kg, the block's Coriolis load on,
+      from static equilibrium (:data:`beam_env.envs.scenarios.VIBRATION_SCENARIO`).
+
+    Here the best constant position changes from episode to episode and a long-horizon search over
+    x0(t) beats it; the study and its check on the continuous FEM are in
+    ``benchmarks/results/vibration_tier.md``.
+
+    ## Version history
+
+    * v0: initial version.
+    """
+
+    default_scenario: ClassVar[str] = "fast-indexing"
+    default_objective: ClassVar[str] = "vibration"

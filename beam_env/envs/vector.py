@@ -34,10 +34,16 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from .base import TRACE_LENGTH, BeamBatch, BeamConfig, ConfigProperties, _check_action
-from .movable_support import MovableSupportBeamEnv
-from .sliding_mass import SlidingMassBeamEnv
+from .movable_support import MovableSupportBeamEnv, MovableSupportVibrationEnv
+from .sliding_mass import SlidingMassBeamEnv, SlidingMassVibrationEnv
 
-__all__ = ["BeamVectorEnv", "MovableSupportBeamVectorEnv", "SlidingMassBeamVectorEnv"]
+__all__ = [
+    "BeamVectorEnv",
+    "MovableSupportBeamVectorEnv",
+    "MovableSupportVibrationVectorEnv",
+    "SlidingMassBeamVectorEnv",
+    "SlidingMassVibrationVectorEnv",
+]
 
 
 class BeamVectorEnv(ConfigProperties, VectorEnv):
@@ -60,6 +66,8 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
         cls = self.single_env_class
         if kwargs.get("scenario") is None:
             kwargs["scenario"] = self.single_env_class.default_scenario
+        if kwargs.get("objective") is None:
+            kwargs["objective"] = self.single_env_class.default_objective
         self.config = BeamConfig.make(cls.kind, cls.default_x0_bounds, **kwargs)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
@@ -226,3 +234,15 @@ class SlidingMassBeamVectorEnv(BeamVectorEnv):
     """N beams of :class:`~beam_env.envs.sliding_mass.SlidingMassBeamEnv` (model 2) as arrays."""
 
     single_env_class: ClassVar[type] = SlidingMassBeamEnv
+
+
+class MovableSupportVibrationVectorEnv(BeamVectorEnv):
+    """N beams of :class:`~beam_env.envs.movable_support.MovableSupportVibrationEnv` (vibration tier)."""
+
+    single_env_class: ClassVar[type] = MovableSupportVibrationEnv
+
+
+class SlidingMassVibrationVectorEnv(BeamVectorEnv):
+    """N beams of :class:`~beam_env.envs.sliding_mass.SlidingMassVibrationEnv` (vibration tier)."""
+
+    single_env_class: ClassVar[type] = SlidingMassVibrationEnv

@@ -15,10 +15,12 @@ tip deflection against the exact solver.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import os
 from dataclasses import asdict, dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +31,14 @@ from .model import PhysicsOptions
 from .modes import compute_modes, mass_inner_product, static_deflection_parts, validate_x0, x0_limits
 from .params import BeamParams
 
-__all__ = ["ModeTable", "StackedStepper", "TabulatedStepper", "TABLE_VERSION", "cache_dir"]
+__all__ = [
+    "ModeTable",
+    "StackedStepper",
+    "TabulatedStepper",
+    "TABLE_VERSION",
+    "cache_dir",
+    "payload_projection",
+]
 
 TABLE_VERSION = 1
 RENDER_POINTS = 41
@@ -213,6 +222,28 @@ class ModeTable:
         )
 
 
+@lru_cache(maxsize=4096)
+def payload_projection(
+    new: BeamParams, old: BeamParams, kind: str, x0: float, n_modes: int
+) -> NDArray[np.float64]:
+    """(n, n) modal coordinates of ``old``'s modes at x0 in ``new``'s modes (a change of payload).
+
+    ``P[k, j] = <phi_k^new, phi_j^old>`` in the mass inner product of ``new`` (payload included;
+    :func:`~beam_env.physics.modes.mass_inner_product`, exact): ``q_new = P q_old`` is the
+    M_new-orthogonal projection of the deflection (and, applied to qdot, of the velocity), so the
+    beam keeps its shape and velocity as well as ``n`` modes can hold them when the payload mass
+    changes at once (a pick or a release). The two parameter sets may differ in ``tip_mass`` only.
+    Cached per (new, old, kind, x0, n): exact modes at one x0 cost milliseconds.
+    """
+    if dataclasses.replace(new, tip_mass=old.tip_mass) != old:
+        raise ValueError("payload_projection: new and old may differ in tip_mass only")
+    a = compute_modes(new, kind, np.array([x0]), n_modes)[0]
+    b = compute_modes(old, kind, np.array([x0]), n_modes)[0]
+    p = mass_inner_product(a, b)[0]
+    p.setflags(write=False)
+    return p
+
+
 def _modal_energy(
     omega: NDArray[np.float64], q: NDArray[np.float64], qdot: NDArray[np.float64]
 ) -> NDArray[np.float64]:
@@ -291,6 +322,13 @@ class TabulatedStepper:
         self._block_first = self._block_second = None
         if self.options.moving_mass:
             self._block_first, self._block_second = table.block_matrices()
+        # quasi-static tip deflection per unit load: the exact static tip per unit accel and
+        # theta_ddot (what the static correction adds back to the kept modes' static part), and the
+        # kept modes' static tip per unit block load 2 theta_dot x0_dot (the Coriolis load, which
+        # the solver carries by the kept modes only)
+        w2 = table.omega**2
+        self._static_tip = table.residual - np.einsum("gn,gnc->gc", table.tip, table.gamma / w2[:, :, None])
+        self._static_coriolis = -(table.tip * table.block_gamma / w2).sum(axis=1)
 
     # ------------------------------------------------------------------ state changes
     def move(
@@ -459,6 +497,30 @@ class TabulatedStepper:
         res = self.table.residual[idx]
         return (self.table.tip[idx] * q).sum(axis=1) + res[:, 0] * accel + res[:, 1] * theta_ddot
 
+    def static_tip(
+        self,
+        idx: NDArray[np.int64],
+        accel: NDArray[np.float64],
+        theta_ddot: NDArray[np.float64],
+        coriolis_load: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
+        """(N,) quasi-static tip deflection y_qs, m: the beam at rest in equilibrium under the loads.
+
+        ``accel`` (``g cos(theta) + a_B^t``) and ``theta_ddot`` enter through the exact static tip
+        deflection of the model at grid point idx (:func:`~beam_env.physics.modes.static_deflection`,
+        recovered from the table as the static correction plus the kept modes' static part);
+        ``coriolis_load`` (the block's ``2 theta_dot x0_dot``, m/s^2, model 2) through the kept
+        modes' static response, which is how the solver carries that load (it has no static
+        correction). ``tip_deflection - static_tip`` is the vibration about the equilibrium.
+        """
+        if idx.shape[0] == 1:  # one beam: slicing is cheaper than gathering (the same numbers)
+            idx = slice(int(idx[0]), int(idx[0]) + 1)  # type: ignore[assignment]
+        s = self._static_tip[idx]
+        y = s[:, 0] * accel + s[:, 1] * theta_ddot
+        if coriolis_load is not None:
+            y = y + self._static_coriolis[idx] * coriolis_load
+        return y
+
     def tip_velocity(self, idx: NDArray[np.int64], qdot: NDArray[np.float64]) -> NDArray[np.float64]:
         """(N,) tip velocity of the kept modes, m/s (the static correction's rate is left out)."""
         return (self.table.tip[idx] * qdot).sum(axis=1)
@@ -548,7 +610,7 @@ class StackedStepper(TabulatedStepper):
     are the steppers' own, concatenated, and the methods are :class:`TabulatedStepper`'s, so every
     beam gets the numbers its own stepper gives, bit for bit. Only the paths without the centrifugal
     and moving-mass options (whose step matrices are rebuilt per beam) are supported, and only
-    :meth:`move`, :meth:`advance`, :meth:`outputs` and :meth:`energy`.
+    :meth:`move`, :meth:`advance`, :meth:`outputs`, :meth:`static_tip` and :meth:`energy`.
 
     Args:
         steppers: two or more steppers with the same grid, number of modes, h and options.
@@ -584,6 +646,8 @@ class StackedStepper(TabulatedStepper):
             residual=np.concatenate([s.table.residual for s in steppers]),
         )
         self._m = np.concatenate([s._m for s in steppers])
+        self._static_tip = np.concatenate([s._static_tip for s in steppers])
+        self._static_coriolis = np.concatenate([s._static_coriolis for s in steppers])
         # jumps[kmax + k, g * G + i]: stepper g's move from i to i + k (garbage where i + k leaves
         # stepper g's grid, which a move inside the grid never reads)
         self._jumps = np.concatenate([s._jumps for s in steppers], axis=1)

@@ -15,7 +15,12 @@ from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import beam_env
-from beam_env.envs import MovableSupportBeamVectorEnv, SlidingMassBeamVectorEnv
+from beam_env.envs import (
+    MovableSupportBeamVectorEnv,
+    MovableSupportVibrationVectorEnv,
+    SlidingMassBeamVectorEnv,
+    SlidingMassVibrationVectorEnv,
+)
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -66,9 +71,13 @@ def test_x0_bounds_map_the_action(kind, env_id):
 
 def test_registration_and_native_vector_env():
     assert set(beam_env.ENV_IDS) <= set(gym.registry)
-    for env_id, cls in zip(
-        beam_env.ENV_IDS, (MovableSupportBeamVectorEnv, SlidingMassBeamVectorEnv), strict=True
-    ):
+    classes = (
+        MovableSupportBeamVectorEnv,
+        SlidingMassBeamVectorEnv,
+        MovableSupportVibrationVectorEnv,
+        SlidingMassVibrationVectorEnv,
+    )
+    for env_id, cls in zip(beam_env.ENV_IDS, classes, strict=True):
         spec = gym.spec(env_id)
         assert spec.vector_entry_point is not None and spec.max_episode_steps is None
         with warnings.catch_warnings():
