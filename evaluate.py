@@ -96,6 +96,12 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", default=None, metavar="PATH", help="write the results here")
     p.add_argument("--plots", default="runs/evaluate", metavar="DIR", help="where the time-history plots go")
     p.add_argument("--no-plots", action="store_true", help="save no plots")
+    p.add_argument(
+        "--trust-pickle",
+        action="store_true",
+        help="let model files given as paths unpickle what they carry (runs their code: only for\n"
+        "files you trust; without it anything that needs a pickle is refused)",
+    )
     p.add_argument("--list", action="store_true", help="list the policies, envs and scenarios and exit")
     return p
 
@@ -312,7 +318,10 @@ def main(argv: list[str] | None = None) -> int:
     if len(set(names)) != len(names):
         parser.error(f"--policies: a name repeats in {args.policies!r}")
     try:
-        policies = {name: load_policy(name, args.env) for name in names}
+        trust = {"trust_pickle": True} if args.trust_pickle else {}
+        policies = {
+            name: load_policy(name, args.env, **(trust if Path(name).exists() else {})) for name in names
+        }
     except ValueError as e:
         parser.error(f"--policies: {e}")
     reference = args.reference if args.reference in policies else None

@@ -20,10 +20,10 @@ Run directory (``--out DIR``, default ``runs/{algo}-{EnvName}-s{seed}-{date}-{ti
     hyperparams.yml                the hyperparameters alone, zoo layout: reusable with --config / -conf
     state.json                     progress: status, num_timesteps, the latest complete checkpoint
     model.zip                      latest model (end of training, Ctrl-C, or the last checkpoint)
-    model_vecnormalize.pkl         its VecNormalize statistics
+    model_vecnormalize.json        its VecNormalize statistics (JSON: loading them runs no code)
     best_model.zip                 best mean return on the evaluation seeds (what evaluate.py loads)
-    best_model_vecnormalize.pkl    the statistics saved with it
-    checkpoints/                   model_{N}_steps.zip, model_vecnormalize_{N}_steps.pkl,
+    best_model_vecnormalize.json   the statistics saved with it
+    checkpoints/                   model_{N}_steps.zip, model_vecnormalize_{N}_steps.json,
                                    model_replay_buffer_{N}_steps.pkl (SAC; the latest only)
     monitor/                       Monitor CSVs of the training envs ({i}.monitor.csv; appended on resume)
     logs/segment-{k}/progress.csv  SB3's CSV log of each training segment (k = 0, then one per --resume);
@@ -63,10 +63,10 @@ import ast
 import copy
 import csv
 import datetime as _dt
+import inspect
 import json
 import math
 import os
-import pickle
 import platform
 import re
 import shlex
@@ -80,7 +80,9 @@ from typing import Any
 import numpy as np
 import yaml
 
+from agents.safe_files import load_vecnormalize_json, save_vecnormalize_json
 from agents.sb3_policy import (
+    ENV_ATTRIBUTE,
     REPEAT_ATTRIBUTE,
     ModelFileError,
     action_repeat_of,
@@ -171,8 +173,8 @@ def save_model(model: Any, path: Path) -> None:
 
 
 def save_vecnormalize(vecnormalize: Any, path: Path) -> None:
-    """VecNormalize.save (a pickle of the statistics), atomically."""
-    atomic_write(path, lambda handle: pickle.dump(vecnormalize, handle))
+    """The VecNormalize statistics and settings as JSON (not VecNormalize.save's pickle), atomically."""
+    atomic_write(path, lambda handle: save_vecnormalize_json(vecnormalize, handle))
 
 
 def save_replay_buffer(model: Any, path: Path) -> None:
@@ -295,6 +297,12 @@ def algo_kwargs(hp: dict[str, Any]) -> dict[str, Any]:
     if policy_kwargs:
         kwargs["policy_kwargs"] = policy_kwargs
     return kwargs
+
+
+def resume_kwargs(hp: dict[str, Any]) -> dict[str, Any]:
+    """The schedule and train_freq keywords of :func:`algo_kwargs` (what a resumed model takes from the
+    config instead of unpickling them from its zip)."""
+    return {k: v for k, v in algo_kwargs(hp).items() if k in (*_SCHEDULE_KEYS, "train_freq")}
 
 
 # ---------------------------------------------------------------------- command line
@@ -666,7 +674,7 @@ def make_callbacks(
                 save_model(self.model, run_dir / "best_model.zip")
                 vn = self.model.get_vec_normalize_env()
                 if vn is not None:
-                    save_vecnormalize(vn, run_dir / "best_model_vecnormalize.pkl")
+                    save_vecnormalize(vn, run_dir / "best_model_vecnormalize.json")
                 state["best_mean_reward"] = float(self.best_mean_reward)
                 state["best_timesteps"] = int(self.num_timesteps)
                 write_state(run_dir, state)  # consistent with best_model.zip whatever happens next
@@ -711,7 +719,7 @@ def make_callbacks(
             files["model"] = str(model_path.relative_to(run_dir))
             vn = self.model.get_vec_normalize_env()
             if vn is not None:
-                path = Path(self._checkpoint_path("vecnormalize_", extension="pkl"))
+                path = Path(self._checkpoint_path("vecnormalize_", extension="json"))
                 save_vecnormalize(vn, path)
                 files["vecnormalize"] = str(path.relative_to(run_dir))
             if getattr(self.model, "replay_buffer", None) is not None:
@@ -722,7 +730,7 @@ def make_callbacks(
             # the latest model at the top of the run directory too
             save_model(self.model, run_dir / "model.zip")
             if vn is not None:
-                save_vecnormalize(vn, run_dir / "model_vecnormalize.pkl")
+                save_vecnormalize(vn, run_dir / "model_vecnormalize.json")
             state.update(status=status, num_timesteps=n, checkpoint=files)
             write_state(run_dir, state)
             for old in (run_dir / "checkpoints").glob("model_replay_buffer_*_steps.pkl"):
@@ -761,18 +769,22 @@ def build_model(cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None
         return model, venv
     ckpt = state["checkpoint"]
     if nkw is not None:
-        stats_path = run_dir / ckpt["vecnormalize"]
-        try:
-            venv = VecNormalize.load(str(stats_path), venv)
-        except Exception as exc:
-            raise ModelFileError(
-                f"{stats_path}: corrupt or unreadable VecNormalize statistics ({exc}); "
-                f"expected the file VecNormalize.save wrote"
-            ) from exc
-        venv.training = True
+        venv = load_vecnormalize_json(run_dir / ckpt["vecnormalize"], venv)  # ModelFileError naming it
     model_path = run_dir / ckpt["model"]
-    load_model(model_path, cfg["algo"], cfg["device"])  # a clear error for a missing or corrupt file
-    model = algorithm.load(model_path, env=venv, device=cfg["device"])
+    # nothing unpickled: the entries that need it are the env's spaces and the config's own objects
+    own, defaults = resume_kwargs(hp), inspect.signature(algorithm.__init__).parameters
+    overrides = {k: own.get(k, defaults[k].default) for k in (*_SCHEDULE_KEYS, "train_freq") if k in defaults}
+    overrides["lr_schedule"] = None  # rebuilt from learning_rate by _setup_model
+    model = load_model(
+        model_path,
+        cfg["algo"],
+        cfg["device"],
+        observation_space=venv.observation_space,
+        action_space=venv.action_space,
+        overrides=overrides,
+        env=venv,
+        env_label=cfg["env_id"],
+    )
     if ckpt.get("replay_buffer"):
         path = run_dir / ckpt["replay_buffer"]
         try:
@@ -986,6 +998,7 @@ def train(args: argparse.Namespace) -> int:
     model, venv = build_model(cfg, run_dir, state if args.resume is not None else None)
     repeat = decision_repeat(cfg["hyperparams"])
     setattr(model, REPEAT_ATTRIBUTE, repeat)  # saved in every zip of the run (agents.sb3_policy reads it)
+    setattr(model, ENV_ATTRIBUTE, cfg["env_id"])  # so is the env it is made for
     logger, formats = make_logger(run_dir, segment)
     model.set_logger(logger)
     eval_env = make_eval_env(cfg, cfg["eval_episodes"], venv)
@@ -1069,7 +1082,7 @@ def train(args: argparse.Namespace) -> int:
     png = plot_learning_curve(run_dir, f"{cfg['algo'].upper()} on {cfg['env_id']}", reference, repeat)
     print(f"\nrun directory: {run_dir}")
     print(
-        "  best_model.zip (+ best_model_vecnormalize.pkl), model.zip, config.yml"
+        "  best_model.zip (+ best_model_vecnormalize.json), model.zip, config.yml"
         + (f", {png.name}" if png else "")
     )
     print(
@@ -1091,7 +1104,7 @@ def ship(run_dir: Path, cfg: dict[str, Any], state: dict[str, Any]) -> list[Path
     name = cfg["algo"]
     model_dst, stats_dst = shipped_files(name, cfg["env_id"])
     model_src = run_dir / "best_model.zip"
-    stats_src = run_dir / "best_model_vecnormalize.pkl"
+    stats_src = run_dir / "best_model_vecnormalize.json"
     written = []
     atomic_write(model_dst, lambda h: h.write(model_src.read_bytes()))
     written.append(model_dst)
@@ -1125,6 +1138,10 @@ def ship(run_dir: Path, cfg: dict[str, Any], state: dict[str, Any]) -> list[Path
         "hyperparams": cfg["hyperparams"],
         "validation": json.loads(comparison.read_text()) if comparison.is_file() else None,
         "sha256": hashlib.sha256(model_dst.read_bytes()).hexdigest(),
+        "vecnormalize_file": stats_dst.name if SHIPPED[name]["normalize"] else None,
+        "vecnormalize_sha256": hashlib.sha256(stats_dst.read_bytes()).hexdigest()
+        if SHIPPED[name]["normalize"]
+        else None,
         "run_dir": run_dir.name,
     }
     meta = model_dst.with_suffix(".json")

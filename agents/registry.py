@@ -98,7 +98,7 @@ def load_policy(name: str, env_id: str | None = None, **kwargs: Any) -> Policy:
     Args:
         name: a name of :func:`policy_names` or a path to a saved model.
         env_id: the environment it will act in (factories that need it, e.g. to pick a shipped model).
-        kwargs: passed to the factory.
+        kwargs: passed to the factory (or to the path loader, e.g. ``trust_pickle=True``).
 
     Raises:
         ValueError: for an unknown name, listing the valid ones.
@@ -109,7 +109,7 @@ def load_policy(name: str, env_id: str | None = None, **kwargs: Any) -> Policy:
         return policy
     if Path(name).exists():  # a model file, or a run directory holding one
         for loader in reversed(_PATH_LOADERS):
-            policy = loader(name, env_id)
+            policy = loader(name, env_id, **kwargs) if kwargs else loader(name, env_id)
             if policy is not None:
                 return policy
         raise ValueError(f"no registered loader accepts the path {name!r}")

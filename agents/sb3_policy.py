@@ -4,14 +4,26 @@
 :mod:`agents`) from
 
 * a shipped agent's name, ``"ppo"`` or ``"sac"`` (:data:`SHIPPED`): the files
-  ``agents/pretrained/{algo}-{EnvName}.zip`` and ``{algo}-{EnvName}_vecnormalize.pkl`` for the env id
-  (``EnvName`` is the id without its ``beam_env/`` namespace, e.g. ``ppo-SlidingMassBeam-v0.zip``);
+  ``agents/pretrained/{algo}-{EnvName}.zip`` and ``{algo}-{EnvName}_vecnormalize.json`` for the env id
+  (``EnvName`` is the id without its ``beam_env/`` namespace, e.g. ``ppo-SlidingMassBeam-v0.zip``),
+  each checked against the sha256 its provenance JSON records;
 * a run directory written by ``train.py``: its best model on the evaluation seeds
   (``best_model.zip``) if it has one, else its latest model (``model.zip``);
-* a model zip: the VecNormalize statistics are looked up beside it, as ``{stem}_vecnormalize.pkl``
+* a model zip: the VecNormalize statistics are looked up beside it, as ``{stem}_vecnormalize.json``
   (shipped agents, ``train.py``'s ``model.zip`` / ``best_model.zip``), as
-  ``{prefix}_vecnormalize_{N}_steps.pkl`` (checkpoints of SB3's ``CheckpointCallback``) or, for a
-  run of rl_baselines3_zoo, ``{EnvName}/vecnormalize.pkl`` / ``vecnormalize.pkl``.
+  ``{prefix}_vecnormalize_{N}_steps.json`` (train.py's checkpoints) or, for a run of
+  rl_baselines3_zoo, ``{EnvName}/vecnormalize.pkl`` / ``vecnormalize.pkl``.
+
+Loading runs no code from the files (:mod:`agents.safe_files`): the zip is loaded with every pickled
+entry of its ``data`` replaced (SB3's ``custom_objects``: the env's spaces, the algorithm's own
+policy class, schedules rebuilt from their text), and the statistics are JSON. Whatever would need
+a pickle (a custom policy class, ``policy_kwargs`` holding classes, a ``.pkl`` of statistics, as
+SB3's ``VecNormalize.save`` and rl_zoo3 write) is refused with :class:`UnsafeFileError` unless
+``trust_pickle=True`` (``evaluate.py --trust-pickle``), for files the user trusts.
+
+The model must fit the env: its observation and action spaces are compared with the env's
+(:class:`SpaceMismatchError`), and the env it was made for (the run's ``config.yml``, a provenance
+JSON beside the zip, or :data:`ENV_ATTRIBUTE` in the zip) must be the env id it is loaded for.
 
 The observation statistics are applied with ``training=False`` (frozen) and rewards are never
 normalized: the policy is fed the env's raw observations, exactly as the other policies are. When
@@ -29,9 +41,7 @@ sees.
 from __future__ import annotations
 
 import json
-import pickle
 import re
-import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -40,11 +50,25 @@ import yaml
 from numpy.typing import NDArray
 
 from .base import Policy
+from .safe_files import (
+    ModelFileError,
+    SpaceMismatchError,
+    UnsafeFileError,
+    load_vecnormalize_json,
+    load_vecnormalize_pickle,
+    read_model_file,
+    safe_custom_objects,
+    sha256_of,
+)
 
 __all__ = [
+    "ENV_ATTRIBUTE",
     "PRETRAINED_DIR",
     "SHIPPED",
     "ModelFileError",
+    "SpaceMismatchError",
+    "UnsafeFileError",
+    "WrongEnvError",
     "ACTION_REPEAT_PATHS",
     "REPEAT_ATTRIBUTE",
     "SB3Policy",
@@ -68,8 +92,8 @@ SHIPPED: dict[str, dict[str, Any]] = {
 """Names that resolve to shipped agents: name -> algorithm and whether it was trained with VecNormalize."""
 
 
-class ModelFileError(ValueError):
-    """A model or statistics file that is missing, corrupt or of the wrong kind."""
+class WrongEnvError(ModelFileError):
+    """A model made for another env than the one it is loaded for."""
 
 
 def env_name(env_id: str) -> str:
@@ -78,11 +102,11 @@ def env_name(env_id: str) -> str:
 
 
 def shipped_files(name: str, env_id: str) -> tuple[Path, Path]:
-    """(model zip, VecNormalize statistics) of the shipped agent ``name`` for ``env_id``."""
+    """(model zip, VecNormalize statistics JSON) of the shipped agent ``name`` for ``env_id``."""
     if name not in SHIPPED:
         raise ValueError(f"unknown shipped agent {name!r}; shipped: {sorted(SHIPPED)}")
     stem = f"{SHIPPED[name]['algo']}-{env_name(env_id)}"
-    return PRETRAINED_DIR / f"{stem}.zip", PRETRAINED_DIR / f"{stem}_vecnormalize.pkl"
+    return PRETRAINED_DIR / f"{stem}.zip", PRETRAINED_DIR / f"{stem}_vecnormalize.json"
 
 
 def env_wrapper_specs(hyperparams: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
@@ -117,6 +141,10 @@ def env_wrapper_specs(hyperparams: dict[str, Any]) -> list[tuple[str, dict[str, 
 REPEAT_ATTRIBUTE = "beam_env_action_repeat"
 """The model attribute train.py sets to the run's action repeat (saved in the zip's data, so a zip
 copied away from its run still decides at its rate)."""
+
+ENV_ATTRIBUTE = "beam_env_env_id"
+"""The model attribute train.py sets to the run's env id (saved in the zip's data, so a zip copied
+away from its run still says which env it was made for)."""
 
 ACTION_REPEAT_PATHS = ("beam_env.envs.wrappers.ActionRepeat", "beam_env.envs.ActionRepeat")
 """The class paths an ``env_wrapper`` entry may name (matched as text: nothing is imported)."""
@@ -157,34 +185,14 @@ def _algorithms() -> dict[str, type]:
 
 
 def _zip_data(path: Path) -> dict[str, Any]:
-    """The JSON ``data`` entry of an SB3 model zip; ModelFileError if the file is not one."""
-    if not path.is_file():
-        raise ModelFileError(
-            f"{path}: no such model file; expected a Stable-Baselines3 model zip "
-            f"(model.zip / best_model.zip written by train.py, or a shipped agent)"
-        )
-    try:
-        with zipfile.ZipFile(path) as archive:
-            names = archive.namelist()
-            if "data" not in names or "policy.pth" not in names:
-                raise ModelFileError(
-                    f"{path}: a zip file but not a Stable-Baselines3 model "
-                    f"(expected the entries 'data' and 'policy.pth', found {sorted(names)[:6]})"
-                )
-            return json.loads(archive.read("data").decode("utf-8"))
-    except ModelFileError:
-        raise
-    except (zipfile.BadZipFile, OSError, UnicodeDecodeError, json.JSONDecodeError, EOFError) as exc:
-        raise ModelFileError(
-            f"{path}: corrupt or truncated model file ({type(exc).__name__}: {exc}); expected a "
-            f"Stable-Baselines3 model zip written by model.save (train.py writes them atomically)"
-        ) from exc
+    """The JSON ``data`` entry of an SB3 model zip; ModelFileError if the file is not one or is damaged."""
+    return read_model_file(path).data
 
 
-def detect_algo(path: str | Path) -> str:
+def detect_algo(path: str | Path, data: dict[str, Any] | None = None) -> str:
     """``"ppo"`` or ``"sac"``: the algorithm that saved the model zip at ``path`` (from its data)."""
     path = Path(path)
-    data = _zip_data(path)
+    data = _zip_data(path) if data is None else data
     if "clip_range" in data or "n_epochs" in data:
         return "ppo"
     if "target_entropy" in data or ("ent_coef" in data and "tau" in data):
@@ -199,8 +207,11 @@ def _run_config(model_path: Path) -> dict[str, Any] | None:
         if cfg.is_file():
             try:
                 data = yaml.safe_load(cfg.read_text())
-            except yaml.YAMLError:
-                return None
+            except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+                raise ModelFileError(
+                    f"{cfg}: damaged run config ({type(exc).__name__}); expected the config.yml train.py "
+                    f"writes (it says how the agent was trained)"
+                ) from exc
             return data if isinstance(data, dict) and "algo" in data else None
     return None
 
@@ -252,37 +263,34 @@ def zoo_hyperparams(model_path: Path) -> dict[str, Any] | None:
 
 
 def stats_candidates(model_path: Path, env_id: str | None = None) -> list[Path]:
-    """Where the VecNormalize statistics of a model zip may be, in the order they are looked for."""
+    """Where the VecNormalize statistics of a model zip may be, in the order they are looked for
+    (for each name the JSON first, then a pickle, which is read only with ``trust_pickle``)."""
     folder, stem = model_path.parent, model_path.stem
-    out = [folder / f"{stem}_vecnormalize.pkl"]
+    names = [f"{stem}_vecnormalize"]
     m = re.fullmatch(r"(.*)_(\d+)_steps", stem)
-    if m:  # SB3 CheckpointCallback naming
-        out.append(folder / f"{m.group(1)}_vecnormalize_{m.group(2)}_steps.pkl")
+    if m:  # train.py's (and SB3 CheckpointCallback's) checkpoint naming
+        names.append(f"{m.group(1)}_vecnormalize_{m.group(2)}_steps")
     if env_id is not None:  # rl_baselines3_zoo: <log>/<EnvName>/vecnormalize.pkl
-        out.append(folder / env_id.replace("/", "-") / "vecnormalize.pkl")
-    out.append(folder / "vecnormalize.pkl")
-    return out
+        names.append(f"{env_id.replace('/', '-')}/vecnormalize")
+    names.append("vecnormalize")
+    return [folder / f"{name}{suffix}" for name in names for suffix in (".json", ".pkl")]
 
 
-def load_vecnormalize(path: Path) -> Any:
-    """A frozen VecNormalize (statistics only, no env) from a file written by ``VecNormalize.save``."""
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    if not path.is_file():
-        raise ModelFileError(f"{path}: no such file; expected VecNormalize statistics (VecNormalize.save)")
-    try:
-        with open(path, "rb") as handle:
-            stats = pickle.load(handle)
-    except Exception as exc:  # a truncated or foreign pickle raises many kinds of errors
-        raise ModelFileError(
-            f"{path}: corrupt or truncated statistics file ({type(exc).__name__}: {exc}); expected "
-            f"VecNormalize statistics written by VecNormalize.save"
-        ) from exc
-    if not isinstance(stats, VecNormalize):
-        raise ModelFileError(f"{path}: holds a {type(stats).__name__}, expected VecNormalize statistics")
-    stats.training = False
-    stats.norm_reward = False
-    return stats
+def load_vecnormalize(path: Path, trust_pickle: bool = False, observation_space: Any = None) -> Any:
+    """A frozen VecNormalize (statistics only, no env): JSON statistics (train.py), or a pickle written
+    by ``VecNormalize.save`` only with ``trust_pickle=True`` (:class:`UnsafeFileError` otherwise)."""
+    path = Path(path)
+    if path.suffix == ".pkl":
+        stats = load_vecnormalize_pickle(path, trust_pickle=trust_pickle)
+        if observation_space is not None and tuple(stats.obs_rms.mean.shape) != tuple(
+            observation_space.shape
+        ):
+            raise ModelFileError(
+                f"{path}: statistics of observations of shape {stats.obs_rms.mean.shape}, but the env's "
+                f"are {tuple(observation_space.shape)}"
+            )
+        return stats
+    return load_vecnormalize_json(path, observation_space=observation_space)
 
 
 class SB3Policy(Policy):
@@ -332,6 +340,7 @@ class SB3Policy(Policy):
             self.action_repeat = action_repeat_of(config["hyperparams"])
         else:
             self.action_repeat = _check_action_repeat(getattr(model, REPEAT_ATTRIBUTE, 1))
+        self.env_id: str | None = None  # the env it was made for (set by load_sb3_policy)
         self._held: NDArray[np.float32] | None = None  # (rows, action dims): the held actions
         self._age = np.zeros(0, dtype=np.int64)  # steps each row's action has been held
 
@@ -439,15 +448,51 @@ def _resolve_path(path: Path) -> Path:
     return path
 
 
-def load_model(path: str | Path, algo: str | None = None, device: str = "cpu") -> Any:
-    """The SB3 model in a zip (ModelFileError naming the path if it is missing or corrupt)."""
+def load_model(
+    path: str | Path,
+    algo: str | None = None,
+    device: str = "cpu",
+    *,
+    trust_pickle: bool = False,
+    observation_space: Any = None,
+    action_space: Any = None,
+    sha256: str | None = None,
+    overrides: dict[str, Any] | None = None,
+    env: Any = None,
+    env_label: str | None = None,
+) -> Any:
+    """The SB3 model in a zip, loaded without unpickling anything (see :mod:`agents.safe_files`).
+
+    Args:
+        path: the zip.
+        algo: ``"ppo"`` or ``"sac"`` (default: detected from the zip).
+        trust_pickle: let SB3 unpickle the zip's entries (only for files you trust).
+        observation_space, action_space: the env's spaces; the model's must match them.
+        sha256: the file's expected sha256.
+        overrides: objects for some of the zip's entries (SB3's ``custom_objects``).
+        env: passed to ``Algorithm.load`` (to continue training).
+        env_label: the env, for messages.
+
+    Raises:
+        ModelFileError: missing, damaged, not an SB3 model, of another sha256;
+            :class:`UnsafeFileError` if it needs a pickle; :class:`SpaceMismatchError` if its spaces
+            are not the env's.
+    """
     path = Path(path)
-    algo = algo or detect_algo(path)
+    model_file = read_model_file(path, sha256=sha256)
+    algo = algo or detect_algo(path, model_file.data)
     algorithms = _algorithms()
     if algo not in algorithms:
         raise ValueError(f"unknown algorithm {algo!r}; known: {sorted(algorithms)}")
+    algorithm = algorithms[algo]
+    if trust_pickle:
+        objects = dict(overrides or {})
+    else:
+        objects = safe_custom_objects(
+            model_file, algorithm, observation_space, action_space, overrides, env_label
+        )
     try:
-        return algorithms[algo].load(path, device=device)
+        return algorithm.load(model_file.stream(), env=env, device=device, custom_objects=objects)
     except ModelFileError:
         raise
     except Exception as exc:
@@ -457,6 +502,48 @@ def load_model(path: str | Path, algo: str | None = None, device: str = "cpu") -
         ) from exc
 
 
+def _env_spaces(env: Any, env_id: str | None, env_kwargs: dict[str, Any]) -> tuple[Any, Any]:
+    """(observation space, action space) of ``env``, or of ``gym.make(env_id, **env_kwargs)``."""
+    if env is not None:
+        return env.observation_space, env.action_space
+    if env_id is None:
+        return None, None
+    import gymnasium as gym
+
+    try:
+        probe = gym.make(env_id, **env_kwargs)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"cannot make {env_id} with the agent's env settings {env_kwargs!r}: {exc}") from exc
+    try:
+        return probe.observation_space, probe.action_space
+    finally:
+        probe.close()
+
+
+def _provenance_beside(model_path: Path) -> dict[str, Any] | None:
+    """The provenance JSON of a shipped agent beside a zip (``{stem}.json`` with ``env_id``), if any."""
+    meta = model_path.with_suffix(".json")
+    if not meta.is_file():
+        return None
+    try:
+        data = json.loads(meta.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ModelFileError(
+            f"{meta}: corrupt provenance file ({exc}) beside the model {model_path.name}"
+        ) from exc
+    if isinstance(data, dict) and "env_id" in data and "sha256" in data:
+        return data
+    return None
+
+
+def _check_env(model_path: Path, made_for: str | None, env_id: str | None, source: str) -> None:
+    if made_for is not None and env_id is not None and made_for != env_id:
+        raise WrongEnvError(
+            f"{model_path}: made for {made_for} ({source}), not for {env_id}: its observations mean "
+            f"other things there; evaluate it with --env {made_for}"
+        )
+
+
 def load_sb3_policy(
     name_or_path: str | Path,
     env_id: str | None = None,
@@ -464,6 +551,8 @@ def load_sb3_policy(
     device: str = "cpu",
     name: str | None = None,
     action_repeat: int | None = None,
+    trust_pickle: bool = False,
+    env: Any = None,
 ) -> SB3Policy:
     """A shipped agent (``"ppo"``, ``"sac"``: needs ``env_id``), a run directory or a model zip, as a policy.
 
@@ -471,9 +560,14 @@ def load_sb3_policy(
     shipped agent's provenance JSON, or an rl_zoo3 run's ``<EnvName>/config.yml``; give it for a
     model zip trained through ActionRepeat whose config is not beside it).
 
+    The model's spaces are checked against ``env``'s (default: ``gym.make(env_id, **the agent's
+    env_kwargs)``), and the env it was made for against ``env_id``. Nothing is unpickled unless
+    ``trust_pickle=True``.
+
     Raises:
         ModelFileError: the model or its statistics are missing, corrupt or of the wrong kind (the
-            message names the path and what was expected).
+            message names the path and what was expected); :class:`UnsafeFileError`: loading would
+            need a pickle; :class:`SpaceMismatchError`, :class:`WrongEnvError`: a model for another env.
         ValueError: an unknown shipped name, or a shipped name without an env id.
     """
     if action_repeat is not None:
@@ -488,9 +582,33 @@ def load_sb3_policy(
                 f"{model_path}: no shipped {key} agent for {env_id} (expected this file; train one with "
                 f"`python train.py --algo {SHIPPED[key]['algo']} --env {env_id}`)"
             )
-        model = load_model(model_path, SHIPPED[key]["algo"], device)
-        stats = load_vecnormalize(stats_path) if SHIPPED[key]["normalize"] else None
-        return _policy(model, stats, name or key, model_path, shipped_config(model_path), action_repeat)
+        config = shipped_config(model_path)
+        _check_env(model_path, config.get("env_id"), env_id, "its provenance JSON")
+        kwargs = dict(config["hyperparams"].get("env_kwargs") or {})
+        obs_space, act_space = _env_spaces(env, env_id, kwargs)
+        model = load_model(
+            model_path,
+            SHIPPED[key]["algo"],
+            device,
+            observation_space=obs_space,
+            action_space=act_space,
+            sha256=config.get("sha256"),
+            env_label=env_id,
+        )
+        stats = None
+        if SHIPPED[key]["normalize"]:
+            expected = config.get("vecnormalize_sha256")
+            if (
+                expected is not None
+                and stats_path.is_file()
+                and sha256_of(stats_path.read_bytes()) != expected
+            ):
+                raise ModelFileError(
+                    f"{stats_path}: sha256 differs from the {expected} its provenance JSON records: the "
+                    f"file was changed or damaged since it was shipped (restore it, e.g. with git checkout)"
+                )
+            stats = load_vecnormalize(stats_path, observation_space=obs_space)
+        return _policy(model, stats, name or key, model_path, config, action_repeat, env_id)
 
     path = Path(name_or_path)
     if not path.exists():
@@ -500,48 +618,71 @@ def load_sb3_policy(
         )
     model_path = _resolve_path(path)
     config = _run_config(model_path)
-    algo = config.get("algo") if config else None
-    model = load_model(model_path, algo, device)
-    if config and env_id is not None and config.get("env_id") not in (None, env_id):
-        import warnings
-
-        warnings.warn(
-            f"{model_path} was trained on {config.get('env_id')}, and is being used on {env_id}", stacklevel=2
-        )
+    provenance = None if config else _provenance_beside(model_path)
+    zoo = None
+    if config is None and provenance is None:
+        zoo = zoo_hyperparams(model_path)
+    data = _zip_data(model_path)
+    made_for, source = None, ""
+    if config and config.get("env_id"):
+        made_for, source = config["env_id"], f"the run's {model_path.parent.name}/config.yml"
+    elif provenance:
+        made_for, source = provenance["env_id"], f"its provenance JSON {model_path.with_suffix('.json').name}"
+    elif isinstance(data.get(ENV_ATTRIBUTE), str):
+        made_for, source = data[ENV_ATTRIBUTE], f"the zip's {ENV_ATTRIBUTE}"
+    _check_env(model_path, made_for, env_id, source)
+    meta = config or provenance or ({"source": "rl_zoo3", "hyperparams": zoo} if zoo is not None else None)
+    kwargs = dict(((meta or {}).get("hyperparams") or {}).get("env_kwargs") or {})
+    obs_space, act_space = _env_spaces(env, env_id, kwargs)
+    algo = (config or provenance or {}).get("algo")
+    model = load_model(
+        model_path,
+        algo,
+        device,
+        trust_pickle=trust_pickle,
+        observation_space=obs_space,
+        action_space=act_space,
+        sha256=provenance.get("sha256") if provenance else None,
+        env_label=env_id,
+    )
     stats = None
-    for candidate in stats_candidates(model_path, env_id or (config or {}).get("env_id")):
+    for candidate in stats_candidates(model_path, env_id or made_for):
         if candidate.is_file():
-            stats = load_vecnormalize(candidate)
+            stats = load_vecnormalize(candidate, trust_pickle=trust_pickle, observation_space=obs_space)
             break
-    if stats is None and config and config.get("hyperparams", {}).get("normalize"):
+    normalized = ((meta or {}).get("hyperparams") or {}).get("normalize")
+    if stats is None and normalized:
         expected = stats_candidates(model_path)[0]
         raise ModelFileError(
             f"{expected}: missing; the run in {model_path.parent} was trained with VecNormalize and its "
             f"statistics are expected there"
         )
     label = name or (f"{config['algo']}:{model_path.parent.name}" if config else model_path.stem)
-    if config is None and action_repeat is None:  # a zoo run: its env_wrapper is replayed too
-        zoo = zoo_hyperparams(model_path)
-        if zoo is not None:
-            config = {"source": "rl_zoo3", "hyperparams": zoo}
-    return _policy(model, stats, label, model_path, config, action_repeat)
+    return _policy(model, stats, label, model_path, meta, action_repeat, made_for or env_id)
 
 
 def _policy(
-    model: Any, stats: Any, name: str, path: Path, config: dict[str, Any] | None, repeat: int | None
+    model: Any,
+    stats: Any,
+    name: str,
+    path: Path,
+    config: dict[str, Any] | None,
+    repeat: int | None,
+    env_id: str | None = None,
 ) -> SB3Policy:
     try:
-        return SB3Policy(model, stats, name=name, path=path, config=config, action_repeat=repeat)
+        policy = SB3Policy(model, stats, name=name, path=path, config=config, action_repeat=repeat)
     except ValueError as exc:  # a config whose env_wrapper cannot be replayed
         raise ModelFileError(f"{path}: {exc}") from exc
+    policy.env_id = env_id
+    return policy
 
 
-def path_loader(path: str | Path, env_id: str | None = None) -> SB3Policy | None:
+def path_loader(path: str | Path, env_id: str | None = None, **kwargs: Any) -> SB3Policy | None:
     """For :func:`agents.registry.register_path_loader`: an SB3Policy for a model zip or a run directory
-    (train.py's, or rl_baselines3_zoo's), None for any other path."""
+    (train.py's, or rl_baselines3_zoo's), None for any other path. ``kwargs`` go to
+    :func:`load_sb3_policy` (``trust_pickle``, ``env``)."""
     p = Path(path)
-    if p.is_dir() and any(p.glob("*.zip")):
-        return load_sb3_policy(p, env_id)
-    if p.suffix == ".zip":
-        return load_sb3_policy(p, env_id)
+    if (p.is_dir() and any(p.glob("*.zip"))) or p.suffix == ".zip":
+        return load_sb3_policy(p, env_id, **kwargs)
     return None

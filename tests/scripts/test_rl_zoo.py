@@ -48,9 +48,11 @@ def test_zoo_trains_with_the_project_config(tmp_path: Path) -> None:
     assert (run / "beam_env-SlidingMassBeam-v0" / "vecnormalize.pkl").is_file()
     import numpy as np
 
-    from agents.sb3_policy import load_sb3_policy
+    from agents.sb3_policy import UnsafeFileError, load_sb3_policy
 
-    policy = load_sb3_policy(run, ENV_ID)
+    with pytest.raises(UnsafeFileError, match=r"vecnormalize\.pkl: refused.*trust_pickle=True"):
+        load_sb3_policy(run, ENV_ID)  # the zoo pickles its statistics: read only when trusted
+    policy = load_sb3_policy(run, ENV_ID, trust_pickle=True)
     assert policy.vecnormalize is not None
     # the zoo applied configs/ppo.yml's ActionRepeat; the project reads it back from the zoo's config.yml
     assert policy.action_repeat == 10

@@ -64,8 +64,8 @@ def ppo_run(tmp_path_factory) -> Path:
 
 def test_ppo_smoke_run_directory(ppo_run: Path) -> None:
     for name in (
-        "config.yml", "hyperparams.yml", "state.json", "model.zip", "model_vecnormalize.pkl",
-        "best_model.zip", "best_model_vecnormalize.pkl", "eval/evaluations.npz",
+        "config.yml", "hyperparams.yml", "state.json", "model.zip", "model_vecnormalize.json",
+        "best_model.zip", "best_model_vecnormalize.json", "eval/evaluations.npz",
         "logs/segment-0/progress.csv", "learning_curve.png", "comparison.json",
     ):  # fmt: skip
         assert (ppo_run / name).is_file(), name
@@ -132,7 +132,7 @@ def test_ppo_run_decides_as_configured_on_the_plain_env(ppo_run: Path) -> None:
     # a zip copied away from its run keeps its rate: train.py saves it in the model's data
     copied = ppo_run.parent / "copied"
     copied.mkdir(exist_ok=True)
-    for name in ("model.zip", "model_vecnormalize.pkl"):
+    for name in ("model.zip", "model_vecnormalize.json"):
         (copied / name).write_bytes((ppo_run / name).read_bytes())
     assert load_sb3_policy(copied / "model.zip", ENV_ID).action_repeat == repeat
     with np.load(ppo_run / "eval" / "evaluations.npz") as h:
@@ -264,13 +264,14 @@ def test_corrupt_or_missing_model_gives_a_clear_error(ppo_run: Path, tmp_path: P
     garbage = tmp_path / "garbage.zip"
     garbage.write_bytes(b"this is not a zip file")
     with pytest.raises(
-        ModelFileError, match=r"garbage\.zip.*corrupt.*expected a Stable-Baselines3 model zip"
+        ModelFileError,
+        match=r"garbage\.zip: not a Stable-Baselines3 model .*expected a Stable-Baselines3 model zip",
     ):
         load_sb3_policy(garbage, ENV_ID)
     truncated = tmp_path / "truncated.zip"
     data = (ppo_run / "model.zip").read_bytes()
     truncated.write_bytes(data[: len(data) // 2])
-    with pytest.raises(ModelFileError, match=r"truncated\.zip"):
+    with pytest.raises(ModelFileError, match=r"truncated\.zip: damaged model file"):
         load_sb3_policy(truncated, ENV_ID)
     with pytest.raises(ModelFileError, match=r"missing\.zip: no such file"):
         load_sb3_policy(tmp_path / "missing.zip", ENV_ID)
@@ -278,13 +279,13 @@ def test_corrupt_or_missing_model_gives_a_clear_error(ppo_run: Path, tmp_path: P
     run = tmp_path / "run"
     run.mkdir()
     (run / "model.zip").write_bytes(data)
-    (run / "model_vecnormalize.pkl").write_bytes(b"\x80\x04 not a pickle")
-    with pytest.raises(ModelFileError, match=r"model_vecnormalize\.pkl.*VecNormalize"):
+    (run / "model_vecnormalize.json").write_bytes(b"\x80\x04 not JSON")
+    with pytest.raises(ModelFileError, match=r"model_vecnormalize\.json: damaged or foreign.*VecNormalize"):
         load_sb3_policy(run / "model.zip", ENV_ID)
     # a run trained with VecNormalize whose statistics are gone
     (run / "config.yml").write_text((ppo_run / "config.yml").read_text())
-    (run / "model_vecnormalize.pkl").unlink()
-    with pytest.raises(ModelFileError, match=r"model_vecnormalize\.pkl: missing.*VecNormalize"):
+    (run / "model_vecnormalize.json").unlink()
+    with pytest.raises(ModelFileError, match=r"model_vecnormalize\.json: missing.*VecNormalize"):
         load_sb3_policy(run, ENV_ID)
 
 
@@ -364,7 +365,8 @@ def test_ship_copies_the_best_model_with_provenance(ppo_run: Path, tmp_path: Pat
     monkeypatch.setattr(sb3_policy, "PRETRAINED_DIR", tmp_path)
     assert run_train("--resume", ppo_run, "--ship") == 0  # a finished run: ship it, train nothing
     assert (tmp_path / "ppo-SlidingMassBeam-v0.zip").read_bytes() == (ppo_run / "best_model.zip").read_bytes()
-    assert (tmp_path / "ppo-SlidingMassBeam-v0_vecnormalize.pkl").is_file()
+    assert (tmp_path / "ppo-SlidingMassBeam-v0_vecnormalize.json").is_file()
+    assert not list(tmp_path.glob("*.pkl"))
     meta = json.loads((tmp_path / "ppo-SlidingMassBeam-v0.json").read_text())
     assert meta["algo"] == "ppo" and meta["env_id"] == ENV_ID and meta["num_timesteps"] == 384
     assert meta["command"].startswith("python train.py") and meta["wall_s"] > 0
