@@ -11,6 +11,15 @@ neighbours in turn: the state follows the support through every intermediate pos
 what a physically continuous sweep converges to. The grid spacing (default l / 1000 over the range)
 bounds the position error by half a cell; ``benchmarks/physics_speed.py`` measures what it costs in
 tip deflection against the exact solver.
+
+Built tables are cached on disk (:func:`cache_dir`, one ``table-{kind}-{digest}.npz`` per model and
+grid, a few MB each). Each file records the key it was built for and a sha256 of its arrays; a file
+that is damaged (empty, truncated, bit-flipped), foreign (another key) or stale (another format) is
+reported in a warning naming it and rebuilt. Files are written to a temporary file, fsynced and
+renamed into place (a failed write leaves nothing behind), and the cache is bounded: after each write
+the least recently used tables are deleted until the folder holds at most ``$BEAM_ENV_CACHE_MAX_MB``
+(default :data:`DEFAULT_CACHE_MAX_MB`) of tables. :func:`clear_cache` (or deleting the folder)
+empties it.
 """
 
 from __future__ import annotations
@@ -18,6 +27,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import warnings
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -29,10 +39,26 @@ from .model import PhysicsOptions
 from .modes import compute_modes, mass_inner_product, static_deflection_parts, validate_x0, x0_limits
 from .params import BeamParams
 
-__all__ = ["ModeTable", "StackedStepper", "TabulatedStepper", "TABLE_VERSION", "cache_dir"]
+__all__ = [
+    "DEFAULT_CACHE_MAX_MB",
+    "ModeTable",
+    "StackedStepper",
+    "TableCacheWarning",
+    "TabulatedStepper",
+    "TABLE_VERSION",
+    "cache_dir",
+    "clear_cache",
+]
 
-TABLE_VERSION = 1
+TABLE_VERSION = 2
+"""Format of the cached files (2: each file records its key and the sha256 of its arrays)."""
 RENDER_POINTS = 41
+DEFAULT_CACHE_MAX_MB = 1024.0
+"""Default bound of the disk cache, MB (``$BEAM_ENV_CACHE_MAX_MB`` overrides it)."""
+
+
+class TableCacheWarning(UserWarning):
+    """A cached table file that could not be used (it is rebuilt) or written."""
 
 
 def cache_dir() -> Path:
@@ -41,6 +67,76 @@ def cache_dir() -> Path:
     if root:
         return Path(root)
     return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "beam_env"
+
+
+def cache_max_bytes() -> float:
+    """The disk cache's bound in bytes, from ``$BEAM_ENV_CACHE_MAX_MB`` (ValueError naming it if bad)."""
+    text = os.environ.get("BEAM_ENV_CACHE_MAX_MB")
+    if text is None or text == "":
+        return DEFAULT_CACHE_MAX_MB * 1e6
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not value >= 0:
+        raise ValueError(f"BEAM_ENV_CACHE_MAX_MB must be a number of megabytes >= 0, got {text!r}")
+    return value * 1e6
+
+
+def clear_cache() -> int:
+    """Delete every cached table (and leftover temporary file) in :func:`cache_dir`; the count."""
+    n = 0
+    for path in list(cache_dir().glob("table-*.npz")) + list(cache_dir().glob(".table-*.tmp*")):
+        path.unlink(missing_ok=True)
+        n += 1
+    return n
+
+
+def _checksum(arrays: dict[str, NDArray]) -> str:
+    """sha256 over the arrays' names, dtypes, shapes and bytes, in a fixed order."""
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(f"{name}:{a.dtype.str}:{a.shape};".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _prune(folder: Path, keep: Path) -> None:
+    """Delete the least recently used tables until the folder holds at most cache_max_bytes()."""
+    try:
+        limit = cache_max_bytes()
+        files = []
+        for f in folder.glob("table-*.npz"):
+            try:
+                st = f.stat()
+            except OSError:
+                continue
+            files.append((st.st_mtime, st.st_size, f))
+        total = sum(size for _, size, _ in files)
+        for _, size, f in sorted(files):
+            if total <= limit:
+                break
+            if f == keep:
+                continue
+            f.unlink(missing_ok=True)
+            total -= size
+    except OSError:
+        pass  # pruning is best effort
+
+
+def _write_atomically(path: Path, arrays: dict[str, NDArray]) -> None:
+    """np.savez into a temporary file beside ``path``, fsync, rename; the temporary file is removed
+    whatever fails."""
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "wb") as handle:
+            np.savez(handle, **arrays)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 @dataclass(frozen=True)
@@ -147,22 +243,56 @@ class ModeTable:
         digest = hashlib.sha256(key.encode()).hexdigest()[:20]
         path = cache_dir() / f"table-{kind}-{digest}.npz"
         if use_cache and path.exists():
-            try:
-                with np.load(path) as data:
-                    arrays = {name: data[name] for name in cls._ARRAYS}
+            arrays, problem = cls._read(path, key)
+            if arrays is not None:
+                try:
+                    os.utime(path)  # recently used: the last to be pruned
+                except OSError:
+                    pass
                 return cls(params, kind, int(n_modes), **arrays)
-            except (OSError, KeyError, ValueError):
-                pass  # a corrupt or stale cache file is rebuilt
+            warnings.warn(
+                f"{path}: {problem}; the cached mode table is rebuilt (and the file replaced)",
+                TableCacheWarning,
+                stacklevel=2,
+            )
         table = cls._compute(params, kind, lo, hi, int(n_modes), int(n_grid))
         if use_cache:
+            arrays = {name: getattr(table, name) for name in cls._ARRAYS}
+            arrays["__key__"] = np.array(key)
+            arrays["__checksum__"] = np.array(_checksum({n: arrays[n] for n in cls._ARRAYS}))
             try:
                 path.parent.mkdir(parents=True, exist_ok=True)
-                tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
-                np.savez(tmp, **{name: getattr(table, name) for name in cls._ARRAYS})
-                os.replace(tmp, path)
-            except OSError:
-                pass  # a read-only cache is not an error
+                _write_atomically(path, arrays)
+            except OSError as exc:  # a read-only or full cache is not an error
+                warnings.warn(
+                    f"{path}: cannot write the mode table cache ({exc}); continuing without it",
+                    TableCacheWarning,
+                    stacklevel=2,
+                )
+            else:
+                _prune(path.parent, keep=path)
         return table
+
+    @classmethod
+    def _read(cls, path: Path, key: str) -> tuple[dict[str, NDArray] | None, str]:
+        """The arrays of a cached file, or (None, what is wrong with it)."""
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                names = set(data.files)
+                if "__key__" not in names or "__checksum__" not in names:
+                    return None, "stale file (it records no key and checksum: an older format)"
+                if str(data["__key__"]) != key:
+                    return None, "foreign file (it was built for another model, grid or format)"
+                missing = [n for n in cls._ARRAYS if n not in names]
+                if missing:
+                    return None, f"damaged file (no arrays {missing})"
+                arrays = {name: data[name] for name in cls._ARRAYS}
+                checksum = str(data["__checksum__"])
+        except Exception as exc:  # noqa: BLE001 - a damaged zip raises EOFError, BadZipFile, zlib.error, ...
+            return None, f"damaged file ({type(exc).__name__}: {exc})"
+        if _checksum(arrays) != checksum:
+            return None, "damaged file (its arrays do not match the checksum it records)"
+        return arrays, ""
 
     @classmethod
     def _compute(cls, params: BeamParams, kind: str, lo: float, hi: float, n: int, n_grid: int) -> ModeTable:
