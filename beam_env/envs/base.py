@@ -27,11 +27,11 @@ from the episode's arm motion.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from collections import deque
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -45,6 +45,7 @@ from beam_env.physics.modes import x0_limits
 from beam_env.physics.params import STANDARD_GRAVITY
 from beam_env.physics.table import ModeTable, StackedStepper, TabulatedStepper
 
+from .memo import bounded_cache
 from .scenarios import DEFAULT_SCENARIO, Episode, Scenario, get_scenario, reference_deflection
 
 __all__ = [
@@ -80,15 +81,16 @@ _TIME_LEFT = 8
 
 
 # ---------------------------------------------------------------------- cached physics
-@lru_cache(maxsize=64)
+@bounded_cache
 def build_table(
     params: BeamParams, kind: str, x0_bounds: tuple[float, float], n_modes: int, n_grid: int
 ) -> ModeTable:
-    """The mode table of one model and payload (cached in-process; ModeTable caches on disk)."""
+    """The mode table of one model and payload (cached in-process, bounded in bytes: :mod:`.memo`;
+    ModeTable caches on disk)."""
     return ModeTable.build(params, kind, x0_range=x0_bounds, n_modes=n_modes, n_grid=n_grid)
 
 
-@lru_cache(maxsize=64)
+@bounded_cache
 def _stepper(
     params: BeamParams,
     kind: str,
@@ -101,21 +103,23 @@ def _stepper(
     return TabulatedStepper(build_table(params, kind, x0_bounds, n_modes, n_grid), h, options=options)
 
 
-@lru_cache(maxsize=64)
+@bounded_cache
 def _stacked(steppers: tuple[TabulatedStepper, ...]) -> StackedStepper:
     return StackedStepper(steppers)
 
 
-@lru_cache(maxsize=65536)
 def _payload_static_state(
     stepper: TabulatedStepper, index: int
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Eq 99 made admissible at grid point ``index``, in the stepper's modes (cached; steppers are
-    themselves cached per model, so the key is stable)."""
-    q, qdot = stepper.initial_modal_state(np.array([index]), "payload-static")
-    q.setflags(write=False)
-    qdot.setflags(write=False)
-    return q[0], qdot[0]
+    """Eq 99 made admissible at grid point ``index``, in the stepper's modes (cached on the stepper,
+    so the cache is freed with it)."""
+    cache = stepper.__dict__.setdefault("_payload_static_cache", {})
+    if index not in cache:
+        q, qdot = stepper.initial_modal_state(np.array([index]), "payload-static")
+        q.setflags(write=False)
+        qdot.setflags(write=False)
+        cache[index] = (q[0], qdot[0])
+    return cache[index]
 
 
 # ---------------------------------------------------------------------- configuration
@@ -914,7 +918,8 @@ class BeamBatch:
 
     # ------------------------------------------------------------------ state
     def get_state(self) -> dict[str, Any]:
-        """A copy of every per-beam array (a batch of one shares its read-only load arrays)."""
+        """A copy of every per-beam array (a batch of one shares its read-only load arrays), the
+        episodes and the config the state belongs to."""
         state: dict[str, Any] = {}
         for name in self._STATE_ARRAYS:
             value = getattr(self, name)
@@ -922,15 +927,92 @@ class BeamBatch:
                 value = value.copy()
             state[name] = value
         state["episodes"] = list(self.episodes)
+        state["config"] = self.cfg
         return state
 
+    _INT_STATE: ClassVar[frozenset[str]] = frozenset({"idx", "steps", "group", "chunk"})
+
+    def check_state(self, state: Any, where: str = "state") -> None:
+        """ValueError naming the field of ``state`` that does not fit this batch (nothing is changed).
+
+        Checks that every field is there with the shape, kind and range of this batch's, that the
+        episodes are this env's draws, and that the state was taken from an env of this config
+        (``state["config"]``: the same keywords, so the same grid, bounds and scenario).
+        """
+        if not isinstance(state, dict):
+            raise ValueError(f"{where} must be the dict get_state() returns, got {type(state).__name__}")
+        missing = [k for k in (*self._STATE_ARRAYS, "episodes", "config") if k not in state]
+        if missing:
+            raise ValueError(f"{where} lacks the fields {missing} (expected a state from get_state())")
+        config = state["config"]
+        if config is not self.cfg and config != self.cfg:
+            if isinstance(config, BeamConfig):
+                diff = [
+                    f.name
+                    for f in dataclasses.fields(BeamConfig)
+                    if getattr(config, f.name) != getattr(self.cfg, f.name)
+                ]
+                why = f"made with other keywords (they differ in {diff})"
+            else:
+                why = f"expected a BeamConfig, got {type(config).__name__}"
+            raise ValueError(f"{where}['config']: the state belongs to another env: {why}")
+        c, n = self.cfg, self.n
+        for name in self._STATE_ARRAYS:
+            value, current = state[name], getattr(self, name)
+            field = f"{where}[{name!r}]"
+            if current is None:
+                if value is not None:
+                    raise ValueError(f"{field} must be None for this env, got {type(value).__name__}")
+                continue
+            if not isinstance(value, np.ndarray) or value.shape != current.shape:
+                got = value.shape if isinstance(value, np.ndarray) else type(value).__name__
+                raise ValueError(f"{field} must be an array of shape {current.shape}, got {got}")
+            if name in self._INT_STATE:
+                if value.dtype.kind not in "iu":
+                    raise ValueError(f"{field} must be an integer array, got dtype {value.dtype}")
+            elif value.dtype.kind != "f" or not np.isfinite(value).all():
+                raise ValueError(f"{field} must be a finite float array, got dtype {value.dtype}")
+        last_chunk = (c.n_steps - 1) // self.chunk_steps
+        cell = self.table.spacing
+        for name, lo, hi in (
+            ("idx", 0, self._grid_last),
+            ("steps", 0, c.n_steps),
+            ("group", 0, len(self.payloads) - 1),
+            ("chunk", 0, last_chunk),
+            ("x0", self._lo - cell, self._hi + cell),
+            ("x0_command", self._lo, self._hi),
+        ):
+            value = state[name]
+            if value.size and not (value.min() >= lo and value.max() <= hi):
+                raise ValueError(f"{where}[{name!r}] must lie in [{lo!r}, {hi!r}], got {value!r}")
+        episodes = state["episodes"]
+        if not isinstance(episodes, (list, tuple)) or len(episodes) != n:
+            raise ValueError(f"{where}['episodes'] must be a list of {n} episodes, got {episodes!r:.80}")
+        for i, ep in enumerate(episodes):
+            if ep is None:
+                if state["steps"][i] != 0:
+                    raise ValueError(f"{where}['episodes'][{i}] is None but the beam has taken steps")
+                continue
+            if not isinstance(ep, Episode):
+                raise ValueError(f"{where}['episodes'][{i}] must be an Episode, got {type(ep).__name__}")
+            g = ep.payload_index
+            if not (
+                isinstance(g, (int, np.integer))
+                and 0 <= g < len(self.payloads)
+                and self.payloads[g] == ep.tip_mass
+                and state["group"][i] == g
+            ):
+                raise ValueError(
+                    f"{where}['episodes'][{i}] is not a draw of this env's scenario (payload "
+                    f"{ep.tip_mass!r} kg at index {g!r}; this env's payloads are {list(self.payloads)})"
+                )
+
     def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a state from :meth:`get_state` (ValueError naming the field, see :meth:`check_state`)."""
+        self.check_state(state)
         for name in self._STATE_ARRAYS:
             value = state[name]
-            current = getattr(self, name)
-            if isinstance(current, np.ndarray):
-                if not isinstance(value, np.ndarray) or value.shape != current.shape:
-                    raise ValueError(f"state[{name!r}] does not fit this environment")
+            if isinstance(value, np.ndarray):
                 setattr(self, name, value if not value.flags.writeable else value.copy())
             else:
                 setattr(self, name, value)
@@ -1112,14 +1194,54 @@ class BeamEnv(ConfigProperties, gym.Env):
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a state returned by :meth:`get_state` of an environment made with the same keywords."""
+        """Restore a state returned by :meth:`get_state` of an environment made with the same keywords.
+
+        Raises:
+            ValueError: naming the field of a state that does not fit this env (nothing is changed).
+        """
         if not isinstance(state, dict) or state.get("env") != type(self).__name__:
             raise ValueError(f"set_state needs a state from {type(self).__name__}.get_state()")
+        missing = [k for k in ("batch", "needs_reset", "rng", "trace") if k not in state]
+        if missing:
+            raise ValueError(f"state lacks the fields {missing} (expected a state from get_state())")
+        self._batch.check_state(state["batch"], "state['batch']")
+        needs_reset = state["needs_reset"]
+        if not isinstance(needs_reset, (bool, np.bool_)):
+            raise ValueError(f"state['needs_reset'] must be a bool, got {needs_reset!r}")
+        if not needs_reset and state["batch"]["episodes"][0] is None:
+            raise ValueError("state['needs_reset'] is False but state['batch']['episodes'] holds no episode")
+        rng = check_rng_state(state["rng"], self.np_random.bit_generator, "state['rng']")
+        trace = check_trace(state["trace"], "state['trace']")
         self._batch.set_state(state["batch"])
-        self._needs_reset = bool(state["needs_reset"])
-        self.np_random.bit_generator.state = state["rng"]  # copied in, not referenced
+        self._needs_reset = bool(needs_reset)
+        self.np_random.bit_generator.state = rng  # copied in, not referenced
         self._trace.clear()
-        self._trace.extend(state["trace"])
+        self._trace.extend(trace)
+
+
+def check_rng_state(value: Any, like: np.random.BitGenerator, field: str) -> dict[str, Any]:
+    """A bit generator state for ``like``'s kind (ValueError naming ``field`` otherwise)."""
+    scratch = type(like)()
+    try:
+        scratch.state = value
+    except (TypeError, ValueError, KeyError) as exc:
+        raise ValueError(
+            f"{field} must be a {type(like).__name__} state (bit_generator.state), got {value!r:.80}: {exc}"
+        ) from None
+    return value
+
+
+def check_trace(value: Any, field: str) -> list[tuple[float, float]]:
+    """A render trace: at most TRACE_LENGTH (time, tip) pairs of numbers (ValueError naming ``field``)."""
+    try:
+        trace = [(float(t), float(y)) for t, y in value]
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{field} must be a sequence of (time, tip deflection) pairs, got {value!r:.80}"
+        ) from None
+    if len(trace) > TRACE_LENGTH:
+        raise ValueError(f"{field} holds {len(trace)} pairs, at most {TRACE_LENGTH} expected")
+    return trace
 
 
 TRACE_LENGTH = 100

@@ -33,7 +33,15 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
-from .base import TRACE_LENGTH, BeamBatch, BeamConfig, ConfigProperties, _check_action
+from .base import (
+    TRACE_LENGTH,
+    BeamBatch,
+    BeamConfig,
+    ConfigProperties,
+    _check_action,
+    check_rng_state,
+    check_trace,
+)
 from .movable_support import MovableSupportBeamEnv
 from .sliding_mass import SlidingMassBeamEnv
 
@@ -198,9 +206,45 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
             raise ValueError(
                 f"set_state needs a state from {type(self).__name__}.get_state() with {self.num_envs} envs"
             )
+        n = self.num_envs
+        missing = [k for k in ("batch", "rngs", "autoreset", "needs_reset", "traces") if k not in state]
+        if missing:
+            raise ValueError(f"state lacks the fields {missing} (expected a state from get_state())")
+        self._batch.check_state(state["batch"], "state['batch']")
+        saved = state["rngs"]
+        if not isinstance(saved, (list, tuple)) or len(saved) != n:
+            raise ValueError(
+                f"state['rngs'] must be a list of {n} generator states (or None), got {saved!r:.80}"
+            )
+        like = np.random.PCG64()
+        rng_states = [
+            None if s is None else check_rng_state(s, like, f"state['rngs'][{i}]")
+            for i, s in enumerate(saved)
+        ]
+        autoreset = state["autoreset"]
+        if not isinstance(autoreset, np.ndarray) or autoreset.shape != (n,) or autoreset.dtype != np.bool_:
+            raise ValueError(
+                f"state['autoreset'] must be a bool array of shape ({n},), got {autoreset!r:.80}"
+            )
+        needs_reset = state["needs_reset"]
+        if not isinstance(needs_reset, (bool, np.bool_)):
+            raise ValueError(f"state['needs_reset'] must be a bool, got {needs_reset!r}")
+        episodes = state["batch"]["episodes"]
+        if not needs_reset and any(
+            ep is None or r is None for ep, r in zip(episodes, rng_states, strict=True)
+        ):
+            raise ValueError(
+                "state['needs_reset'] is False but some beam has no episode or generator "
+                "(state['batch']['episodes'], state['rngs'])"
+            )
+        traces = state["traces"]
+        if traces is not None:
+            if not isinstance(traces, (list, tuple)) or len(traces) != n:
+                raise ValueError(f"state['traces'] must be None or a list of {n} traces, got {traces!r:.80}")
+            traces = [check_trace(t, f"state['traces'][{i}]") for i, t in enumerate(traces)]
         self._batch.set_state(state["batch"])
         rngs: list[np.random.Generator | None] = []
-        for s in state["rngs"]:
+        for s in rng_states:
             if s is None:
                 rngs.append(None)
             else:
@@ -208,12 +252,12 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
                 r.bit_generator.state = s
                 rngs.append(r)
         self._rngs = rngs
-        self._autoreset = state["autoreset"].copy()
-        self._needs_reset = bool(state["needs_reset"])
-        if self._traces is not None and state["traces"] is not None:
-            for t, saved in zip(self._traces, state["traces"], strict=True):
+        self._autoreset = autoreset.copy()
+        self._needs_reset = bool(needs_reset)
+        if self._traces is not None and traces is not None:
+            for t, saved_trace in zip(self._traces, traces, strict=True):
                 t.clear()
-                t.extend(saved)
+                t.extend(saved_trace)
 
 
 class MovableSupportBeamVectorEnv(BeamVectorEnv):
