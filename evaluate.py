@@ -13,7 +13,11 @@ Fig 5 style) for the first seed, and writes JSON::
     {"env": ENV_ID, "seeds": [...],
      "policies": {NAME: {"returns": [...], "mean_return": ..., "rms_tip": ..., "max_tip": ...}}}
 
-(plus further keys; lengths in metres). Seeds: ``A-B`` is the inclusive range, ``A,B,C`` a list, and
+(plus further keys; lengths in metres). A learned agent is evaluated on the env it was trained for:
+the env keywords of its run's ``config.yml`` or provenance JSON (recorded per policy as
+``env_kwargs`` and ``trained_env_kwargs``); ``--env-kwargs`` / ``--scenario`` that would change that
+env are an error. When every agent was trained on the same env, all policies run on it (so the paired
+differences compare like with like). Seeds: ``A-B`` is the inclusive range, ``A,B,C`` a list, and
 the two combine (``1-3,10``). Policy names: see ``agents.registry`` (``--list`` prints them).
 ``--scenario`` picks a registered scenario, ``--scenario-kwargs`` replaces some of its fields and
 ``--env-kwargs`` passes keywords to ``gym.make``, e.g. the headroom study's 1.5 kg counterweight::
@@ -28,6 +32,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import shlex
 import sys
 import time
@@ -157,6 +162,79 @@ def env_kwargs(
     elif scenario is not None:
         kwargs["scenario"] = scenario
     return kwargs
+
+
+def _plain_kwargs(kwargs: dict) -> dict:
+    """Keywords from a config (YAML / JSON values) as gym.make takes them (as :func:`env_kwargs` does)."""
+    from beam_env.physics import BeamParams, PhysicsOptions
+
+    out = dict(kwargs)
+    if isinstance(out.get("options"), dict):
+        out["options"] = PhysicsOptions(**out["options"])
+    if isinstance(out.get("params"), dict):
+        out["params"] = BeamParams.paper(**out["params"])
+    if isinstance(out.get("x0_bounds"), list):
+        out["x0_bounds"] = tuple(out["x0_bounds"])
+    return out
+
+
+def agent_env(env_id: str, name: str, trained: dict, asked: dict):
+    """The env an agent was trained for (``gym.make(env_id, **trained)``), checked against what the
+    command line asks for (``asked``: keywords of :func:`env_kwargs`).
+
+    Raises:
+        ValueError: ``asked`` would change the agent's env (naming the settings that differ).
+    """
+    import dataclasses
+
+    import gymnasium as gym
+
+    try:
+        env = gym.make(env_id, **_plain_kwargs(trained))
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"policy {name!r}: cannot make the env it was trained on ({trained}): {e}") from None
+    if not asked:
+        return env
+    try:
+        wanted = gym.make(env_id, **{**_plain_kwargs(trained), **asked})
+    except (TypeError, ValueError) as e:
+        env.close()
+        raise ValueError(f"cannot make {env_id}: {e}") from None
+    a, b = getattr(env.unwrapped, "config", None), getattr(wanted.unwrapped, "config", None)
+    wanted.close()
+    if a != b:
+        env.close()
+        if dataclasses.is_dataclass(a) and type(a) is type(b):
+            diff = [
+                f"{f.name} ({getattr(a, f.name)!r:.60} trained, {getattr(b, f.name)!r:.60} asked)"
+                for f in dataclasses.fields(a)
+                if getattr(a, f.name) != getattr(b, f.name)
+            ]
+        else:
+            diff = ["its keywords"]
+        raise ValueError(
+            f"policy {name!r} was trained on {env_id} with {trained or 'its default keywords'}; "
+            f"--env-kwargs / --scenario / --scenario-kwargs would change that env in {'; '.join(diff)}: "
+            f"leave them out (each agent is evaluated on the env it was trained for) or give the trained "
+            f"values"
+        )
+    return env
+
+
+def check_writable(path: Path) -> None:
+    """ValueError unless a file can be written at ``path`` (checked before any episode runs)."""
+    import tempfile
+
+    if path.is_dir():
+        raise ValueError(f"{path} is a directory; expected the path of a JSON file")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path.parent, prefix=f".{path.name}.", suffix=".check"):
+            pass
+    except OSError as e:
+        raise ValueError(f"cannot write {path} ({e.strerror or e})") from None
+    if path.exists() and not os.access(path, os.W_OK):
+        raise ValueError(f"cannot write {path} (permission denied)")
 
 
 # ---------------------------------------------------------------------- one episode
@@ -312,6 +390,11 @@ def main(argv: list[str] | None = None) -> int:
         seeds = parse_seeds(args.seeds)
     except ValueError as e:
         parser.error(f"--seeds: {e}")
+    if args.json:
+        try:
+            check_writable(Path(args.json))
+        except ValueError as e:
+            parser.error(f"--json: {e}")
     names = [n.strip() for n in args.policies.split(",") if n.strip()]
     if not names:
         parser.error("--policies: give at least one policy name")
@@ -333,6 +416,32 @@ def main(argv: list[str] | None = None) -> int:
         env = gym.make(args.env, **kwargs)
     except (TypeError, ValueError) as e:
         parser.error(f"cannot make {args.env}: {e}")
+    # learned agents run on the env they were trained for (their run's config or provenance JSON)
+    user_json = json.loads(args.env_kwargs or "{}")
+    if args.scenario is not None:
+        user_json["scenario"] = args.scenario
+    if args.scenario_kwargs:
+        user_json["scenario_kwargs"] = json.loads(args.scenario_kwargs)
+    asked_json = dict(user_json)
+    trained = {
+        n: dict(p.env_kwargs) for n, p in policies.items() if isinstance(getattr(p, "env_kwargs", None), dict)
+    }
+    envs: dict[str, object] = {}
+    try:
+        for n, t in trained.items():
+            envs[n] = agent_env(args.env, n, t, kwargs)
+    except ValueError as e:
+        parser.error(str(e))
+    configs = [getattr(e.unwrapped, "config", None) for e in envs.values()]
+    if trained and all(c == configs[0] for c in configs):
+        shared = next(iter(trained.values()))
+        if shared:  # every policy runs on the agents' env, so the paired differences compare like with like
+            env.close()
+            env = envs[next(iter(envs))]
+            asked_json = {**shared, **asked_json}
+    elif trained:
+        print("note: the agents were trained on different env settings; each runs on its own env")
+    run_kwargs = {n: ({**trained[n], **user_json} if n in trained else asked_json) for n in policies}
     scenario = env.unwrapped.scenario.name
 
     # 2. the episodes
@@ -341,11 +450,14 @@ def main(argv: list[str] | None = None) -> int:
     results: dict[str, dict] = {}
     for name, policy in policies.items():
         t0 = time.perf_counter()
-        episodes = [run_episode(env, policy, seed) for seed in seeds]
+        episodes = [run_episode(envs.get(name, env), policy, seed) for seed in seeds]
         results[name] = summarize(episodes)
         results[name]["wall_time_s"] = time.perf_counter() - t0
         # env steps each decision holds its action (agents trained through ActionRepeat; else 1)
         results[name]["action_repeat"] = int(getattr(policy, "action_repeat", 1))
+        results[name]["env_kwargs"] = run_kwargs[name]  # the env keywords this policy ran with
+        if name in trained:
+            results[name]["trained_env_kwargs"] = trained[name]
         histories[name] = episodes[0]
         print(f"  {name}: {len(seeds)} episodes in {results[name]['wall_time_s']:.1f} s", flush=True)
 
@@ -378,7 +490,8 @@ def main(argv: list[str] | None = None) -> int:
         path = save_plot(histories, args.env, seeds[0], Path(args.plots))
         print(f"saved {path}")
         print(f"saved {save_bar_chart(results, args.env, Path(args.plots))}")
-    env.close()
+    for e in {id(e): e for e in [env, *envs.values()]}.values():
+        e.close()
     return 0
 
 

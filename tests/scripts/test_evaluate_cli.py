@@ -126,3 +126,57 @@ def test_env_and_scenario_keywords_from_json():
         evaluate.env_kwargs('{"scenario": "paper-fig5"}', None, None)
     with pytest.raises(TypeError):
         evaluate.env_kwargs(None, None, '{"no_such_knob": 1}')
+
+
+def _agent_run(folder: Path, env_kwargs: dict) -> Path:
+    """A run directory as train.py writes it: a PPO model trained on the env with ``env_kwargs``."""
+    import gymnasium as gym
+    import yaml
+    from stable_baselines3 import PPO
+
+    folder.mkdir()
+    env = gym.make("beam_env/SlidingMassBeam-v0", **env_kwargs)
+    PPO("MlpPolicy", env, n_steps=64, batch_size=64, device="cpu", seed=0).save(folder / "model.zip")
+    config = {
+        "algo": "ppo",
+        "env_id": "beam_env/SlidingMassBeam-v0",
+        "hyperparams": {"env_kwargs": env_kwargs},
+    }
+    (folder / "config.yml").write_text(yaml.safe_dump(config))
+    return folder
+
+
+def test_an_agent_is_evaluated_on_the_env_it_was_trained_for(tmp_path, capsys):
+    trained = {
+        "observe_modes": True,
+        "actuator_speed": 0.2,
+        "n_grid": 101,
+        "horizon": 0.05,
+        "scenario": "paper-fig5",
+    }
+    run = _agent_run(tmp_path / "run", trained)
+    out = tmp_path / "r.json"
+    argv = ["--policies", f"fixed,{run}", "--seeds", "3", "--no-plots", "--json", str(out)]
+    assert evaluate.main(argv) == 0
+    data = json.loads(out.read_text())
+    agent = data["policies"][str(run)]
+    assert agent["trained_env_kwargs"] == trained and agent["env_kwargs"] == trained
+    assert len(agent["returns"]) == 1 and len(data["policies"]["fixed"]["returns"]) == 1
+    # every policy ran on the agent's env (10 steps of paper-fig5 at 0.2 m/s), as the JSON says
+    assert data["policies"]["fixed"]["env_kwargs"] == trained and data["scenario"] == "paper-fig5"
+    capsys.readouterr()
+    # asking for another env than the agent's is an error naming what differs
+    err = _error([*argv, "--env-kwargs", '{"actuator_speed": 1.0}'], capsys)
+    assert f"policy '{run}' was trained on" in err and "actuator_speed (0.2 trained, 1.0 asked)" in err
+    err = _error([*argv, "--env-kwargs", '{"observe_modes": false}'], capsys)
+    assert "observe_modes (True trained, False asked)" in err
+    # the trained values themselves are fine
+    assert evaluate.main([*argv, "--env-kwargs", '{"actuator_speed": 0.2}']) == 0
+
+
+def test_an_unwritable_json_path_is_an_error_before_any_episode(tmp_path, capsys):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    for bad in (blocker / "results.json", tmp_path):
+        err = _error(["--policies", "fixed", "--seeds", "0", "--json", str(bad), *TINY], capsys)
+        assert "--json: " in err and "episodes in" not in capsys.readouterr().out
