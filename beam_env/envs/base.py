@@ -140,6 +140,16 @@ def _number(name: str, value: Any, *, positive: bool = True, finite: bool = True
     return v
 
 
+def _count(name: str, value: Any, minimum: int) -> int:
+    """An integer keyword (an integral float is accepted) >= minimum; ValueError naming it otherwise."""
+    ok = isinstance(value, (int, np.integer)) or (
+        isinstance(value, (float, np.floating)) and float(value).is_integer()
+    )
+    if isinstance(value, (bool, np.bool_)) or not ok or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
 @dataclass(frozen=True)
 class BeamConfig:
     """Validated keywords of an environment (everything but the render mode)."""
@@ -187,9 +197,7 @@ class BeamConfig:
         if not isinstance(params, BeamParams):
             raise ValueError(f"params must be a BeamParams, got {type(params).__name__}")
         dt = _number("dt", dt)
-        if isinstance(n_substeps, bool) or int(n_substeps) != n_substeps or n_substeps < 1:
-            raise ValueError(f"n_substeps must be an integer >= 1, got {n_substeps!r}")
-        n_substeps = int(n_substeps)
+        n_substeps = _count("n_substeps", n_substeps, 1)
         length = params.length
         if x0_bounds is None:
             x0_bounds = (default_bounds[0] * length, default_bounds[1] * length)
@@ -198,13 +206,14 @@ class BeamConfig:
         except (TypeError, ValueError):
             raise ValueError(f"x0_bounds must be a pair (low, high) in metres, got {x0_bounds!r}") from None
         lim_lo, lim_hi = x0_limits(params, kind)
-        inside = (lim_lo < lo if kind == "support" else lim_lo <= lo) and (
-            hi < lim_hi if kind == "support" else hi <= lim_hi
-        )
+        # strictly inside for both models: the block must also keep off the beam's ends (one member
+        # structure over the whole grid, see ModeTable.build)
+        inside = lim_lo < lo and hi < lim_hi
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi and inside):
+            what = "the support" if kind == "support" else "the block's centre (its ends inside the beam)"
             raise ValueError(
-                f"x0_bounds must satisfy {lim_lo!r} {'<' if kind == 'support' else '<='} low < high "
-                f"{'<' if kind == 'support' else '<='} {lim_hi!r} (m) for kind={kind!r}, got {x0_bounds!r}"
+                f"x0_bounds must satisfy {lim_lo!r} < low < high < {lim_hi!r} (m) for kind={kind!r} "
+                f"({what}), got {x0_bounds!r}"
             )
         speed = sc.actuator_speed if actuator_speed is None else _number("actuator_speed", actuator_speed)
         accel = (
@@ -219,10 +228,8 @@ class BeamConfig:
         effort_weight = _number("effort_weight", effort_weight, positive=False)
         if not isinstance(observe_modes, (bool, np.bool_)):
             raise ValueError(f"observe_modes must be a bool, got {observe_modes!r}")
-        if isinstance(n_modes, bool) or int(n_modes) != n_modes or n_modes < 1:
-            raise ValueError(f"n_modes must be an integer >= 1, got {n_modes!r}")
-        if isinstance(n_grid, bool) or int(n_grid) != n_grid or n_grid < 2:
-            raise ValueError(f"n_grid must be an integer >= 2, got {n_grid!r}")
+        n_modes = _count("n_modes", n_modes, 1)
+        n_grid = _count("n_grid", n_grid, 2)
         if options is None:
             options = sc.options
         if not isinstance(options, PhysicsOptions):
@@ -456,12 +463,12 @@ class BeamBatch:
 
     def check_x0(self, x0: Any) -> float:
         """A reset option x0 (m) as a float; ValueError if it is not a number inside x0_bounds."""
-        if isinstance(x0, (bool, np.bool_)):
+        numeric = isinstance(x0, (int, float, np.integer, np.floating)) or (
+            isinstance(x0, np.ndarray) and x0.ndim == 0 and x0.dtype.kind in "iuf"
+        )
+        if isinstance(x0, (bool, np.bool_)) or not numeric:
             raise ValueError(f"options['x0'] must be a number in metres, got {x0!r}")
-        try:
-            v = float(x0)
-        except (TypeError, ValueError):
-            raise ValueError(f"options['x0'] must be a number in metres, got {x0!r}") from None
+        v = float(x0)
         if not (math.isfinite(v) and self._lo <= v <= self._hi):
             raise ValueError(
                 f"options['x0'] must lie in x0_bounds=({self._lo!r}, {self._hi!r}) m (the beam is "
@@ -1254,7 +1261,10 @@ def _check_action(action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
             return action.astype(np.float64)
         raise ValueError(f"the action must be finite, got {action!r}")
     try:
-        a = np.asarray(action, dtype=np.float64)
+        raw = np.asarray(action)
+        if raw.dtype.kind not in "iuf":  # strings, bools, objects: not actions (numpy would convert "0.5")
+            raise TypeError
+        a = raw.astype(np.float64)
     except (TypeError, ValueError):
         raise ValueError(f"the action must be a float array of shape {shape}, got {action!r}") from None
     if a.shape != shape:

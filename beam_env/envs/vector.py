@@ -39,6 +39,7 @@ from .base import (
     BeamConfig,
     ConfigProperties,
     _check_action,
+    _count,
     check_rng_state,
     check_trace,
 )
@@ -59,8 +60,7 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
     single_env_class: ClassVar[type] = MovableSupportBeamEnv
 
     def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs: Any) -> None:
-        if isinstance(num_envs, bool) or int(num_envs) != num_envs or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        num_envs = _count("num_envs", num_envs, 1)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
@@ -90,14 +90,19 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
         self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         n = self.num_envs
+        # every argument is checked before any beam is reset
         if seed is None:
             seeds: list[int | None] = [None] * n
-        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        elif _is_seed(seed):
             seeds = [int(seed) + i for i in range(n)]
-        else:
+        elif isinstance(seed, (list, tuple, np.ndarray)) and np.ndim(seed) == 1 and len(seed) == n:
             seeds = list(seed)
-            if len(seeds) != n:
-                raise ValueError(f"seed must be an int, None or a list of {n} seeds, got {seed!r}")
+            for i, s in enumerate(seeds):
+                if s is not None and not _is_seed(s):
+                    raise ValueError(f"seed[{i}] must be an integer >= 0 or None, got {s!r}")
+            seeds = [None if s is None else int(s) for s in seeds]
+        else:
+            raise ValueError(f"seed must be an integer >= 0, None or a list of {n} of them, got {seed!r}")
         b = self._batch
         mask = np.ones(n, dtype=bool)
         x0s: list[float | None] = [None] * n
@@ -139,8 +144,7 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
         n = self.num_envs
-        a = np.asarray(actions, dtype=np.float64) if not isinstance(actions, np.ndarray) else actions
-        a = _check_action(a, (n, 1))[:, 0]
+        a = _check_action(actions, (n, 1))[:, 0]  # refuses strings (np.asarray(x, float) converts them)
         b = self._batch
         resets = self._autoreset
         if resets.any():
@@ -258,6 +262,10 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
             for t, saved_trace in zip(self._traces, traces, strict=True):
                 t.clear()
                 t.extend(saved_trace)
+
+
+def _is_seed(value: Any) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)) and value >= 0
 
 
 class MovableSupportBeamVectorEnv(BeamVectorEnv):

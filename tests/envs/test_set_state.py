@@ -74,7 +74,10 @@ def _tamperings(state: dict, batch_key: str | None) -> list[tuple[str, str, dict
         (
             "episodes other payload index",
             "episodes",
-            at([*b, "episodes"], [dataclasses.replace(ep, payload_index=ep.payload_index + 1)] * len(episodes)),
+            at(
+                [*b, "episodes"],
+                [dataclasses.replace(ep, payload_index=ep.payload_index + 1)] * len(episodes),
+            ),
         ),
         ("config other", "config", at([*b, "config"], "another config")),
     ]
