@@ -127,7 +127,8 @@ def test_corrupt_cache_file_is_rebuilt(tmp_path, monkeypatch):
     first = ModeTable.build(P, "support", (0.3, 0.7), n_modes=3, n_grid=11)
     (path,) = tmp_path.glob("table-*.npz")
     path.write_bytes(b"not a numpy file")
-    again = ModeTable.build(P, "support", (0.3, 0.7), n_modes=3, n_grid=11)
+    with pytest.warns(UserWarning, match=rf"{path.name}: damaged file"):
+        again = ModeTable.build(P, "support", (0.3, 0.7), n_modes=3, n_grid=11)
     np.testing.assert_array_equal(first.omega, again.omega)
 
 
