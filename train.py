@@ -461,7 +461,21 @@ def resume_config(args: argparse.Namespace) -> dict[str, Any]:
         raise UsageError(
             f"--resume {run_dir}: no config.yml there (expected a run directory written by train.py)"
         )
-    cfg = yaml.safe_load(path.read_text())
+    try:
+        cfg = yaml.safe_load(path.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise UsageError(
+            f"--resume {run_dir}: {path} is damaged ({type(exc).__name__}); expected the config.yml train.py "
+            f"wrote (restore it, or start a new run with another --out)"
+        ) from None
+    needed = {"algo": str, "env_id": str, "seed": int, "n_envs": int, "n_timesteps": int, "hyperparams": dict,
+              "seeds": dict}  # fmt: skip
+    bad = [k for k, kind in needed.items() if not isinstance(cfg, dict) or not isinstance(cfg.get(k), kind)]
+    if bad:
+        raise UsageError(
+            f"--resume {run_dir}: {path} is damaged or not train.py's (missing or bad: {bad}); restore it, "
+            f"or start a new run with another --out"
+        )
     fixed = {
         "--algo": (args.algo, cfg["algo"]),
         "--env": (args.env, cfg["env_id"]),
@@ -727,6 +741,7 @@ def make_callbacks(
                 save_replay_buffer(self.model, path)
                 files["replay_buffer"] = str(path.relative_to(run_dir))
             files["env_rng"] = env_rng_states(self.venv)
+            files["monitor_rows"] = monitor_rows(run_dir, cfg["n_envs"])
             # the latest model at the top of the run directory too
             save_model(self.model, run_dir / "model.zip")
             if vn is not None:
@@ -744,6 +759,55 @@ def write_state(run_dir: Path, state: dict[str, Any]) -> None:
     atomic_text(run_dir / "state.json", json.dumps(state, indent=1) + "\n")
 
 
+def read_state(run_dir: Path) -> dict[str, Any]:
+    """state.json of a run ({} if there is none); UsageError naming it if it is damaged."""
+    path = run_dir / "state.json"
+    if not path.is_file():
+        return {}
+    try:
+        state = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise UsageError(
+            f"--resume {run_dir}: {path} is damaged ({type(exc).__name__}: {exc}); it records the last "
+            f"complete checkpoint: restore it, or start a new run with another --out"
+        ) from None
+    ckpt = state.get("checkpoint") if isinstance(state, dict) else None
+    if not isinstance(state, dict) or not (
+        ckpt is None
+        or isinstance(ckpt, dict)
+        and isinstance(ckpt.get("num_timesteps"), int)
+        and isinstance(ckpt.get("model"), str)
+    ):
+        raise UsageError(
+            f"--resume {run_dir}: {path} is damaged (expected a JSON object whose 'checkpoint' is null or "
+            f"has 'num_timesteps' and 'model'); restore it, or start a new run with another --out"
+        )
+    return state
+
+
+def monitor_rows(run_dir: Path, n_envs: int) -> list[int]:
+    """Lines in each training env's Monitor CSV now (recorded with a checkpoint)."""
+    rows = []
+    for i in range(n_envs):
+        path = run_dir / "monitor" / f"{i}.monitor.csv"
+        try:
+            rows.append(len(path.read_bytes().splitlines(keepends=True)))
+        except OSError:
+            rows.append(0)
+    return rows
+
+
+def truncate_monitors(run_dir: Path, rows: list[int]) -> None:
+    """Cut each Monitor CSV back to the lines it had at the checkpoint (the episodes of rollouts dropped
+    after it are not the resumed run's)."""
+    for i, n in enumerate(rows):
+        path = run_dir / "monitor" / f"{i}.monitor.csv"
+        if path.is_file():
+            lines = path.read_bytes().splitlines(keepends=True)
+            if len(lines) > n:
+                atomic_write(path, lambda handle, keep=lines[:n]: handle.write(b"".join(keep)))
+
+
 # ---------------------------------------------------------------------- the model
 def build_model(cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None) -> tuple[Any, Any]:
     """(model, training VecEnv): a new model, or the run's latest checkpoint when ``state`` has one."""
@@ -753,6 +817,8 @@ def build_model(cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None
     algorithm = {"ppo": PPO, "sac": SAC}[cfg["algo"]]
     hp = cfg["hyperparams"]
     resuming = state is not None and state.get("checkpoint")
+    if resuming and isinstance(state["checkpoint"].get("monitor_rows"), list):
+        truncate_monitors(run_dir, state["checkpoint"]["monitor_rows"])
     venv = make_train_env(cfg, run_dir, append_monitor=bool(resuming))
     nkw = normalize_kwargs(hp)
     if not resuming:
@@ -953,26 +1019,42 @@ def train(args: argparse.Namespace) -> int:
     torch.set_num_threads(max(1, args.torch_threads))
     import beam_env  # noqa: F401 - registers the env ids
 
-    if args.resume is not None:
+    resuming = args.resume is not None
+    if resuming:
         run_dir = args.resume.resolve()
         cfg = resume_config(args)
-        state_path = run_dir / "state.json"
-        state = json.loads(state_path.read_text()) if state_path.is_file() else {}
+        state = read_state(run_dir)
         if not state.get("checkpoint"):
-            raise UsageError(
-                f"--resume {run_dir}: no complete checkpoint recorded in state.json (nothing to resume)"
-            )
-        done = int(state["checkpoint"]["num_timesteps"])
-        if done >= cfg["n_timesteps"]:
+            # stopped before its first checkpoint: nothing to continue, so start it over
             print(
-                f"{run_dir}: already trained for {done:,d} of {cfg['n_timesteps']:,d} steps; "
-                f"pass a larger --timesteps to train on"
+                f"{run_dir}: no complete checkpoint yet; restarting the run from step 0 with its config.yml"
             )
-            if args.ship:
-                for path in ship(run_dir, cfg, state):
-                    print(f"shipped: {path}")
-            return 0
-        segment = int(state.get("segments", 1))
+            for name in (
+                "model.zip",
+                "model_vecnormalize.json",
+                "best_model.zip",
+                "best_model_vecnormalize.json",
+            ):
+                (run_dir / name).unlink(missing_ok=True)
+            state = new_state()
+            resuming = False
+            segment = 0
+        else:
+            done = int(state["checkpoint"]["num_timesteps"])
+            if done >= cfg["n_timesteps"]:
+                if state.get("status") == "finished" and final_outputs_missing(run_dir, cfg):
+                    print(f"{run_dir}: trained; completing the final comparison and learning curve")
+                    finish_run(run_dir, cfg, decision_repeat(cfg["hyperparams"]), state)
+                else:
+                    print(
+                        f"{run_dir}: already trained for {done:,d} of {cfg['n_timesteps']:,d} steps; "
+                        f"pass a larger --timesteps to train on"
+                    )
+                if args.ship:
+                    for path in ship(run_dir, cfg, state):
+                        print(f"shipped: {path}")
+                return 0
+            segment = int(state.get("segments", 1))
     else:
         cfg = new_config(args)
         run_dir = (args.out or default_run_dir(cfg)).resolve()
@@ -981,21 +1063,14 @@ def train(args: argparse.Namespace) -> int:
                 f"--out {run_dir} exists and is not empty: use --resume {run_dir} or another --out"
             )
         run_dir.mkdir(parents=True, exist_ok=True)
-        state = {
-            "status": "starting",
-            "num_timesteps": 0,
-            "checkpoint": None,
-            "best_mean_reward": None,
-            "segments": 0,
-            "wall_s": 0.0,
-        }
+        state = new_state()
         segment = 0
     atomic_text(run_dir / "config.yml", yaml.safe_dump(cfg, sort_keys=False))
     atomic_text(
         run_dir / "hyperparams.yml", yaml.safe_dump({cfg["env_id"]: cfg["hyperparams"]}, sort_keys=False)
     )
 
-    model, venv = build_model(cfg, run_dir, state if args.resume is not None else None)
+    model, venv = build_model(cfg, run_dir, state if resuming else None)
     repeat = decision_repeat(cfg["hyperparams"])
     setattr(model, REPEAT_ATTRIBUTE, repeat)  # saved in every zip of the run (agents.sb3_policy reads it)
     setattr(model, ENV_ATTRIBUTE, cfg["env_id"])  # so is the env it is made for
@@ -1009,7 +1084,7 @@ def train(args: argparse.Namespace) -> int:
     write_state(run_dir, state)
     held = f" (decisions, {repeat} env steps each)" if repeat > 1 else ""
     print(
-        f"{'resuming' if args.resume else 'training'} {cfg['algo'].upper()} on {cfg['env_id']} "
+        f"{'resuming' if resuming else 'training'} {cfg['algo'].upper()} on {cfg['env_id']} "
         f"from {start_steps:,d} to {cfg['n_timesteps']:,d} steps{held} with {cfg['n_envs']} envs -> {run_dir}"
     )
     if "tensorboard" not in formats:
@@ -1022,7 +1097,7 @@ def train(args: argparse.Namespace) -> int:
         model.learn(
             total_timesteps=cfg["n_timesteps"] - start_steps,
             callback=CallbackList([interrupt, evaluation, checkpoint]),
-            reset_num_timesteps=args.resume is None,
+            reset_num_timesteps=not resuming,
             progress_bar=not args.no_progress,
         )
     except KeyboardInterrupt:
@@ -1063,6 +1138,35 @@ def train(args: argparse.Namespace) -> int:
         f"at {state.get('best_timesteps', 0):,d} steps"
     )
 
+    finish_run(run_dir, cfg, repeat, state)
+    if args.ship:
+        for path in ship(run_dir, cfg, state):
+            print(f"shipped: {path}")
+    return 0
+
+
+def new_state() -> dict[str, Any]:
+    """state.json of a run that has not trained yet."""
+    return {
+        "status": "starting",
+        "num_timesteps": 0,
+        "checkpoint": None,
+        "best_mean_reward": None,
+        "segments": 0,
+        "wall_s": 0.0,
+    }
+
+
+def final_outputs_missing(run_dir: Path, cfg: dict[str, Any]) -> bool:
+    """Whether a finished run lacks what finish_run writes (an interrupted final comparison)."""
+    return (cfg["compare_episodes"] > 0 and not (run_dir / "comparison.json").is_file()) or not (
+        run_dir / "learning_curve.png"
+    ).is_file()
+
+
+def finish_run(run_dir: Path, cfg: dict[str, Any], repeat: int, state: dict[str, Any]) -> None:
+    """After training: the comparison with the baseline (comparison.json) and learning_curve.png
+    (again by ``--resume`` if they were interrupted)."""
     reference = None
     if cfg["compare_episodes"] > 0:
         agent = load_sb3_policy(run_dir, cfg["env_id"], name=f"{cfg['algo']} (best_model.zip)")
@@ -1089,10 +1193,6 @@ def train(args: argparse.Namespace) -> int:
         f"held-out results: python evaluate.py --env {cfg['env_id']} "
         f"--policies {shlex.quote(str(run_dir))},baseline --seeds 100-119"
     )
-    if args.ship:
-        for path in ship(run_dir, cfg, state):
-            print(f"shipped: {path}")
-    return 0
 
 
 def ship(run_dir: Path, cfg: dict[str, Any], state: dict[str, Any]) -> list[Path]:

@@ -395,3 +395,65 @@ def test_shipped_agents_load_and_act(name: str, env_id: str) -> None:
         action, _ = policy.predict(obs)
         assert env.action_space.contains(action)
         obs, *_ = env.step(action)
+
+
+def test_a_run_killed_before_its_first_checkpoint_restarts_on_resume(ppo_run: Path, tmp_path: Path) -> None:
+    import shutil
+
+    run = tmp_path / "run"
+    run.mkdir()
+    shutil.copy(ppo_run / "config.yml", run / "config.yml")
+    (run / "state.json").write_text(json.dumps(train.new_state()))
+    (run / "monitor").mkdir()
+    (run / "monitor" / "0.monitor.csv").write_text("junk of the killed run\n")
+    assert run_train("--resume", run, "--timesteps", 128) == 0
+    state = json.loads((run / "state.json").read_text())
+    assert state["status"] == "finished" and state["num_timesteps"] == 128 and state["segments"] == 1
+    assert "junk" not in (run / "monitor" / "0.monitor.csv").read_text()
+
+
+def test_resume_completes_an_interrupted_final_comparison(ppo_run: Path, tmp_path: Path, capsys) -> None:
+    import shutil
+
+    run = tmp_path / "run"
+    shutil.copytree(ppo_run, run)
+    (run / "comparison.json").unlink()
+    (run / "learning_curve.png").unlink()
+    assert run_train("--resume", run) == 0
+    assert "completing the final comparison" in capsys.readouterr().out
+    redone, first = (json.loads((r / "comparison.json").read_text()) for r in (run, ppo_run))
+    for label in ("agent", "baseline"):
+        assert redone["policies"][label]["returns"] == first["policies"][label]["returns"]
+    assert (run / "learning_curve.png").is_file()
+
+
+def test_resume_drops_the_monitor_rows_of_rollouts_after_the_checkpoint(
+    ppo_run: Path, tmp_path: Path
+) -> None:
+    import shutil
+
+    run = tmp_path / "run"
+    shutil.copytree(ppo_run, run)
+    state = json.loads((run / "state.json").read_text())
+    recorded = state["checkpoint"]["monitor_rows"]
+    monitor = run / "monitor" / "0.monitor.csv"
+    assert recorded[0] == len(monitor.read_text().splitlines())
+    with open(monitor, "a") as handle:  # an episode of a rollout that was dropped when it was stopped
+        handle.write("-12345.0,400,999.0\n")
+    assert run_train("--resume", run, "--timesteps", 512) == 0
+    assert "-12345.0" not in monitor.read_text()
+
+
+@pytest.mark.parametrize("name", ["state.json", "config.yml"])
+@pytest.mark.parametrize("text", ["", "{not json", "[1, 2]", '{"checkpoint": 5}'])
+def test_a_damaged_state_or_config_is_named_on_resume(
+    name: str, text: str, ppo_run: Path, tmp_path: Path, capsys
+) -> None:
+    import shutil
+
+    run = tmp_path / "run"
+    shutil.copytree(ppo_run, run)
+    (run / name).write_text(text)
+    rc = run_train("--resume", run, "--timesteps", 512)
+    err = capsys.readouterr().err
+    assert rc == 2 and f"{name} is damaged" in err and "Traceback" not in err, err
