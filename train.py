@@ -24,7 +24,7 @@ Run directory (``--out DIR``, default ``runs/{algo}-{EnvName}-s{seed}-{date}-{ti
     best_model.zip                 best mean return on the evaluation seeds (what evaluate.py loads)
     best_model_vecnormalize.json   the statistics saved with it
     checkpoints/                   model_{N}_steps.zip, model_vecnormalize_{N}_steps.json,
-                                   model_replay_buffer_{N}_steps.pkl (SAC; the latest only)
+                                   model_replay_buffer_{N}_steps.npz (SAC; the latest only)
     monitor/                       Monitor CSVs of the training envs ({i}.monitor.csv; appended on resume)
     logs/segment-{k}/progress.csv  SB3's CSV log of each training segment (k = 0, then one per --resume);
                                    TensorBoard event files beside it when the tensorboard package is installed
@@ -177,8 +177,40 @@ def save_vecnormalize(vecnormalize: Any, path: Path) -> None:
     atomic_write(path, lambda handle: save_vecnormalize_json(vecnormalize, handle))
 
 
+_BUFFER_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
+
+
 def save_replay_buffer(model: Any, path: Path) -> None:
-    atomic_write(path, lambda handle: model.save_replay_buffer(handle))
+    """The replay buffer's arrays and position as npz (not SB3's pickle), atomically."""
+    buffer = model.replay_buffer
+    arrays = {k: getattr(buffer, k) for k in _BUFFER_ARRAYS if getattr(buffer, k, None) is not None}
+    arrays.update(pos=np.array(buffer.pos), full=np.array(buffer.full))
+    atomic_write(path, lambda handle: np.savez(handle, **arrays))
+
+
+def load_replay_buffer(model: Any, path: Path) -> None:
+    """Fill the model's (freshly allocated) replay buffer from :func:`save_replay_buffer`'s npz
+    (ModelFileError naming the file if it is missing, damaged or of other shapes)."""
+    buffer = model.replay_buffer
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files}
+    except Exception as exc:  # noqa: BLE001 - a damaged npz raises many kinds of errors
+        raise ModelFileError(
+            f"{path}: damaged or unreadable replay buffer ({type(exc).__name__}: {exc}); expected the npz "
+            f"train.py writes"
+        ) from exc
+    expected = {k: getattr(buffer, k) for k in _BUFFER_ARRAYS if getattr(buffer, k, None) is not None}
+    for k, current in expected.items():
+        if k not in arrays or arrays[k].shape != current.shape or arrays[k].dtype != current.dtype:
+            got = arrays[k].shape if k in arrays else "nothing"
+            raise ModelFileError(f"{path}: replay buffer {k!r} of shape {got}, expected {current.shape}")
+    pos, full = arrays.get("pos"), arrays.get("full")
+    if pos is None or full is None or not 0 <= int(pos) < buffer.buffer_size:
+        raise ModelFileError(f"{path}: replay buffer without a valid position ('pos', 'full')")
+    for k in expected:
+        setattr(buffer, k, arrays[k])
+    buffer.pos, buffer.full = int(pos), bool(full)
 
 
 # ---------------------------------------------------------------------- hyperparameters
@@ -737,7 +769,7 @@ def make_callbacks(
                 save_vecnormalize(vn, path)
                 files["vecnormalize"] = str(path.relative_to(run_dir))
             if getattr(self.model, "replay_buffer", None) is not None:
-                path = Path(self._checkpoint_path("replay_buffer_", extension="pkl"))
+                path = Path(self._checkpoint_path("replay_buffer_", extension="npz"))
                 save_replay_buffer(self.model, path)
                 files["replay_buffer"] = str(path.relative_to(run_dir))
             files["env_rng"] = env_rng_states(self.venv)
@@ -748,7 +780,7 @@ def make_callbacks(
                 save_vecnormalize(vn, run_dir / "model_vecnormalize.json")
             state.update(status=status, num_timesteps=n, checkpoint=files)
             write_state(run_dir, state)
-            for old in (run_dir / "checkpoints").glob("model_replay_buffer_*_steps.pkl"):
+            for old in (run_dir / "checkpoints").glob("model_replay_buffer_*_steps.*"):
                 if old.name != Path(files.get("replay_buffer", "")).name:
                     old.unlink(missing_ok=True)  # replay buffers are large: keep the latest only
 
@@ -834,6 +866,12 @@ def build_model(cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None
         )
         return model, venv
     ckpt = state["checkpoint"]
+    old = [ckpt[k] for k in ("vecnormalize", "replay_buffer") if str(ckpt.get(k, "")).endswith(".pkl")]
+    if old:
+        raise UsageError(
+            f"--resume {run_dir}: its checkpoint keeps {old} as pickles (an older train.py), which are not "
+            f"loaded (unpickling runs any code a file carries); start a new run"
+        )
     if nkw is not None:
         venv = load_vecnormalize_json(run_dir / ckpt["vecnormalize"], venv)  # ModelFileError naming it
     model_path = run_dir / ckpt["model"]
@@ -852,11 +890,7 @@ def build_model(cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None
         env_label=cfg["env_id"],
     )
     if ckpt.get("replay_buffer"):
-        path = run_dir / ckpt["replay_buffer"]
-        try:
-            model.load_replay_buffer(path)
-        except Exception as exc:
-            raise ModelFileError(f"{path}: corrupt or unreadable replay buffer ({exc})") from exc
+        load_replay_buffer(model, run_dir / ckpt["replay_buffer"])
     for i, rng in enumerate(ckpt.get("env_rng") or []):
         venv.env_method("set_rng_state", rng, indices=[i])
     return model, venv

@@ -151,7 +151,7 @@ def test_sac_smoke(tmp_path: Path) -> None:
     assert (out / state["checkpoint"]["replay_buffer"]).is_file()
     # replay buffers are large: only the latest is kept
     assert [p.name for p in (out / "checkpoints").glob("model_replay_buffer_*")] == [
-        "model_replay_buffer_200_steps.pkl"
+        "model_replay_buffer_200_steps.npz"
     ]
     assert (out / "best_model.zip").is_file() and not (out / "comparison.json").exists()
     from agents.sb3_policy import detect_algo, load_sb3_policy
@@ -159,6 +159,15 @@ def test_sac_smoke(tmp_path: Path) -> None:
     assert detect_algo(out / "model.zip") == "sac"
     action, _ = load_sb3_policy(out, ENV_ID).predict(np.zeros(9, dtype=np.float32))
     assert action.shape == (1,)
+    # resumed, loading nothing by pickle: the model from its zip with the config's objects, the replay
+    # buffer from its npz (it continues from where it was: 100 steps of 2 envs, then 50 more each)
+    with np.load(out / state["checkpoint"]["replay_buffer"]) as first:
+        before = first["observations"][:100].copy()
+    assert run_train("--resume", out, "--timesteps", 300) == 0
+    state = json.loads((out / "state.json").read_text())
+    assert state["num_timesteps"] == 300
+    with np.load(out / state["checkpoint"]["replay_buffer"]) as last:
+        assert int(last["pos"]) == 150 and np.array_equal(last["observations"][:100], before)
 
 
 def test_interrupt_then_resume_loses_no_steps(tmp_path: Path) -> None:
