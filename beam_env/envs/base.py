@@ -977,7 +977,9 @@ class BeamBatch:
             if name in self._INT_STATE:
                 if value.dtype.kind not in "iu":
                     raise ValueError(f"{field} must be an integer array, got dtype {value.dtype}")
-            elif value.dtype.kind != "f" or not np.isfinite(value).all():
+            elif value.dtype.kind != "f" or (
+                not math.isfinite(value.sum()) and not np.isfinite(value).all()  # one reduction if finite
+            ):
                 raise ValueError(f"{field} must be a finite float array, got dtype {value.dtype}")
         last_chunk = (c.n_steps - 1) // self.chunk_steps
         cell = self.table.spacing
@@ -990,28 +992,37 @@ class BeamBatch:
             ("x0_command", self._lo, self._hi),
         ):
             value = state[name]
-            if value.size and not (value.min() >= lo and value.max() <= hi):
+            inside = lo <= value.item() <= hi if n == 1 else value.min() >= lo and value.max() <= hi
+            if not inside:
                 raise ValueError(f"{where}[{name!r}] must lie in [{lo!r}, {hi!r}], got {value!r}")
         episodes = state["episodes"]
         if not isinstance(episodes, (list, tuple)) or len(episodes) != n:
             raise ValueError(f"{where}['episodes'] must be a list of {n} episodes, got {episodes!r:.80}")
+        checked: set[int] = set()  # a planner's copies share their episode: check each object once
+        group = state["group"]
         for i, ep in enumerate(episodes):
             if ep is None:
                 if state["steps"][i] != 0:
                     raise ValueError(f"{where}['episodes'][{i}] is None but the beam has taken steps")
                 continue
-            if not isinstance(ep, Episode):
-                raise ValueError(f"{where}['episodes'][{i}] must be an Episode, got {type(ep).__name__}")
-            g = ep.payload_index
-            if not (
-                isinstance(g, (int, np.integer))
-                and 0 <= g < len(self.payloads)
-                and self.payloads[g] == ep.tip_mass
-                and state["group"][i] == g
-            ):
+            if id(ep) not in checked:
+                if not isinstance(ep, Episode):
+                    raise ValueError(f"{where}['episodes'][{i}] must be an Episode, got {type(ep).__name__}")
+                g = ep.payload_index
+                if not (
+                    isinstance(g, (int, np.integer))
+                    and 0 <= g < len(self.payloads)
+                    and self.payloads[g] == ep.tip_mass
+                ):
+                    raise ValueError(
+                        f"{where}['episodes'][{i}] is not a draw of this env's scenario (payload "
+                        f"{ep.tip_mass!r} kg at index {g!r}; this env's payloads are {list(self.payloads)})"
+                    )
+                checked.add(id(ep))
+            if group[i] != ep.payload_index:
                 raise ValueError(
-                    f"{where}['episodes'][{i}] is not a draw of this env's scenario (payload "
-                    f"{ep.tip_mass!r} kg at index {g!r}; this env's payloads are {list(self.payloads)})"
+                    f"{where}['episodes'][{i}] has payload index {ep.payload_index!r}, but "
+                    f"{where}['group'][{i}] is {group[i]!r}"
                 )
 
     def set_state(self, state: dict[str, Any]) -> None:
