@@ -38,6 +38,7 @@ __all__ = [
     "ModelFileError",
     "SpaceMismatchError",
     "UnsafeFileError",
+    "convert_vecnormalize",
     "load_vecnormalize_json",
     "load_vecnormalize_pickle",
     "read_model_file",
@@ -497,7 +498,7 @@ def load_vecnormalize_pickle(path: str | Path, trust_pickle: bool = False) -> An
     if not trust_pickle:
         raise UnsafeFileError(
             f"{path}: refused: VecNormalize statistics in a pickle, which is not read by default; "
-            f"{TRUST_HINT}. train.py writes them as JSON ({path.stem}.json)"
+            f"{TRUST_HINT}, or convert it once: python -m agents.safe_files {path} (train.py writes JSON)"
         )
     try:
         with open(path, "rb") as handle:
@@ -512,3 +513,49 @@ def load_vecnormalize_pickle(path: str | Path, trust_pickle: bool = False) -> An
     stats.training = False
     stats.norm_reward = False
     return stats
+
+
+# ---------------------------------------------------------------------- converting old statistics
+def convert_vecnormalize(path: str | Path) -> Path:
+    """Write the JSON statistics of a VecNormalize pickle beside it (``x.pkl`` -> ``x.json``).
+
+    This unpickles ``path``: run it only on a file you trust (your own runs of an older train.py,
+    rl_zoo3's ``vecnormalize.pkl``). Returns the JSON's path.
+    """
+    path = Path(path)
+    stats = load_vecnormalize_pickle(path, trust_pickle=True)
+    out = path.with_suffix(".json")
+    text = json.dumps(vecnormalize_to_dict(stats), indent=1) + "\n"
+    tmp = out.with_name(f".{out.name}.tmp")
+    try:
+        tmp.write_text(text)
+        tmp.replace(out)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m agents.safe_files FILE.pkl ...``: convert trusted VecNormalize pickles to JSON."""
+    import argparse
+
+    parser = argparse.ArgumentParser(
+        prog="python -m agents.safe_files",
+        description="Convert VecNormalize statistics pickles (VecNormalize.save, rl_zoo3, an older "
+        "train.py) to the JSON the project loads. This unpickles each file: only for files you trust.",
+    )
+    parser.add_argument("files", nargs="+", type=Path, metavar="FILE.pkl")
+    args = parser.parse_args(argv)
+    for path in args.files:
+        if path.suffix != ".pkl":
+            parser.error(f"{path}: expected a .pkl file")
+        try:
+            print(f"{path} -> {convert_vecnormalize(path)}")
+        except ModelFileError as exc:
+            print(f"error: {exc}")
+            return 1
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -164,3 +164,38 @@ def test_a_zip_that_is_not_a_model_is_named(tmp_path: Path) -> None:
         archive.writestr("readme.txt", "hello")
     with pytest.raises(ModelFileError, match=r"other\.zip: a zip file but not a Stable-Baselines3 model"):
         load_sb3_policy(path, MASS)
+
+
+def test_trusted_pickled_statistics_convert_to_json(mass_zip: Path, capsys) -> None:
+    from agents.safe_files import main
+
+    stats_json = mass_zip.with_name("model_vecnormalize.json")
+    expected = load_sb3_policy(mass_zip, MASS)
+    pkl = mass_zip.with_name("model_vecnormalize.pkl")
+    pkl.write_bytes(pickle.dumps(sb3_policy.load_vecnormalize_json(stats_json)))
+    stats_json.unlink()
+    with pytest.raises(UnsafeFileError, match=r"python -m agents\.safe_files .*model_vecnormalize\.pkl"):
+        load_sb3_policy(mass_zip, MASS)
+    assert main([str(pkl)]) == 0 and "model_vecnormalize.json" in capsys.readouterr().out
+    pkl.unlink()
+    policy = load_sb3_policy(mass_zip, MASS)
+    obs = gym.make(MASS).reset(seed=4)[0]
+    assert (policy.normalize(obs) == expected.normalize(obs)).all()
+
+
+def test_evaluate_refuses_a_pickle_unless_trusted(mass_zip: Path, capsys) -> None:
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+    import evaluate
+
+    stats_json = mass_zip.with_name("model_vecnormalize.json")
+    mass_zip.with_name("model_vecnormalize.pkl").write_bytes(
+        pickle.dumps(sb3_policy.load_vecnormalize_json(stats_json))
+    )
+    stats_json.unlink()
+    argv = ["--policies", str(mass_zip), "--seeds", "0", "--no-plots"]
+    with pytest.raises(SystemExit) as info:
+        evaluate.main(argv)
+    assert info.value.code == 2 and "--trust-pickle" in capsys.readouterr().err
+    assert evaluate.main([*argv, "--trust-pickle"]) == 0
