@@ -54,11 +54,13 @@ from .safe_files import (
     ModelFileError,
     SpaceMismatchError,
     UnsafeFileError,
+    describe_space,
     load_vecnormalize_json,
     load_vecnormalize_pickle,
     read_model_file,
     safe_custom_objects,
     sha256_of,
+    spaces_match,
 )
 
 __all__ = [
@@ -492,7 +494,7 @@ def load_model(
             model_file, algorithm, observation_space, action_space, overrides, env_label
         )
     try:
-        return algorithm.load(model_file.stream(), env=env, device=device, custom_objects=objects)
+        model = algorithm.load(model_file.stream(), env=env, device=device, custom_objects=objects)
     except ModelFileError:
         raise
     except Exception as exc:
@@ -500,6 +502,14 @@ def load_model(
             f"{path}: could not load it as a {algo.upper()} model ({type(exc).__name__}: {exc}); expected a "
             f"Stable-Baselines3 {algo.upper()} model zip written by model.save"
         ) from exc
+    for what, space in (("observation space", observation_space), ("action space", action_space)):
+        saved = getattr(model, what.replace(" ", "_"))
+        if space is not None and not spaces_match(saved, space):  # a trusted pickle's spaces too
+            raise SpaceMismatchError(
+                f"{path}: the model's {what} is {describe_space(saved)}, but {env_label or 'the env'}'s is "
+                f"{describe_space(space)}: the model was made for another env"
+            )
+    return model
 
 
 def _env_spaces(env: Any, env_id: str | None, env_kwargs: dict[str, Any]) -> tuple[Any, Any]:

@@ -136,6 +136,8 @@ def test_a_model_for_another_env_is_named(tmp_path: Path) -> None:
         SpaceMismatchError, match=r"pendulum\.zip: the model's observation space is Box.*\(3,\)"
     ):
         load_sb3_policy(tmp_path / "pendulum.zip", MASS)
+    with pytest.raises(SpaceMismatchError, match=r"observation space is Box.*\(3,\)"):
+        load_sb3_policy(tmp_path / "pendulum.zip", MASS, trust_pickle=True)  # trusted, still checked
 
 
 @pytest.mark.parametrize("keep", [0, 100, 0.5, -100, -10])
