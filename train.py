@@ -639,6 +639,13 @@ def make_callbacks(
             self.stopped = False
             self._rollout_start_steps = 0
             self._previous = None
+            self._base_rows: list[int] = []
+            self.rollout_rows: list[int] = []  # Monitor CSV lines when the current rollout started
+
+        def current_rows(self) -> list[int]:
+            """Lines of each Monitor CSV now: those at the start plus one per episode since."""
+            episodes = self.training_env.env_method("get_episode_rewards")
+            return [b + len(e) for b, e in zip(self._base_rows, episodes, strict=True)]
 
         def _handler(self, signum, frame) -> None:  # noqa: ANN001
             self.requested = True
@@ -650,6 +657,10 @@ def make_callbacks(
 
         def _on_training_start(self) -> None:
             self._previous = signal.signal(signal.SIGINT, self._handler)
+            episodes = self.training_env.env_method("get_episode_rewards")
+            rows = monitor_rows(run_dir, cfg["n_envs"])
+            self._base_rows = [r - len(e) for r, e in zip(rows, episodes, strict=True)]
+            self.rollout_rows = rows
 
         def _on_training_end(self) -> None:
             if signal.getsignal(signal.SIGINT) == self._handler:
@@ -657,6 +668,7 @@ def make_callbacks(
 
         def _on_rollout_start(self) -> None:
             self._rollout_start_steps = self.model.num_timesteps
+            self.rollout_rows = self.current_rows()
 
         def _on_step(self) -> bool:
             if self.requested:
@@ -773,7 +785,10 @@ def make_callbacks(
                 save_replay_buffer(self.model, path)
                 files["replay_buffer"] = str(path.relative_to(run_dir))
             files["env_rng"] = env_rng_states(self.venv)
-            files["monitor_rows"] = monitor_rows(run_dir, cfg["n_envs"])
+            # the episodes of a rollout dropped by Ctrl-C are not the checkpoint's (see GracefulInterrupt)
+            files["monitor_rows"] = (
+                interrupt.rollout_rows if status == "interrupted" else interrupt.current_rows()
+            )
             # the latest model at the top of the run directory too
             save_model(self.model, run_dir / "model.zip")
             if vn is not None:

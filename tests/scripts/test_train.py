@@ -221,6 +221,9 @@ def test_interrupt_then_resume_loses_no_steps(tmp_path: Path) -> None:
     assert sorted({int(r["time/total_timesteps"]) for r in rows}) == [n + 128, n + 256]
     text = (out / "monitor" / "0.monitor.csv").read_text()
     assert text.count("#{") == 1, "the monitor CSV is appended to, not restarted"
+    # no episode of the rollout dropped at Ctrl-C: the episodes fit in the env steps the run counts
+    lengths = [int(line.split(",")[1]) for line in text.splitlines()[2:]]
+    assert sum(lengths) <= target // 2 * 10  # 2 envs, decisions of 10 env steps
     # resuming a finished run is a no-op
     assert run_train("--resume", out, "--timesteps", target) == 0
 
