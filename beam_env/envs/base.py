@@ -1028,6 +1028,10 @@ class BeamBatch:
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a state from :meth:`get_state` (ValueError naming the field, see :meth:`check_state`)."""
         self.check_state(state)
+        self._restore(state)
+
+    def _restore(self, state: dict[str, Any]) -> None:
+        """:meth:`set_state` of a state :meth:`check_state` has accepted."""
         for name in self._STATE_ARRAYS:
             value = state[name]
             if isinstance(value, np.ndarray):
@@ -1230,7 +1234,7 @@ class BeamEnv(ConfigProperties, gym.Env):
             raise ValueError("state['needs_reset'] is False but state['batch']['episodes'] holds no episode")
         rng = check_rng_state(state["rng"], self.np_random.bit_generator, "state['rng']")
         trace = check_trace(state["trace"], "state['trace']")
-        self._batch.set_state(state["batch"])
+        self._batch._restore(state["batch"])
         self._needs_reset = bool(needs_reset)
         self.np_random.bit_generator.state = rng  # copied in, not referenced
         self._trace.clear()

@@ -246,7 +246,7 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
             if not isinstance(traces, (list, tuple)) or len(traces) != n:
                 raise ValueError(f"state['traces'] must be None or a list of {n} traces, got {traces!r:.80}")
             traces = [check_trace(t, f"state['traces'][{i}]") for i, t in enumerate(traces)]
-        self._batch.set_state(state["batch"])
+        self._batch._restore(state["batch"])  # checked above
         rngs: list[np.random.Generator | None] = []
         for s in rng_states:
             if s is None:
