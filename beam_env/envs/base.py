@@ -937,8 +937,6 @@ class BeamBatch:
         state["config"] = self.cfg
         return state
 
-    _INT_STATE: ClassVar[frozenset[str]] = frozenset({"idx", "steps", "group", "chunk"})
-
     def check_state(self, state: Any, where: str = "state") -> None:
         """ValueError naming the field of ``state`` that does not fit this batch (nothing is changed).
 
@@ -974,7 +972,7 @@ class BeamBatch:
             if not isinstance(value, np.ndarray) or value.shape != current.shape:
                 got = value.shape if isinstance(value, np.ndarray) else type(value).__name__
                 raise ValueError(f"{field} must be an array of shape {current.shape}, got {got}")
-            if name in self._INT_STATE:
+            if current.dtype.kind in "iu":  # the kind of the batch's own array
                 if value.dtype.kind not in "iu":
                     raise ValueError(f"{field} must be an integer array, got dtype {value.dtype}")
             elif value.dtype.kind != "f" or (
