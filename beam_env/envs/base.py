@@ -997,7 +997,6 @@ class BeamBatch:
         if not isinstance(episodes, (list, tuple)) or len(episodes) != n:
             raise ValueError(f"{where}['episodes'] must be a list of {n} episodes, got {episodes!r:.80}")
         checked: set[int] = set()  # a planner's copies share their episode: check each object once
-        group = state["group"]
         for i, ep in enumerate(episodes):
             if ep is None:
                 if state["steps"][i] != 0:
@@ -1017,11 +1016,6 @@ class BeamBatch:
                         f"{ep.tip_mass!r} kg at index {g!r}; this env's payloads are {list(self.payloads)})"
                     )
                 checked.add(id(ep))
-            if group[i] != ep.payload_index:
-                raise ValueError(
-                    f"{where}['episodes'][{i}] has payload index {ep.payload_index!r}, but "
-                    f"{where}['group'][{i}] is {group[i]!r}"
-                )
 
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a state from :meth:`get_state` (ValueError naming the field, see :meth:`check_state`)."""

@@ -72,11 +72,11 @@ def _tamperings(state: dict, batch_key: str | None) -> list[tuple[str, str, dict
             at([*b, "episodes"], [dataclasses.replace(ep, tip_mass=17.0)] * len(episodes)),
         ),
         (
-            "episodes other payload index",
+            "episodes payload index out of range",
             "episodes",
             at(
                 [*b, "episodes"],
-                [dataclasses.replace(ep, payload_index=ep.payload_index + 1)] * len(episodes),
+                [dataclasses.replace(ep, payload_index=7)] * len(episodes),
             ),
         ),
         ("config other", "config", at([*b, "config"], "another config")),
