@@ -20,11 +20,11 @@ Run directory (``--out DIR``, default ``runs/{algo}-{EnvName}-s{seed}-{date}-{ti
     hyperparams.yml                the hyperparameters alone, zoo layout: reusable with --config / -conf
     state.json                     progress: status, num_timesteps, the latest complete checkpoint
     model.zip                      latest model (end of training, Ctrl-C, or the last checkpoint)
-    model_vecnormalize.pkl         its VecNormalize statistics
+    model_vecnormalize.json        its VecNormalize statistics (JSON: loading them runs no code)
     best_model.zip                 best mean return on the evaluation seeds (what evaluate.py loads)
-    best_model_vecnormalize.pkl    the statistics saved with it
-    checkpoints/                   model_{N}_steps.zip, model_vecnormalize_{N}_steps.pkl,
-                                   model_replay_buffer_{N}_steps.pkl (SAC; the latest only)
+    best_model_vecnormalize.json   the statistics saved with it
+    checkpoints/                   model_{N}_steps.zip, model_vecnormalize_{N}_steps.json,
+                                   model_replay_buffer_{N}_steps.npz (SAC; the latest only)
     monitor/                       Monitor CSVs of the training envs ({i}.monitor.csv; appended on resume)
     logs/segment-{k}/progress.csv  SB3's CSV log of each training segment (k = 0, then one per --resume);
                                    TensorBoard event files beside it when the tensorboard package is installed
@@ -63,10 +63,10 @@ import ast
 import copy
 import csv
 import datetime as _dt
+import inspect
 import json
 import math
 import os
-import pickle
 import platform
 import re
 import shlex
@@ -80,7 +80,9 @@ from typing import Any
 import numpy as np
 import yaml
 
+from agents.safe_files import load_vecnormalize_json, save_vecnormalize_json
 from agents.sb3_policy import (
+    ENV_ATTRIBUTE,
     REPEAT_ATTRIBUTE,
     ModelFileError,
     action_repeat_of,
@@ -171,12 +173,44 @@ def save_model(model: Any, path: Path) -> None:
 
 
 def save_vecnormalize(vecnormalize: Any, path: Path) -> None:
-    """VecNormalize.save (a pickle of the statistics), atomically."""
-    atomic_write(path, lambda handle: pickle.dump(vecnormalize, handle))
+    """The VecNormalize statistics and settings as JSON (not VecNormalize.save's pickle), atomically."""
+    atomic_write(path, lambda handle: save_vecnormalize_json(vecnormalize, handle))
+
+
+_BUFFER_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
 
 
 def save_replay_buffer(model: Any, path: Path) -> None:
-    atomic_write(path, lambda handle: model.save_replay_buffer(handle))
+    """The replay buffer's arrays and position as npz (not SB3's pickle), atomically."""
+    buffer = model.replay_buffer
+    arrays = {k: getattr(buffer, k) for k in _BUFFER_ARRAYS if getattr(buffer, k, None) is not None}
+    arrays.update(pos=np.array(buffer.pos), full=np.array(buffer.full))
+    atomic_write(path, lambda handle: np.savez(handle, **arrays))
+
+
+def load_replay_buffer(model: Any, path: Path) -> None:
+    """Fill the model's (freshly allocated) replay buffer from :func:`save_replay_buffer`'s npz
+    (ModelFileError naming the file if it is missing, damaged or of other shapes)."""
+    buffer = model.replay_buffer
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files}
+    except Exception as exc:  # noqa: BLE001 - a damaged npz raises many kinds of errors
+        raise ModelFileError(
+            f"{path}: damaged or unreadable replay buffer ({type(exc).__name__}: {exc}); expected the npz "
+            f"train.py writes"
+        ) from exc
+    expected = {k: getattr(buffer, k) for k in _BUFFER_ARRAYS if getattr(buffer, k, None) is not None}
+    for k, current in expected.items():
+        if k not in arrays or arrays[k].shape != current.shape or arrays[k].dtype != current.dtype:
+            got = arrays[k].shape if k in arrays else "nothing"
+            raise ModelFileError(f"{path}: replay buffer {k!r} of shape {got}, expected {current.shape}")
+    pos, full = arrays.get("pos"), arrays.get("full")
+    if pos is None or full is None or not 0 <= int(pos) < buffer.buffer_size:
+        raise ModelFileError(f"{path}: replay buffer without a valid position ('pos', 'full')")
+    for k in expected:
+        setattr(buffer, k, arrays[k])
+    buffer.pos, buffer.full = int(pos), bool(full)
 
 
 # ---------------------------------------------------------------------- hyperparameters
@@ -295,6 +329,12 @@ def algo_kwargs(hp: dict[str, Any]) -> dict[str, Any]:
     if policy_kwargs:
         kwargs["policy_kwargs"] = policy_kwargs
     return kwargs
+
+
+def resume_kwargs(hp: dict[str, Any]) -> dict[str, Any]:
+    """The schedule and train_freq keywords of :func:`algo_kwargs` (what a resumed model takes from the
+    config instead of unpickling them from its zip)."""
+    return {k: v for k, v in algo_kwargs(hp).items() if k in (*_SCHEDULE_KEYS, "train_freq")}
 
 
 # ---------------------------------------------------------------------- command line
@@ -453,7 +493,21 @@ def resume_config(args: argparse.Namespace) -> dict[str, Any]:
         raise UsageError(
             f"--resume {run_dir}: no config.yml there (expected a run directory written by train.py)"
         )
-    cfg = yaml.safe_load(path.read_text())
+    try:
+        cfg = yaml.safe_load(path.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise UsageError(
+            f"--resume {run_dir}: {path} is damaged ({type(exc).__name__}); expected the config.yml train.py "
+            f"wrote (restore it, or start a new run with another --out)"
+        ) from None
+    needed = {"algo": str, "env_id": str, "seed": int, "n_envs": int, "n_timesteps": int, "hyperparams": dict,
+              "seeds": dict}  # fmt: skip
+    bad = [k for k, kind in needed.items() if not isinstance(cfg, dict) or not isinstance(cfg.get(k), kind)]
+    if bad:
+        raise UsageError(
+            f"--resume {run_dir}: {path} is damaged or not train.py's (missing or bad: {bad}); restore it, "
+            f"or start a new run with another --out"
+        )
     fixed = {
         "--algo": (args.algo, cfg["algo"]),
         "--env": (args.env, cfg["env_id"]),
@@ -585,6 +639,13 @@ def make_callbacks(
             self.stopped = False
             self._rollout_start_steps = 0
             self._previous = None
+            self._base_rows: list[int] = []
+            self.rollout_rows: list[int] = []  # Monitor CSV lines when the current rollout started
+
+        def current_rows(self) -> list[int]:
+            """Lines of each Monitor CSV now: those at the start plus one per episode since."""
+            episodes = self.training_env.env_method("get_episode_rewards")
+            return [b + len(e) for b, e in zip(self._base_rows, episodes, strict=True)]
 
         def _handler(self, signum, frame) -> None:  # noqa: ANN001
             self.requested = True
@@ -596,6 +657,10 @@ def make_callbacks(
 
         def _on_training_start(self) -> None:
             self._previous = signal.signal(signal.SIGINT, self._handler)
+            episodes = self.training_env.env_method("get_episode_rewards")
+            rows = monitor_rows(run_dir, cfg["n_envs"])
+            self._base_rows = [r - len(e) for r, e in zip(rows, episodes, strict=True)]
+            self.rollout_rows = rows
 
         def _on_training_end(self) -> None:
             if signal.getsignal(signal.SIGINT) == self._handler:
@@ -603,6 +668,7 @@ def make_callbacks(
 
         def _on_rollout_start(self) -> None:
             self._rollout_start_steps = self.model.num_timesteps
+            self.rollout_rows = self.current_rows()
 
         def _on_step(self) -> bool:
             if self.requested:
@@ -666,7 +732,7 @@ def make_callbacks(
                 save_model(self.model, run_dir / "best_model.zip")
                 vn = self.model.get_vec_normalize_env()
                 if vn is not None:
-                    save_vecnormalize(vn, run_dir / "best_model_vecnormalize.pkl")
+                    save_vecnormalize(vn, run_dir / "best_model_vecnormalize.json")
                 state["best_mean_reward"] = float(self.best_mean_reward)
                 state["best_timesteps"] = int(self.num_timesteps)
                 write_state(run_dir, state)  # consistent with best_model.zip whatever happens next
@@ -711,21 +777,25 @@ def make_callbacks(
             files["model"] = str(model_path.relative_to(run_dir))
             vn = self.model.get_vec_normalize_env()
             if vn is not None:
-                path = Path(self._checkpoint_path("vecnormalize_", extension="pkl"))
+                path = Path(self._checkpoint_path("vecnormalize_", extension="json"))
                 save_vecnormalize(vn, path)
                 files["vecnormalize"] = str(path.relative_to(run_dir))
             if getattr(self.model, "replay_buffer", None) is not None:
-                path = Path(self._checkpoint_path("replay_buffer_", extension="pkl"))
+                path = Path(self._checkpoint_path("replay_buffer_", extension="npz"))
                 save_replay_buffer(self.model, path)
                 files["replay_buffer"] = str(path.relative_to(run_dir))
             files["env_rng"] = env_rng_states(self.venv)
+            # the episodes of a rollout dropped by Ctrl-C are not the checkpoint's (see GracefulInterrupt)
+            files["monitor_rows"] = (
+                interrupt.rollout_rows if status == "interrupted" else interrupt.current_rows()
+            )
             # the latest model at the top of the run directory too
             save_model(self.model, run_dir / "model.zip")
             if vn is not None:
-                save_vecnormalize(vn, run_dir / "model_vecnormalize.pkl")
+                save_vecnormalize(vn, run_dir / "model_vecnormalize.json")
             state.update(status=status, num_timesteps=n, checkpoint=files)
             write_state(run_dir, state)
-            for old in (run_dir / "checkpoints").glob("model_replay_buffer_*_steps.pkl"):
+            for old in (run_dir / "checkpoints").glob("model_replay_buffer_*_steps.*"):
                 if old.name != Path(files.get("replay_buffer", "")).name:
                     old.unlink(missing_ok=True)  # replay buffers are large: keep the latest only
 
@@ -734,6 +804,55 @@ def make_callbacks(
 
 def write_state(run_dir: Path, state: dict[str, Any]) -> None:
     atomic_text(run_dir / "state.json", json.dumps(state, indent=1) + "\n")
+
+
+def read_state(run_dir: Path) -> dict[str, Any]:
+    """state.json of a run ({} if there is none); UsageError naming it if it is damaged."""
+    path = run_dir / "state.json"
+    if not path.is_file():
+        return {}
+    try:
+        state = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise UsageError(
+            f"--resume {run_dir}: {path} is damaged ({type(exc).__name__}: {exc}); it records the last "
+            f"complete checkpoint: restore it, or start a new run with another --out"
+        ) from None
+    ckpt = state.get("checkpoint") if isinstance(state, dict) else None
+    if not isinstance(state, dict) or not (
+        ckpt is None
+        or isinstance(ckpt, dict)
+        and isinstance(ckpt.get("num_timesteps"), int)
+        and isinstance(ckpt.get("model"), str)
+    ):
+        raise UsageError(
+            f"--resume {run_dir}: {path} is damaged (expected a JSON object whose 'checkpoint' is null or "
+            f"has 'num_timesteps' and 'model'); restore it, or start a new run with another --out"
+        )
+    return state
+
+
+def monitor_rows(run_dir: Path, n_envs: int) -> list[int]:
+    """Lines in each training env's Monitor CSV now (recorded with a checkpoint)."""
+    rows = []
+    for i in range(n_envs):
+        path = run_dir / "monitor" / f"{i}.monitor.csv"
+        try:
+            rows.append(len(path.read_bytes().splitlines(keepends=True)))
+        except OSError:
+            rows.append(0)
+    return rows
+
+
+def truncate_monitors(run_dir: Path, rows: list[int]) -> None:
+    """Cut each Monitor CSV back to the lines it had at the checkpoint (the episodes of rollouts dropped
+    after it are not the resumed run's)."""
+    for i, n in enumerate(rows):
+        path = run_dir / "monitor" / f"{i}.monitor.csv"
+        if path.is_file():
+            lines = path.read_bytes().splitlines(keepends=True)
+            if len(lines) > n:
+                atomic_write(path, lambda handle, keep=lines[:n]: handle.write(b"".join(keep)))
 
 
 # ---------------------------------------------------------------------- the model
@@ -745,6 +864,8 @@ def build_model(cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None
     algorithm = {"ppo": PPO, "sac": SAC}[cfg["algo"]]
     hp = cfg["hyperparams"]
     resuming = state is not None and state.get("checkpoint")
+    if resuming and isinstance(state["checkpoint"].get("monitor_rows"), list):
+        truncate_monitors(run_dir, state["checkpoint"]["monitor_rows"])
     venv = make_train_env(cfg, run_dir, append_monitor=bool(resuming))
     nkw = normalize_kwargs(hp)
     if not resuming:
@@ -760,25 +881,31 @@ def build_model(cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None
         )
         return model, venv
     ckpt = state["checkpoint"]
+    old = [ckpt[k] for k in ("vecnormalize", "replay_buffer") if str(ckpt.get(k, "")).endswith(".pkl")]
+    if old:
+        raise UsageError(
+            f"--resume {run_dir}: its checkpoint keeps {old} as pickles (an older train.py), which are not "
+            f"loaded (unpickling runs any code a file carries); start a new run"
+        )
     if nkw is not None:
-        stats_path = run_dir / ckpt["vecnormalize"]
-        try:
-            venv = VecNormalize.load(str(stats_path), venv)
-        except Exception as exc:
-            raise ModelFileError(
-                f"{stats_path}: corrupt or unreadable VecNormalize statistics ({exc}); "
-                f"expected the file VecNormalize.save wrote"
-            ) from exc
-        venv.training = True
+        venv = load_vecnormalize_json(run_dir / ckpt["vecnormalize"], venv)  # ModelFileError naming it
     model_path = run_dir / ckpt["model"]
-    load_model(model_path, cfg["algo"], cfg["device"])  # a clear error for a missing or corrupt file
-    model = algorithm.load(model_path, env=venv, device=cfg["device"])
+    # nothing unpickled: the entries that need it are the env's spaces and the config's own objects
+    own, defaults = resume_kwargs(hp), inspect.signature(algorithm.__init__).parameters
+    overrides = {k: own.get(k, defaults[k].default) for k in (*_SCHEDULE_KEYS, "train_freq") if k in defaults}
+    overrides["lr_schedule"] = None  # rebuilt from learning_rate by _setup_model
+    model = load_model(
+        model_path,
+        cfg["algo"],
+        cfg["device"],
+        observation_space=venv.observation_space,
+        action_space=venv.action_space,
+        overrides=overrides,
+        env=venv,
+        env_label=cfg["env_id"],
+    )
     if ckpt.get("replay_buffer"):
-        path = run_dir / ckpt["replay_buffer"]
-        try:
-            model.load_replay_buffer(path)
-        except Exception as exc:
-            raise ModelFileError(f"{path}: corrupt or unreadable replay buffer ({exc})") from exc
+        load_replay_buffer(model, run_dir / ckpt["replay_buffer"])
     for i, rng in enumerate(ckpt.get("env_rng") or []):
         venv.env_method("set_rng_state", rng, indices=[i])
     return model, venv
@@ -941,26 +1068,42 @@ def train(args: argparse.Namespace) -> int:
     torch.set_num_threads(max(1, args.torch_threads))
     import beam_env  # noqa: F401 - registers the env ids
 
-    if args.resume is not None:
+    resuming = args.resume is not None
+    if resuming:
         run_dir = args.resume.resolve()
         cfg = resume_config(args)
-        state_path = run_dir / "state.json"
-        state = json.loads(state_path.read_text()) if state_path.is_file() else {}
+        state = read_state(run_dir)
         if not state.get("checkpoint"):
-            raise UsageError(
-                f"--resume {run_dir}: no complete checkpoint recorded in state.json (nothing to resume)"
-            )
-        done = int(state["checkpoint"]["num_timesteps"])
-        if done >= cfg["n_timesteps"]:
+            # stopped before its first checkpoint: nothing to continue, so start it over
             print(
-                f"{run_dir}: already trained for {done:,d} of {cfg['n_timesteps']:,d} steps; "
-                f"pass a larger --timesteps to train on"
+                f"{run_dir}: no complete checkpoint yet; restarting the run from step 0 with its config.yml"
             )
-            if args.ship:
-                for path in ship(run_dir, cfg, state):
-                    print(f"shipped: {path}")
-            return 0
-        segment = int(state.get("segments", 1))
+            for name in (
+                "model.zip",
+                "model_vecnormalize.json",
+                "best_model.zip",
+                "best_model_vecnormalize.json",
+            ):
+                (run_dir / name).unlink(missing_ok=True)
+            state = new_state()
+            resuming = False
+            segment = 0
+        else:
+            done = int(state["checkpoint"]["num_timesteps"])
+            if done >= cfg["n_timesteps"]:
+                if state.get("status") == "finished" and final_outputs_missing(run_dir, cfg):
+                    print(f"{run_dir}: trained; completing the final comparison and learning curve")
+                    finish_run(run_dir, cfg, decision_repeat(cfg["hyperparams"]), state)
+                else:
+                    print(
+                        f"{run_dir}: already trained for {done:,d} of {cfg['n_timesteps']:,d} steps; "
+                        f"pass a larger --timesteps to train on"
+                    )
+                if args.ship:
+                    for path in ship(run_dir, cfg, state):
+                        print(f"shipped: {path}")
+                return 0
+            segment = int(state.get("segments", 1))
     else:
         cfg = new_config(args)
         run_dir = (args.out or default_run_dir(cfg)).resolve()
@@ -969,23 +1112,17 @@ def train(args: argparse.Namespace) -> int:
                 f"--out {run_dir} exists and is not empty: use --resume {run_dir} or another --out"
             )
         run_dir.mkdir(parents=True, exist_ok=True)
-        state = {
-            "status": "starting",
-            "num_timesteps": 0,
-            "checkpoint": None,
-            "best_mean_reward": None,
-            "segments": 0,
-            "wall_s": 0.0,
-        }
+        state = new_state()
         segment = 0
     atomic_text(run_dir / "config.yml", yaml.safe_dump(cfg, sort_keys=False))
     atomic_text(
         run_dir / "hyperparams.yml", yaml.safe_dump({cfg["env_id"]: cfg["hyperparams"]}, sort_keys=False)
     )
 
-    model, venv = build_model(cfg, run_dir, state if args.resume is not None else None)
+    model, venv = build_model(cfg, run_dir, state if resuming else None)
     repeat = decision_repeat(cfg["hyperparams"])
     setattr(model, REPEAT_ATTRIBUTE, repeat)  # saved in every zip of the run (agents.sb3_policy reads it)
+    setattr(model, ENV_ATTRIBUTE, cfg["env_id"])  # so is the env it is made for
     logger, formats = make_logger(run_dir, segment)
     model.set_logger(logger)
     eval_env = make_eval_env(cfg, cfg["eval_episodes"], venv)
@@ -996,7 +1133,7 @@ def train(args: argparse.Namespace) -> int:
     write_state(run_dir, state)
     held = f" (decisions, {repeat} env steps each)" if repeat > 1 else ""
     print(
-        f"{'resuming' if args.resume else 'training'} {cfg['algo'].upper()} on {cfg['env_id']} "
+        f"{'resuming' if resuming else 'training'} {cfg['algo'].upper()} on {cfg['env_id']} "
         f"from {start_steps:,d} to {cfg['n_timesteps']:,d} steps{held} with {cfg['n_envs']} envs -> {run_dir}"
     )
     if "tensorboard" not in formats:
@@ -1009,7 +1146,7 @@ def train(args: argparse.Namespace) -> int:
         model.learn(
             total_timesteps=cfg["n_timesteps"] - start_steps,
             callback=CallbackList([interrupt, evaluation, checkpoint]),
-            reset_num_timesteps=args.resume is None,
+            reset_num_timesteps=not resuming,
             progress_bar=not args.no_progress,
         )
     except KeyboardInterrupt:
@@ -1050,6 +1187,35 @@ def train(args: argparse.Namespace) -> int:
         f"at {state.get('best_timesteps', 0):,d} steps"
     )
 
+    finish_run(run_dir, cfg, repeat, state)
+    if args.ship:
+        for path in ship(run_dir, cfg, state):
+            print(f"shipped: {path}")
+    return 0
+
+
+def new_state() -> dict[str, Any]:
+    """state.json of a run that has not trained yet."""
+    return {
+        "status": "starting",
+        "num_timesteps": 0,
+        "checkpoint": None,
+        "best_mean_reward": None,
+        "segments": 0,
+        "wall_s": 0.0,
+    }
+
+
+def final_outputs_missing(run_dir: Path, cfg: dict[str, Any]) -> bool:
+    """Whether a finished run lacks what finish_run writes (an interrupted final comparison)."""
+    return (cfg["compare_episodes"] > 0 and not (run_dir / "comparison.json").is_file()) or not (
+        run_dir / "learning_curve.png"
+    ).is_file()
+
+
+def finish_run(run_dir: Path, cfg: dict[str, Any], repeat: int, state: dict[str, Any]) -> None:
+    """After training: the comparison with the baseline (comparison.json) and learning_curve.png
+    (again by ``--resume`` if they were interrupted)."""
     reference = None
     if cfg["compare_episodes"] > 0:
         agent = load_sb3_policy(run_dir, cfg["env_id"], name=f"{cfg['algo']} (best_model.zip)")
@@ -1069,17 +1235,13 @@ def train(args: argparse.Namespace) -> int:
     png = plot_learning_curve(run_dir, f"{cfg['algo'].upper()} on {cfg['env_id']}", reference, repeat)
     print(f"\nrun directory: {run_dir}")
     print(
-        "  best_model.zip (+ best_model_vecnormalize.pkl), model.zip, config.yml"
+        "  best_model.zip (+ best_model_vecnormalize.json), model.zip, config.yml"
         + (f", {png.name}" if png else "")
     )
     print(
         f"held-out results: python evaluate.py --env {cfg['env_id']} "
         f"--policies {shlex.quote(str(run_dir))},baseline --seeds 100-119"
     )
-    if args.ship:
-        for path in ship(run_dir, cfg, state):
-            print(f"shipped: {path}")
-    return 0
 
 
 def ship(run_dir: Path, cfg: dict[str, Any], state: dict[str, Any]) -> list[Path]:
@@ -1091,7 +1253,7 @@ def ship(run_dir: Path, cfg: dict[str, Any], state: dict[str, Any]) -> list[Path
     name = cfg["algo"]
     model_dst, stats_dst = shipped_files(name, cfg["env_id"])
     model_src = run_dir / "best_model.zip"
-    stats_src = run_dir / "best_model_vecnormalize.pkl"
+    stats_src = run_dir / "best_model_vecnormalize.json"
     written = []
     atomic_write(model_dst, lambda h: h.write(model_src.read_bytes()))
     written.append(model_dst)
@@ -1125,6 +1287,10 @@ def ship(run_dir: Path, cfg: dict[str, Any], state: dict[str, Any]) -> list[Path
         "hyperparams": cfg["hyperparams"],
         "validation": json.loads(comparison.read_text()) if comparison.is_file() else None,
         "sha256": hashlib.sha256(model_dst.read_bytes()).hexdigest(),
+        "vecnormalize_file": stats_dst.name if SHIPPED[name]["normalize"] else None,
+        "vecnormalize_sha256": hashlib.sha256(stats_dst.read_bytes()).hexdigest()
+        if SHIPPED[name]["normalize"]
+        else None,
         "run_dir": run_dir.name,
     }
     meta = model_dst.with_suffix(".json")

@@ -32,7 +32,6 @@ import math
 import os
 from collections import deque
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -46,6 +45,7 @@ from beam_env.physics.modes import x0_limits
 from beam_env.physics.params import STANDARD_GRAVITY
 from beam_env.physics.table import ModeTable, StackedStepper, TabulatedStepper, payload_projection
 
+from .memo import bounded_cache
 from .scenarios import DEFAULT_SCENARIO, Episode, Scenario, get_scenario, reference_deflection
 
 __all__ = [
@@ -97,15 +97,16 @@ _TIME_LEFT = 8
 
 
 # ---------------------------------------------------------------------- cached physics
-@lru_cache(maxsize=64)
+@bounded_cache
 def build_table(
     params: BeamParams, kind: str, x0_bounds: tuple[float, float], n_modes: int, n_grid: int
 ) -> ModeTable:
-    """The mode table of one model and payload (cached in-process; ModeTable caches on disk)."""
+    """The mode table of one model and payload (cached in-process, bounded in bytes: :mod:`.memo`;
+    ModeTable caches on disk)."""
     return ModeTable.build(params, kind, x0_range=x0_bounds, n_modes=n_modes, n_grid=n_grid)
 
 
-@lru_cache(maxsize=64)
+@bounded_cache
 def _stepper(
     params: BeamParams,
     kind: str,
@@ -118,21 +119,23 @@ def _stepper(
     return TabulatedStepper(build_table(params, kind, x0_bounds, n_modes, n_grid), h, options=options)
 
 
-@lru_cache(maxsize=64)
+@bounded_cache
 def _stacked(steppers: tuple[TabulatedStepper, ...]) -> StackedStepper:
     return StackedStepper(steppers)
 
 
-@lru_cache(maxsize=65536)
 def _payload_static_state(
     stepper: TabulatedStepper, index: int
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Eq 99 made admissible at grid point ``index``, in the stepper's modes (cached; steppers are
-    themselves cached per model, so the key is stable)."""
-    q, qdot = stepper.initial_modal_state(np.array([index]), "payload-static")
-    q.setflags(write=False)
-    qdot.setflags(write=False)
-    return q[0], qdot[0]
+    """Eq 99 made admissible at grid point ``index``, in the stepper's modes (cached on the stepper,
+    so the cache is freed with it)."""
+    cache = stepper.__dict__.setdefault("_payload_static_cache", {})
+    if index not in cache:
+        q, qdot = stepper.initial_modal_state(np.array([index]), "payload-static")
+        q.setflags(write=False)
+        qdot.setflags(write=False)
+        cache[index] = (q[0], qdot[0])
+    return cache[index]
 
 
 # ---------------------------------------------------------------------- configuration
@@ -151,6 +154,16 @@ def _number(name: str, value: Any, *, positive: bool = True, finite: bool = True
             f"{'> 0' if positive else '>= 0'}, got {value!r}"
         )
     return v
+
+
+def _count(name: str, value: Any, minimum: int) -> int:
+    """An integer keyword (an integral float is accepted) >= minimum; ValueError naming it otherwise."""
+    ok = isinstance(value, (int, np.integer)) or (
+        isinstance(value, (float, np.floating)) and float(value).is_integer()
+    )
+    if isinstance(value, (bool, np.bool_)) or not ok or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
 
 
 @dataclass(frozen=True)
@@ -202,9 +215,7 @@ class BeamConfig:
         if not isinstance(params, BeamParams):
             raise ValueError(f"params must be a BeamParams, got {type(params).__name__}")
         dt = _number("dt", dt)
-        if isinstance(n_substeps, bool) or int(n_substeps) != n_substeps or n_substeps < 1:
-            raise ValueError(f"n_substeps must be an integer >= 1, got {n_substeps!r}")
-        n_substeps = int(n_substeps)
+        n_substeps = _count("n_substeps", n_substeps, 1)
         length = params.length
         if x0_bounds is None:
             x0_bounds = (default_bounds[0] * length, default_bounds[1] * length)
@@ -213,13 +224,14 @@ class BeamConfig:
         except (TypeError, ValueError):
             raise ValueError(f"x0_bounds must be a pair (low, high) in metres, got {x0_bounds!r}") from None
         lim_lo, lim_hi = x0_limits(params, kind)
-        inside = (lim_lo < lo if kind == "support" else lim_lo <= lo) and (
-            hi < lim_hi if kind == "support" else hi <= lim_hi
-        )
+        # strictly inside for both models: the block must also keep off the beam's ends (one member
+        # structure over the whole grid, see ModeTable.build)
+        inside = lim_lo < lo and hi < lim_hi
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi and inside):
+            what = "the support" if kind == "support" else "the block's centre (its ends inside the beam)"
             raise ValueError(
-                f"x0_bounds must satisfy {lim_lo!r} {'<' if kind == 'support' else '<='} low < high "
-                f"{'<' if kind == 'support' else '<='} {lim_hi!r} (m) for kind={kind!r}, got {x0_bounds!r}"
+                f"x0_bounds must satisfy {lim_lo!r} < low < high < {lim_hi!r} (m) for kind={kind!r} "
+                f"({what}), got {x0_bounds!r}"
             )
         speed = sc.actuator_speed if actuator_speed is None else _number("actuator_speed", actuator_speed)
         accel = (
@@ -234,10 +246,8 @@ class BeamConfig:
         effort_weight = _number("effort_weight", effort_weight, positive=False)
         if not isinstance(observe_modes, (bool, np.bool_)):
             raise ValueError(f"observe_modes must be a bool, got {observe_modes!r}")
-        if isinstance(n_modes, bool) or int(n_modes) != n_modes or n_modes < 1:
-            raise ValueError(f"n_modes must be an integer >= 1, got {n_modes!r}")
-        if isinstance(n_grid, bool) or int(n_grid) != n_grid or n_grid < 2:
-            raise ValueError(f"n_grid must be an integer >= 2, got {n_grid!r}")
+        n_modes = _count("n_modes", n_modes, 1)
+        n_grid = _count("n_grid", n_grid, 2)
         if options is None:
             options = sc.options
             if kind == "support" and (options.coriolis or options.moving_mass):
@@ -489,12 +499,12 @@ class BeamBatch:
 
     def check_x0(self, x0: Any) -> float:
         """A reset option x0 (m) as a float; ValueError if it is not a number inside x0_bounds."""
-        if isinstance(x0, (bool, np.bool_)):
+        numeric = isinstance(x0, (int, float, np.integer, np.floating)) or (
+            isinstance(x0, np.ndarray) and x0.ndim == 0 and x0.dtype.kind in "iuf"
+        )
+        if isinstance(x0, (bool, np.bool_)) or not numeric:
             raise ValueError(f"options['x0'] must be a number in metres, got {x0!r}")
-        try:
-            v = float(x0)
-        except (TypeError, ValueError):
-            raise ValueError(f"options['x0'] must be a number in metres, got {x0!r}") from None
+        v = float(x0)
         if not (math.isfinite(v) and self._lo <= v <= self._hi):
             raise ValueError(
                 f"options['x0'] must lie in x0_bounds=({self._lo!r}, {self._hi!r}) m (the beam is "
@@ -1031,7 +1041,8 @@ class BeamBatch:
 
     # ------------------------------------------------------------------ state
     def get_state(self) -> dict[str, Any]:
-        """A copy of every per-beam array (a batch of one shares its read-only load arrays)."""
+        """A copy of every per-beam array (a batch of one shares its read-only load arrays), the
+        episodes and the config the state belongs to."""
         state: dict[str, Any] = {}
         for name in self._STATE_ARRAYS:
             value = getattr(self, name)
@@ -1039,15 +1050,99 @@ class BeamBatch:
                 value = value.copy()
             state[name] = value
         state["episodes"] = list(self.episodes)
+        state["config"] = self.cfg
         return state
 
+    def check_state(self, state: Any, where: str = "state") -> None:
+        """ValueError naming the field of ``state`` that does not fit this batch (nothing is changed).
+
+        Checks that every field is there with the shape, kind and range of this batch's, that the
+        episodes are this env's draws, and that the state was taken from an env of this config
+        (``state["config"]``: the same keywords, so the same grid, bounds and scenario).
+        """
+        if not isinstance(state, dict):
+            raise ValueError(f"{where} must be the dict get_state() returns, got {type(state).__name__}")
+        missing = [k for k in (*self._STATE_ARRAYS, "episodes", "config") if k not in state]
+        if missing:
+            raise ValueError(f"{where} lacks the fields {missing} (expected a state from get_state())")
+        config = state["config"]
+        if config is not self.cfg and config != self.cfg:
+            if isinstance(config, BeamConfig):
+                diff = [
+                    f.name
+                    for f in dataclasses.fields(BeamConfig)
+                    if getattr(config, f.name) != getattr(self.cfg, f.name)
+                ]
+                why = f"made with other keywords (they differ in {diff})"
+            else:
+                why = f"expected a BeamConfig, got {type(config).__name__}"
+            raise ValueError(f"{where}['config']: the state belongs to another env: {why}")
+        c, n = self.cfg, self.n
+        for name in self._STATE_ARRAYS:
+            value, current = state[name], getattr(self, name)
+            field = f"{where}[{name!r}]"
+            if current is None:
+                if value is not None:
+                    raise ValueError(f"{field} must be None for this env, got {type(value).__name__}")
+                continue
+            if not isinstance(value, np.ndarray) or value.shape != current.shape:
+                got = value.shape if isinstance(value, np.ndarray) else type(value).__name__
+                raise ValueError(f"{field} must be an array of shape {current.shape}, got {got}")
+            if current.dtype.kind in "iu":  # the kind of the batch's own array
+                if value.dtype.kind not in "iu":
+                    raise ValueError(f"{field} must be an integer array, got dtype {value.dtype}")
+            elif value.dtype.kind != "f" or (
+                not math.isfinite(value.sum()) and not np.isfinite(value).all()  # one reduction if finite
+            ):
+                raise ValueError(f"{field} must be a finite float array, got dtype {value.dtype}")
+        last_chunk = (c.n_steps - 1) // self.chunk_steps
+        cell = self.table.spacing
+        for name, lo, hi in (
+            ("idx", 0, self._grid_last),
+            ("steps", 0, c.n_steps),
+            ("group", 0, len(self.payloads) - 1),
+            ("chunk", 0, last_chunk),
+            ("x0", self._lo - cell, self._hi + cell),
+            ("x0_command", self._lo, self._hi),
+        ):
+            value = state[name]
+            inside = lo <= value.item() <= hi if n == 1 else value.min() >= lo and value.max() <= hi
+            if not inside:
+                raise ValueError(f"{where}[{name!r}] must lie in [{lo!r}, {hi!r}], got {value!r}")
+        episodes = state["episodes"]
+        if not isinstance(episodes, (list, tuple)) or len(episodes) != n:
+            raise ValueError(f"{where}['episodes'] must be a list of {n} episodes, got {episodes!r:.80}")
+        checked: set[int] = set()  # a planner's copies share their episode: check each object once
+        for i, ep in enumerate(episodes):
+            if ep is None:
+                if state["steps"][i] != 0:
+                    raise ValueError(f"{where}['episodes'][{i}] is None but the beam has taken steps")
+                continue
+            if id(ep) not in checked:
+                if not isinstance(ep, Episode):
+                    raise ValueError(f"{where}['episodes'][{i}] must be an Episode, got {type(ep).__name__}")
+                g = ep.payload_index
+                if not (
+                    isinstance(g, (int, np.integer))
+                    and 0 <= g < len(self.payloads)
+                    and self.payloads[g] == ep.tip_mass
+                ):
+                    raise ValueError(
+                        f"{where}['episodes'][{i}] is not a draw of this env's scenario (payload "
+                        f"{ep.tip_mass!r} kg at index {g!r}; this env's payloads are {list(self.payloads)})"
+                    )
+                checked.add(id(ep))
+
     def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a state from :meth:`get_state` (ValueError naming the field, see :meth:`check_state`)."""
+        self.check_state(state)
+        self._restore(state)
+
+    def _restore(self, state: dict[str, Any]) -> None:
+        """:meth:`set_state` of a state :meth:`check_state` has accepted."""
         for name in self._STATE_ARRAYS:
             value = state[name]
-            current = getattr(self, name)
-            if isinstance(current, np.ndarray):
-                if not isinstance(value, np.ndarray) or value.shape != current.shape:
-                    raise ValueError(f"state[{name!r}] does not fit this environment")
+            if isinstance(value, np.ndarray):
                 setattr(self, name, value if not value.flags.writeable else value.copy())
             else:
                 setattr(self, name, value)
@@ -1232,14 +1327,54 @@ class BeamEnv(ConfigProperties, gym.Env):
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a state returned by :meth:`get_state` of an environment made with the same keywords."""
+        """Restore a state returned by :meth:`get_state` of an environment made with the same keywords.
+
+        Raises:
+            ValueError: naming the field of a state that does not fit this env (nothing is changed).
+        """
         if not isinstance(state, dict) or state.get("env") != type(self).__name__:
             raise ValueError(f"set_state needs a state from {type(self).__name__}.get_state()")
-        self._batch.set_state(state["batch"])
-        self._needs_reset = bool(state["needs_reset"])
-        self.np_random.bit_generator.state = state["rng"]  # copied in, not referenced
+        missing = [k for k in ("batch", "needs_reset", "rng", "trace") if k not in state]
+        if missing:
+            raise ValueError(f"state lacks the fields {missing} (expected a state from get_state())")
+        self._batch.check_state(state["batch"], "state['batch']")
+        needs_reset = state["needs_reset"]
+        if not isinstance(needs_reset, (bool, np.bool_)):
+            raise ValueError(f"state['needs_reset'] must be a bool, got {needs_reset!r}")
+        if not needs_reset and state["batch"]["episodes"][0] is None:
+            raise ValueError("state['needs_reset'] is False but state['batch']['episodes'] holds no episode")
+        rng = check_rng_state(state["rng"], self.np_random.bit_generator, "state['rng']")
+        trace = check_trace(state["trace"], "state['trace']")
+        self._batch._restore(state["batch"])
+        self._needs_reset = bool(needs_reset)
+        self.np_random.bit_generator.state = rng  # copied in, not referenced
         self._trace.clear()
-        self._trace.extend(state["trace"])
+        self._trace.extend(trace)
+
+
+def check_rng_state(value: Any, like: np.random.BitGenerator, field: str) -> dict[str, Any]:
+    """A bit generator state for ``like``'s kind (ValueError naming ``field`` otherwise)."""
+    scratch = type(like)()
+    try:
+        scratch.state = value
+    except (TypeError, ValueError, KeyError) as exc:
+        raise ValueError(
+            f"{field} must be a {type(like).__name__} state (bit_generator.state), got {value!r:.80}: {exc}"
+        ) from None
+    return value
+
+
+def check_trace(value: Any, field: str) -> list[tuple[float, float]]:
+    """A render trace: at most TRACE_LENGTH (time, tip) pairs of numbers (ValueError naming ``field``)."""
+    try:
+        trace = [(float(t), float(y)) for t, y in value]
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{field} must be a sequence of (time, tip deflection) pairs, got {value!r:.80}"
+        ) from None
+    if len(trace) > TRACE_LENGTH:
+        raise ValueError(f"{field} holds {len(trace)} pairs, at most {TRACE_LENGTH} expected")
+    return trace
 
 
 TRACE_LENGTH = 100
@@ -1252,7 +1387,10 @@ def _check_action(action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
             return action.astype(np.float64)
         raise ValueError(f"the action must be finite, got {action!r}")
     try:
-        a = np.asarray(action, dtype=np.float64)
+        raw = np.asarray(action)
+        if raw.dtype.kind not in "iuf":  # strings, bools, objects: not actions (numpy would convert "0.5")
+            raise TypeError
+        a = raw.astype(np.float64)
     except (TypeError, ValueError):
         raise ValueError(f"the action must be a float array of shape {shape}, got {action!r}") from None
     if a.shape != shape:

@@ -33,7 +33,16 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
-from .base import TRACE_LENGTH, BeamBatch, BeamConfig, ConfigProperties, _check_action
+from .base import (
+    TRACE_LENGTH,
+    BeamBatch,
+    BeamConfig,
+    ConfigProperties,
+    _check_action,
+    _count,
+    check_rng_state,
+    check_trace,
+)
 from .movable_support import MovableSupportBeamEnv, MovableSupportVibrationEnv
 from .sliding_mass import SlidingMassBeamEnv, SlidingMassVibrationEnv
 
@@ -57,8 +66,7 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
     single_env_class: ClassVar[type] = MovableSupportBeamEnv
 
     def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs: Any) -> None:
-        if isinstance(num_envs, bool) or int(num_envs) != num_envs or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        num_envs = _count("num_envs", num_envs, 1)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
@@ -90,14 +98,19 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
         self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         n = self.num_envs
+        # every argument is checked before any beam is reset
         if seed is None:
             seeds: list[int | None] = [None] * n
-        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        elif _is_seed(seed):
             seeds = [int(seed) + i for i in range(n)]
-        else:
+        elif isinstance(seed, (list, tuple, np.ndarray)) and np.ndim(seed) == 1 and len(seed) == n:
             seeds = list(seed)
-            if len(seeds) != n:
-                raise ValueError(f"seed must be an int, None or a list of {n} seeds, got {seed!r}")
+            for i, s in enumerate(seeds):
+                if s is not None and not _is_seed(s):
+                    raise ValueError(f"seed[{i}] must be an integer >= 0 or None, got {s!r}")
+            seeds = [None if s is None else int(s) for s in seeds]
+        else:
+            raise ValueError(f"seed must be an integer >= 0, None or a list of {n} of them, got {seed!r}")
         b = self._batch
         mask = np.ones(n, dtype=bool)
         x0s: list[float | None] = [None] * n
@@ -139,8 +152,7 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
         n = self.num_envs
-        a = np.asarray(actions, dtype=np.float64) if not isinstance(actions, np.ndarray) else actions
-        a = _check_action(a, (n, 1))[:, 0]
+        a = _check_action(actions, (n, 1))[:, 0]  # refuses strings (np.asarray(x, float) converts them)
         b = self._batch
         resets = self._autoreset
         if resets.any():
@@ -206,9 +218,45 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
             raise ValueError(
                 f"set_state needs a state from {type(self).__name__}.get_state() with {self.num_envs} envs"
             )
-        self._batch.set_state(state["batch"])
+        n = self.num_envs
+        missing = [k for k in ("batch", "rngs", "autoreset", "needs_reset", "traces") if k not in state]
+        if missing:
+            raise ValueError(f"state lacks the fields {missing} (expected a state from get_state())")
+        self._batch.check_state(state["batch"], "state['batch']")
+        saved = state["rngs"]
+        if not isinstance(saved, (list, tuple)) or len(saved) != n:
+            raise ValueError(
+                f"state['rngs'] must be a list of {n} generator states (or None), got {saved!r:.80}"
+            )
+        like = np.random.PCG64()
+        rng_states = [
+            None if s is None else check_rng_state(s, like, f"state['rngs'][{i}]")
+            for i, s in enumerate(saved)
+        ]
+        autoreset = state["autoreset"]
+        if not isinstance(autoreset, np.ndarray) or autoreset.shape != (n,) or autoreset.dtype != np.bool_:
+            raise ValueError(
+                f"state['autoreset'] must be a bool array of shape ({n},), got {autoreset!r:.80}"
+            )
+        needs_reset = state["needs_reset"]
+        if not isinstance(needs_reset, (bool, np.bool_)):
+            raise ValueError(f"state['needs_reset'] must be a bool, got {needs_reset!r}")
+        episodes = state["batch"]["episodes"]
+        if not needs_reset and any(
+            ep is None or r is None for ep, r in zip(episodes, rng_states, strict=True)
+        ):
+            raise ValueError(
+                "state['needs_reset'] is False but some beam has no episode or generator "
+                "(state['batch']['episodes'], state['rngs'])"
+            )
+        traces = state["traces"]
+        if traces is not None:
+            if not isinstance(traces, (list, tuple)) or len(traces) != n:
+                raise ValueError(f"state['traces'] must be None or a list of {n} traces, got {traces!r:.80}")
+            traces = [check_trace(t, f"state['traces'][{i}]") for i, t in enumerate(traces)]
+        self._batch._restore(state["batch"])  # checked above
         rngs: list[np.random.Generator | None] = []
-        for s in state["rngs"]:
+        for s in rng_states:
             if s is None:
                 rngs.append(None)
             else:
@@ -216,12 +264,16 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
                 r.bit_generator.state = s
                 rngs.append(r)
         self._rngs = rngs
-        self._autoreset = state["autoreset"].copy()
-        self._needs_reset = bool(state["needs_reset"])
-        if self._traces is not None and state["traces"] is not None:
-            for t, saved in zip(self._traces, state["traces"], strict=True):
+        self._autoreset = autoreset.copy()
+        self._needs_reset = bool(needs_reset)
+        if self._traces is not None and traces is not None:
+            for t, saved_trace in zip(self._traces, traces, strict=True):
                 t.clear()
-                t.extend(saved)
+                t.extend(saved_trace)
+
+
+def _is_seed(value: Any) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)) and value >= 0
 
 
 class MovableSupportBeamVectorEnv(BeamVectorEnv):

@@ -64,8 +64,8 @@ def ppo_run(tmp_path_factory) -> Path:
 
 def test_ppo_smoke_run_directory(ppo_run: Path) -> None:
     for name in (
-        "config.yml", "hyperparams.yml", "state.json", "model.zip", "model_vecnormalize.pkl",
-        "best_model.zip", "best_model_vecnormalize.pkl", "eval/evaluations.npz",
+        "config.yml", "hyperparams.yml", "state.json", "model.zip", "model_vecnormalize.json",
+        "best_model.zip", "best_model_vecnormalize.json", "eval/evaluations.npz",
         "logs/segment-0/progress.csv", "learning_curve.png", "comparison.json",
     ):  # fmt: skip
         assert (ppo_run / name).is_file(), name
@@ -132,7 +132,7 @@ def test_ppo_run_decides_as_configured_on_the_plain_env(ppo_run: Path) -> None:
     # a zip copied away from its run keeps its rate: train.py saves it in the model's data
     copied = ppo_run.parent / "copied"
     copied.mkdir(exist_ok=True)
-    for name in ("model.zip", "model_vecnormalize.pkl"):
+    for name in ("model.zip", "model_vecnormalize.json"):
         (copied / name).write_bytes((ppo_run / name).read_bytes())
     assert load_sb3_policy(copied / "model.zip", ENV_ID).action_repeat == repeat
     with np.load(ppo_run / "eval" / "evaluations.npz") as h:
@@ -151,7 +151,7 @@ def test_sac_smoke(tmp_path: Path) -> None:
     assert (out / state["checkpoint"]["replay_buffer"]).is_file()
     # replay buffers are large: only the latest is kept
     assert [p.name for p in (out / "checkpoints").glob("model_replay_buffer_*")] == [
-        "model_replay_buffer_200_steps.pkl"
+        "model_replay_buffer_200_steps.npz"
     ]
     assert (out / "best_model.zip").is_file() and not (out / "comparison.json").exists()
     from agents.sb3_policy import detect_algo, load_sb3_policy
@@ -159,6 +159,15 @@ def test_sac_smoke(tmp_path: Path) -> None:
     assert detect_algo(out / "model.zip") == "sac"
     action, _ = load_sb3_policy(out, ENV_ID).predict(np.zeros(9, dtype=np.float32))
     assert action.shape == (1,)
+    # resumed, loading nothing by pickle: the model from its zip with the config's objects, the replay
+    # buffer from its npz (it continues from where it was: 100 steps of 2 envs, then 50 more each)
+    with np.load(out / state["checkpoint"]["replay_buffer"]) as first:
+        before = first["observations"][:100].copy()
+    assert run_train("--resume", out, "--timesteps", 300) == 0
+    state = json.loads((out / "state.json").read_text())
+    assert state["num_timesteps"] == 300
+    with np.load(out / state["checkpoint"]["replay_buffer"]) as last:
+        assert int(last["pos"]) == 150 and np.array_equal(last["observations"][:100], before)
 
 
 def test_interrupt_then_resume_loses_no_steps(tmp_path: Path) -> None:
@@ -212,6 +221,9 @@ def test_interrupt_then_resume_loses_no_steps(tmp_path: Path) -> None:
     assert sorted({int(r["time/total_timesteps"]) for r in rows}) == [n + 128, n + 256]
     text = (out / "monitor" / "0.monitor.csv").read_text()
     assert text.count("#{") == 1, "the monitor CSV is appended to, not restarted"
+    # no episode of the rollout dropped at Ctrl-C: the episodes fit in the env steps the run counts
+    lengths = [int(line.split(",")[1]) for line in text.splitlines()[2:]]
+    assert sum(lengths) <= target // 2 * 10  # 2 envs, decisions of 10 env steps
     # resuming a finished run is a no-op
     assert run_train("--resume", out, "--timesteps", target) == 0
 
@@ -264,13 +276,14 @@ def test_corrupt_or_missing_model_gives_a_clear_error(ppo_run: Path, tmp_path: P
     garbage = tmp_path / "garbage.zip"
     garbage.write_bytes(b"this is not a zip file")
     with pytest.raises(
-        ModelFileError, match=r"garbage\.zip.*corrupt.*expected a Stable-Baselines3 model zip"
+        ModelFileError,
+        match=r"garbage\.zip: not a Stable-Baselines3 model .*expected a Stable-Baselines3 model zip",
     ):
         load_sb3_policy(garbage, ENV_ID)
     truncated = tmp_path / "truncated.zip"
     data = (ppo_run / "model.zip").read_bytes()
     truncated.write_bytes(data[: len(data) // 2])
-    with pytest.raises(ModelFileError, match=r"truncated\.zip"):
+    with pytest.raises(ModelFileError, match=r"truncated\.zip: damaged model file"):
         load_sb3_policy(truncated, ENV_ID)
     with pytest.raises(ModelFileError, match=r"missing\.zip: no such file"):
         load_sb3_policy(tmp_path / "missing.zip", ENV_ID)
@@ -278,13 +291,13 @@ def test_corrupt_or_missing_model_gives_a_clear_error(ppo_run: Path, tmp_path: P
     run = tmp_path / "run"
     run.mkdir()
     (run / "model.zip").write_bytes(data)
-    (run / "model_vecnormalize.pkl").write_bytes(b"\x80\x04 not a pickle")
-    with pytest.raises(ModelFileError, match=r"model_vecnormalize\.pkl.*VecNormalize"):
+    (run / "model_vecnormalize.json").write_bytes(b"\x80\x04 not JSON")
+    with pytest.raises(ModelFileError, match=r"model_vecnormalize\.json: damaged or foreign.*VecNormalize"):
         load_sb3_policy(run / "model.zip", ENV_ID)
     # a run trained with VecNormalize whose statistics are gone
     (run / "config.yml").write_text((ppo_run / "config.yml").read_text())
-    (run / "model_vecnormalize.pkl").unlink()
-    with pytest.raises(ModelFileError, match=r"model_vecnormalize\.pkl: missing.*VecNormalize"):
+    (run / "model_vecnormalize.json").unlink()
+    with pytest.raises(ModelFileError, match=r"model_vecnormalize\.json: missing.*VecNormalize"):
         load_sb3_policy(run, ENV_ID)
 
 
@@ -364,7 +377,8 @@ def test_ship_copies_the_best_model_with_provenance(ppo_run: Path, tmp_path: Pat
     monkeypatch.setattr(sb3_policy, "PRETRAINED_DIR", tmp_path)
     assert run_train("--resume", ppo_run, "--ship") == 0  # a finished run: ship it, train nothing
     assert (tmp_path / "ppo-SlidingMassBeam-v0.zip").read_bytes() == (ppo_run / "best_model.zip").read_bytes()
-    assert (tmp_path / "ppo-SlidingMassBeam-v0_vecnormalize.pkl").is_file()
+    assert (tmp_path / "ppo-SlidingMassBeam-v0_vecnormalize.json").is_file()
+    assert not list(tmp_path.glob("*.pkl"))
     meta = json.loads((tmp_path / "ppo-SlidingMassBeam-v0.json").read_text())
     assert meta["algo"] == "ppo" and meta["env_id"] == ENV_ID and meta["num_timesteps"] == 384
     assert meta["command"].startswith("python train.py") and meta["wall_s"] > 0
@@ -393,3 +407,65 @@ def test_shipped_agents_load_and_act(name: str, env_id: str) -> None:
         action, _ = policy.predict(obs)
         assert env.action_space.contains(action)
         obs, *_ = env.step(action)
+
+
+def test_a_run_killed_before_its_first_checkpoint_restarts_on_resume(ppo_run: Path, tmp_path: Path) -> None:
+    import shutil
+
+    run = tmp_path / "run"
+    run.mkdir()
+    shutil.copy(ppo_run / "config.yml", run / "config.yml")
+    (run / "state.json").write_text(json.dumps(train.new_state()))
+    (run / "monitor").mkdir()
+    (run / "monitor" / "0.monitor.csv").write_text("junk of the killed run\n")
+    assert run_train("--resume", run, "--timesteps", 128) == 0
+    state = json.loads((run / "state.json").read_text())
+    assert state["status"] == "finished" and state["num_timesteps"] == 128 and state["segments"] == 1
+    assert "junk" not in (run / "monitor" / "0.monitor.csv").read_text()
+
+
+def test_resume_completes_an_interrupted_final_comparison(ppo_run: Path, tmp_path: Path, capsys) -> None:
+    import shutil
+
+    run = tmp_path / "run"
+    shutil.copytree(ppo_run, run)
+    (run / "comparison.json").unlink()
+    (run / "learning_curve.png").unlink()
+    assert run_train("--resume", run) == 0
+    assert "completing the final comparison" in capsys.readouterr().out
+    redone, first = (json.loads((r / "comparison.json").read_text()) for r in (run, ppo_run))
+    for label in ("agent", "baseline"):
+        assert redone["policies"][label]["returns"] == first["policies"][label]["returns"]
+    assert (run / "learning_curve.png").is_file()
+
+
+def test_resume_drops_the_monitor_rows_of_rollouts_after_the_checkpoint(
+    ppo_run: Path, tmp_path: Path
+) -> None:
+    import shutil
+
+    run = tmp_path / "run"
+    shutil.copytree(ppo_run, run)
+    state = json.loads((run / "state.json").read_text())
+    recorded = state["checkpoint"]["monitor_rows"]
+    monitor = run / "monitor" / "0.monitor.csv"
+    assert recorded[0] == len(monitor.read_text().splitlines())
+    with open(monitor, "a") as handle:  # an episode of a rollout that was dropped when it was stopped
+        handle.write("-12345.0,400,999.0\n")
+    assert run_train("--resume", run, "--timesteps", 512) == 0
+    assert "-12345.0" not in monitor.read_text()
+
+
+@pytest.mark.parametrize("name", ["state.json", "config.yml"])
+@pytest.mark.parametrize("text", ["", "{not json", "[1, 2]", '{"checkpoint": 5}'])
+def test_a_damaged_state_or_config_is_named_on_resume(
+    name: str, text: str, ppo_run: Path, tmp_path: Path, capsys
+) -> None:
+    import shutil
+
+    run = tmp_path / "run"
+    shutil.copytree(ppo_run, run)
+    (run / name).write_text(text)
+    rc = run_train("--resume", run, "--timesteps", 512)
+    err = capsys.readouterr().err
+    assert rc == 2 and f"{name} is damaged" in err and "Traceback" not in err, err
