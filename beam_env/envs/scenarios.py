@@ -478,14 +478,17 @@ _FAST = register_scenario(
         duration_range=(0.15, 0.3),
         dwell_range=(0.0, 0.25),
         n_moves=2,
+        options=PhysicsOptions(coriolis=True, moving_mass=True, moving_mass_step="perturbation"),
     )
 )
 """The vibration tier's default: fast indexing moves as a pick-and-place cell makes them. The peak
 angular acceleration of a quintic move is ``10 / sqrt(3) A / T^2``: 20 deg in 0.15 s gives 90 rad/s^2,
 8.9 g at the tip (l = 1 m; the parallelogram gives a_B^t = 0), within the ~10 g industrial arms reach;
-the mildest (5 deg in 0.3 s) 5.6 rad/s^2, 0.6 g. The Coriolis load is on (the block model; the support
-model has no Coriolis term and drops it). The moves take at most 1.1 s, so at least 0.4 s of the
-1.5 s episode is settling."""
+the mildest (5 deg in 0.3 s) 5.6 rad/s^2, 0.6 g. The block's Coriolis load and moving-mass terms are
+on (the latter on the fast path, ``moving_mass_step="perturbation"``): on this objective they change
+the returns of policies that move the block by up to 6 %, and the continuous FEM has them
+(``benchmarks/results/vibration_tier.md``); the support model drops these block-only terms. The moves
+take at most 1.1 s, so at least 0.4 s of the 1.5 s episode is settling."""
 
 register_scenario(
     dataclasses.replace(

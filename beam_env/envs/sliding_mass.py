@@ -184,7 +184,8 @@ class SlidingMassVibrationEnv(SlidingMassBeamEnv):
       it, what limits a fast arm's settling, is (:data:`beam_env.envs.base.OBJECTIVES`).
       ``info["tip_static"]`` is ``y_qs`` and ``info["tip_vibration"]`` is ``y_vib`` (m).
     * ``scenario="fast-indexing"``: two fast indexing moves per 1.5 s episode (5-20 deg in
-      0.15-0.3 s, quintic; up to 8.9 g at the tip), payloads 0-1 kg, the block's Coriolis load on,
+      0.15-0.3 s, quintic; up to 8.9 g at the tip), payloads 0-1 kg, the block's Coriolis load and
+      moving-mass terms on (the latter on the fast path),
       from static equilibrium (:data:`beam_env.envs.scenarios.VIBRATION_SCENARIO`).
 
     Here the best constant position changes from episode to episode and a long-horizon search over

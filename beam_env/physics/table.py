@@ -410,6 +410,9 @@ class TabulatedStepper:
             raise ValueError("options coriolis and moving_mass apply to kind='mass' only")
         self.nodes = modal_step.lobatto_nodes()
         phi, g = table.step_matrices(self.h)
+        # the moving-mass terms as a force on the fast path (PhysicsOptions.moving_mass_step)
+        self._mm_force = self.options.moving_mass and self.options.moving_mass_step == "perturbation"
+        self._g = g if self._mm_force else None
         # One substep as one matrix product per beam: z' = M w with z = [q, qdot] and
         # w = [q, qdot, accel(nodes), theta_ddot(nodes)] (and theta_dot(nodes) x0_dot with the
         # Coriolis option), M = [A | B | 2 B_c]: A the free propagation, B the forces -gamma @ loads
@@ -526,8 +529,12 @@ class TabulatedStepper:
         opts = self.options
         if opts.coriolis and (theta_dot_nodes is None or x0_dot is None):
             raise ValueError("the coriolis option needs theta_dot_nodes and x0_dot")
-        if not (opts.centrifugal or opts.moving_mass):
+        if not (opts.centrifugal or opts.moving_mass) or (self._mm_force and not opts.centrifugal):
             n = q.shape[1]
+            if self._mm_force:
+                return self._advance_mm_force(
+                    idx, q, qdot, accel_nodes, theta_ddot_nodes, theta_dot_nodes, x0_dot, x0_ddot
+                )
             if q.shape[0] == 1:
                 xd = float(np.asarray(x0_dot).reshape(-1)[0]) if opts.coriolis else 0.0
                 z = self.advance_one(
@@ -585,6 +592,53 @@ class TabulatedStepper:
                 phi, g = modal_step.oscillator_step(w, zeta * omega / w, self.h)
                 q_out[b], v_out[b] = modal_step.propagate(q[b], qdot[b], phi, g, force[b])
         return q_out, v_out
+
+    def _mm_modal_force(
+        self, gm: NDArray, hm: NDArray, xd: NDArray, xdd: NDArray, q: NDArray, qdot: NDArray
+    ) -> NDArray[np.float64]:
+        """(S, n) ``-(x0_ddot G + x0_dot^2 H) q - 2 x0_dot G q_dot``: the moving-mass terms as a force."""
+        k = xdd[:, None, None] * gm + (xd * xd)[:, None, None] * hm
+        return -((k @ q[:, :, None])[:, :, 0] + 2.0 * xd[:, None] * (gm @ qdot[:, :, None])[:, :, 0])
+
+    def _advance_mm_force(
+        self,
+        idx: NDArray[np.int64],
+        q: NDArray[np.float64],
+        qdot: NDArray[np.float64],
+        accel_nodes: NDArray[np.float64],
+        theta_ddot_nodes: NDArray[np.float64],
+        theta_dot_nodes: NDArray[np.float64] | None,
+        x0_dot: NDArray[np.float64] | None,
+        x0_ddot: NDArray[np.float64] | None,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """:meth:`advance` with ``moving_mass_step="perturbation"``: the exact step of the loads (one
+        matrix product per beam), plus the moving-mass force of the moving beams (Heun: its values
+        at the substep's start and at the end predicted with it held, interpolated linearly in time
+        at the Lobatto nodes and integrated exactly by the modal step's load weights)."""
+        n = q.shape[1]
+        parts = [q, qdot, accel_nodes, theta_ddot_nodes]
+        if self.options.coriolis:
+            parts.append(theta_dot_nodes * np.asarray(x0_dot)[:, None])  # type: ignore[operator]
+        z = (self._m[idx] @ np.concatenate(parts, axis=1)[:, :, None])[:, :, 0]
+        xd = np.zeros(q.shape[0]) if x0_dot is None else np.asarray(x0_dot, dtype=np.float64)
+        xdd = np.zeros(q.shape[0]) if x0_ddot is None else np.asarray(x0_ddot, dtype=np.float64)
+        moving = np.flatnonzero((xd != 0.0) | (xdd != 0.0))
+        if moving.size == 0:
+            return z[:, :n], z[:, n:]
+        i = idx[moving]
+        gm, hm, g = self._block_first[i], self._block_second[i], self._g[i]  # type: ignore[index]
+        xd_m, xdd_m = xd[moving], xdd[moving]
+        s = self.nodes  # (p + 1,) in [0, 1]
+        f0 = self._mm_modal_force(gm, hm, xd_m, xdd_m, q[moving], qdot[moving])
+
+        def response(f_start: NDArray, f_end: NDArray) -> NDArray:
+            nodes = f_start[:, :, None] * (1.0 - s) + f_end[:, :, None] * s  # (S, n, p + 1)
+            return np.einsum("bkrj,bkj->brk", g, nodes).reshape(moving.size, 2 * n)
+
+        pred = z[moving] + response(f0, f0)
+        f1 = self._mm_modal_force(gm, hm, xd_m, xdd_m, pred[:, :n], pred[:, n:])
+        z[moving] = z[moving] + response(f0, f1)
+        return z[:, :n], z[:, n:]
 
     def advance_one(
         self,
@@ -776,6 +830,7 @@ class StackedStepper(TabulatedStepper):
         # stepper g's grid, which a move inside the grid never reads)
         self._jumps = np.concatenate([s._jumps for s in steppers], axis=1)
         self._block_first = self._block_second = None
+        self._mm_force, self._g = False, None
 
     def deflection_curve(self, *args, **kwargs):  # noqa: D102
         raise NotImplementedError("use the stepper of the beam's own payload (StackedStepper.steppers)")

@@ -50,7 +50,10 @@ def test_tier_ids_registered_with_their_defaults(kind):
     cfg = env.unwrapped.config
     assert cfg.objective == "vibration" and cfg.scenario.name == "fast-indexing"
     # the block keeps the scenario's Coriolis load; the support model drops the block-only terms
-    assert cfg.options == PhysicsOptions(coriolis=kind == "mass")
+    mass = kind == "mass"
+    assert (cfg.options.coriolis, cfg.options.moving_mass) == (mass, mass)
+    if mass:  # on the fast path
+        assert cfg.options.moving_mass_step == "perturbation"
     vec = gym.make_vec(env_id, num_envs=2)
     assert isinstance(vec.unwrapped, vec_cls)
     assert vec.unwrapped.config == cfg
@@ -197,3 +200,25 @@ def test_tier_vector_env_equals_single_envs(kind_):
             assert np.array_equal(obs, vo[i]) and r == vr[i] and trunc == vu[i]
             for key in ("tip_deflection", "tip_static", "tip_vibration"):
                 assert info[key] == vi[key][i], key
+
+
+def test_moving_mass_perturbation_step_matches_the_exact_step():
+    # the tier's fast path for the moving-mass terms against the exact coupled step (matrix
+    # exponential per beam), on the same episode and block motion; both far from leaving them out
+    def run(options):
+        env = gym.make(TIER["mass"][0], options=options, n_grid=101)
+        env.reset(seed=3)
+        out = []
+        for k in range(150):
+            _, _, _, _, info = env.step(np.array([np.sin(k / 3.0)], dtype=np.float32))
+            out.append(info["tip_vibration"])
+        return np.array(out)
+
+    exact = run(PhysicsOptions(coriolis=True, moving_mass=True))
+    fast = run(PhysicsOptions(coriolis=True, moving_mass=True, moving_mass_step="perturbation"))
+    without = run(PhysicsOptions(coriolis=True))
+    peak = np.abs(exact).max()
+    assert np.abs(fast - exact).max() < 2e-3 * peak
+    assert np.abs(without - exact).max() > 5 * np.abs(fast - exact).max()
+    with pytest.raises(ValueError, match="moving_mass_step"):
+        PhysicsOptions(moving_mass=True, moving_mass_step="euler")

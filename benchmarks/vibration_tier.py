@@ -1,0 +1,426 @@
+"""The vibration tier's study: headroom on the tier's default envs, in the env and on the continuous FEM.
+
+Phases (each writes its raw output under ``benchmarks/results/vibration_tier/``):
+
+* ``--phase env``: on each tier id and seed, run ``fixed``, ``best-fixed``, ``baseline`` (the paper's
+  stepwise optimizer on the vibration objective, per step) and ``oracle`` (CEM over x0(t) with
+  :data:`agents.oracle.VIBRATION_BUDGET`), and record each step's x0 command, achieved x0, tip
+  deflection and quasi-static tip deflection (``{EnvName}_env.json``; resumable, seed by seed).
+* ``--phase budget``: the oracle's gain over best-fixed for growing budgets on a few seeds
+  (``{EnvName}_budget.json``): is the search converged?
+* ``--phase fem``: replay every recorded x0(t) on the continuous FEM
+  (:func:`beam_env.physics.fem_replay.replay_on_fem`: Newmark, Coriolis and moving-mass terms where
+  they apply, the path the env's actuator took) and score it with the same objective
+  (``{EnvName}_fem.json``).
+* ``--phase shares``: the quasi-static share of the tip return, ``1 - sum(y_vib^2) / sum(y_tip^2)``
+  for the fixed and best-fixed policies (best-fixed searched on the tip objective), on every candidate
+  of the headroom study and on the tier's scenarios (``shares.json``): how much of what the -v0 envs
+  score is the sag, not vibration.
+* ``--phase table``: per-seed relative gains ``(R_a - R_b) / |R_b|`` with 95 % intervals (Student t,
+  and a bootstrap of the median), win counts, env vs FEM, written to
+  ``benchmarks/results/vibration_tier.md`` and ``vibration_tier.json``.
+
+    python benchmarks/vibration_tier.py --phase env --seeds 100-139
+    python benchmarks/vibration_tier.py --phase fem
+    python benchmarks/vibration_tier.py --phase budget --seeds 20000-20007
+    python benchmarks/vibration_tier.py --phase shares
+    python benchmarks/vibration_tier.py --phase table
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import gymnasium as gym  # noqa: E402
+
+import beam_env  # noqa: E402
+from agents import BestFixedPolicy, CEMOracle, FixedPolicy, StepwiseOptimizer  # noqa: E402
+from agents.oracle import VIBRATION_BUDGET  # noqa: E402
+
+OUT = ROOT / "benchmarks" / "results" / "vibration_tier"
+POLICIES = ("fixed", "best-fixed", "baseline", "oracle")
+COMPARISONS = (("oracle", "best-fixed"), ("oracle", "baseline"), ("baseline", "best-fixed"))
+
+
+def env_name(env_id: str) -> str:
+    return env_id.split("/")[-1]
+
+
+def parse_seeds(text: str) -> list[int]:
+    out: list[int] = []
+    for part in text.split(","):
+        a, _, b = part.partition("-")
+        out.extend(range(int(a), int(b) + 1) if b else [int(a)])
+    return out
+
+
+def make_policy(name: str, budget: dict | None = None):
+    if name == "fixed":
+        return FixedPolicy()
+    if name == "best-fixed":
+        return BestFixedPolicy()
+    if name == "baseline":
+        return StepwiseOptimizer()
+    return CEMOracle(**(VIBRATION_BUDGET if budget is None else budget))
+
+
+def run_recorded(env: gym.Env, policy, seed: int) -> dict:
+    """One episode with every step's command, achieved x0, tip and quasi-static tip (m)."""
+    t0 = time.perf_counter()  # the planners plan at the reset: timed with the episode
+    obs, info = env.reset(seed=seed)
+    policy.reset(env)
+    rec = {
+        "x0": [info["x0"]],
+        "command": [],
+        "tip": [info["tip_deflection"]],
+        "tip_static": [info["tip_static"]],
+    }
+    total = 0.0
+    while True:
+        action, _ = policy.predict(obs, deterministic=True)
+        obs, reward, terminated, truncated, info = env.step(action)
+        total += float(reward)
+        rec["command"].append(info["x0_command"])
+        rec["x0"].append(info["x0"])
+        rec["tip"].append(info["tip_deflection"])
+        rec["tip_static"].append(info["tip_static"])
+        if terminated or truncated:
+            break
+    rec["return"] = total
+    rec["wall_s"] = time.perf_counter() - t0
+    rec["tip_mass"] = info["tip_mass"]
+    return rec
+
+
+def _load(path: Path) -> dict:
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def _save(path: Path, data: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(data, indent=1))
+    tmp.replace(path)
+
+
+def env_records(name: str) -> dict:
+    """The env phase's records of a tier id: ``{name}_env.json`` and its parts (``--part``) merged."""
+    merged: dict = {}
+    for path in sorted(OUT.glob(f"{name}_env*.json")):
+        data = _load(path)
+        if not merged:
+            merged = {**data, "seeds": {}}
+        merged["seeds"].update(data["seeds"])
+    return merged
+
+
+def phase_env(env_id: str, seeds: list[int], command: str, part: str = "") -> None:
+    path = OUT / f"{env_name(env_id)}_env{part}.json"
+    data = _load(path) or {"command": command, "env": env_id, "budget": VIBRATION_BUDGET, "seeds": {}}
+    env = gym.make(env_id)
+    policies = {name: make_policy(name) for name in POLICIES}
+    for seed in seeds:
+        if str(seed) in data["seeds"]:
+            continue
+        row = {name: run_recorded(env, p, seed) for name, p in policies.items()}
+        data["seeds"][str(seed)] = row
+        _save(path, data)
+        r = {k: v["return"] for k, v in row.items()}
+        gain = (r["oracle"] - r["best-fixed"]) / abs(r["best-fixed"])
+        print(
+            f"{env_name(env_id)} seed {seed}: "
+            + ", ".join(f"{k} {v:.4g}" for k, v in r.items())
+            + f"; oracle vs best-fixed {100 * gain:+.1f} %",
+            flush=True,
+        )
+
+
+BUDGETS = {
+    "21x30": {"n_knots": 21, "population": 96, "iterations": 30},
+    "+81x60": {"n_knots": 21, "population": 96, "iterations": 30, "refinements": ((81, 60),)},
+    "tier (+301x150)": VIBRATION_BUDGET,
+    "tier x2": {"n_knots": 21, "population": 96, "iterations": 60, "refinements": ((81, 120), (301, 300))},
+}
+
+
+def phase_budget(env_id: str, seeds: list[int], command: str) -> None:
+    path = OUT / f"{env_name(env_id)}_budget.json"
+    data = _load(path) or {
+        "command": command,
+        "env": env_id,
+        "budgets": {k: {**v} for k, v in BUDGETS.items()},
+        "seeds": {},
+    }
+    env = gym.make(env_id)
+    for seed in seeds:
+        if str(seed) in data["seeds"]:
+            continue
+        bf = run_recorded(env, BestFixedPolicy(), seed)["return"]
+        row = {"best-fixed": bf}
+        for name, budget in BUDGETS.items():
+            oracle = CEMOracle(**budget)
+            t0 = time.perf_counter()
+            r = run_recorded(env, oracle, seed)["return"]
+            row[name] = {
+                "return": r,
+                "gain": (r - bf) / abs(bf),
+                "rollouts": oracle.rollouts,
+                "wall_s": time.perf_counter() - t0,
+            }
+        data["seeds"][str(seed)] = row
+        _save(path, data)
+        print(
+            f"{env_name(env_id)} seed {seed}: "
+            + ", ".join(f"{k} {100 * v['gain']:+.1f} %" for k, v in row.items() if isinstance(v, dict)),
+            flush=True,
+        )
+
+
+def phase_shares(command: str) -> None:
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import headroom  # registers the headroom study's candidate scenarios
+
+    cands = {name: dict(spec) for name, spec in headroom.CANDIDATES.items()}
+    seeds = list(range(100, 120))
+    for env_id in beam_env.VIBRATION_ENV_IDS:
+        for sc in ("fast-indexing", "fast-indexing-trapezoidal", "pick-and-release"):
+            cands[f"{env_name(env_id)}:{sc}"] = dict(env=env_id, scenario=sc, seeds=seeds)
+    path = OUT / "shares.json"
+    data = _load(path) or {"command": command, "candidates": {}}
+    for name, spec in cands.items():
+        if name in data["candidates"]:
+            continue
+        env = gym.make(spec["env"], scenario=spec["scenario"], objective="tip", **spec.get("kwargs", {}))
+        row = {}
+        for pol in ("fixed", "best-fixed"):
+            sums = np.zeros(2)
+            for seed in spec.get("seeds", seeds):
+                rec = run_recorded(env, make_policy(pol), seed)
+                tip, qs = np.asarray(rec["tip"][1:]), np.asarray(rec["tip_static"][1:])
+                sums += [((tip - qs) ** 2).sum(), (tip**2).sum()]
+            row[pol] = float(1.0 - sums[0] / sums[1])
+        data["candidates"][name] = {
+            "env": spec["env"],
+            "scenario": spec["scenario"],
+            "seeds": len(spec.get("seeds", seeds)),
+            "quasi_static_share": row,
+        }
+        _save(path, data)
+        print(
+            f"{name}: quasi-static share fixed {100 * row['fixed']:.2f} %, best-fixed "
+            f"{100 * row['best-fixed']:.2f} %",
+            flush=True,
+        )
+
+
+def phase_fem(env_id: str, command: str, fem_kwargs: dict) -> None:
+    from beam_env.physics.fem_replay import replay_on_fem
+
+    src = env_records(env_name(env_id))
+    path = OUT / f"{env_name(env_id)}_fem.json"
+    data = _load(path) or {"command": command, "env": env_id, "fem": fem_kwargs, "seeds": {}}
+    env = gym.make(env_id)
+    inner = env.unwrapped
+    cfg = inner.config
+    for seed, row in src["seeds"].items():
+        if seed in data["seeds"]:
+            continue
+        env.reset(seed=int(seed))
+        params, arm = inner.params, inner.episode.arm
+        times = np.arange(cfg.n_steps + 1) * cfg.dt
+        out = {}
+        for name, rec in row.items():
+            t0 = time.perf_counter()
+            rep = replay_on_fem(
+                params,
+                cfg.kind,
+                arm,
+                times,
+                np.asarray(rec["x0"]),
+                coriolis=cfg.options.coriolis or cfg.kind == "mass",
+                moving_mass=cfg.kind == "mass",
+                payload_events=[(t, inner._batch.payloads[g]) for t, g in inner.episode.payload_events],
+                **fem_kwargs,
+            )
+            vib = (rep.tip[1:] - rep.tip_static[1:]) / cfg.y_ref
+            out[name] = {
+                "return": -float((vib**2).sum()),
+                "wall_s": time.perf_counter() - t0,
+                "tip": rep.tip.tolist(),
+                "tip_static": rep.tip_static.tolist(),
+            }
+        data["seeds"][seed] = out
+        _save(path, data)
+        print(
+            f"{env_name(env_id)} seed {seed} FEM: "
+            + ", ".join(f"{k} {v['return']:.4g} (env {row[k]['return']:.4g})" for k, v in out.items()),
+            flush=True,
+        )
+
+
+# ---------------------------------------------------------------------- statistics
+def t_interval(values: np.ndarray) -> tuple[float, float, float]:
+    from scipy import stats
+
+    v = np.asarray(values, dtype=float)
+    m = float(v.mean())
+    if v.size < 2:
+        return m, m, m
+    half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
+    return m, m - half, m + half
+
+
+def median_interval(values: np.ndarray, n_boot: int = 10000, seed: int = 0) -> tuple[float, float, float]:
+    v = np.asarray(values, dtype=float)
+    rng = np.random.default_rng(seed)
+    boots = np.median(rng.choice(v, size=(n_boot, v.size), replace=True), axis=1)
+    return float(np.median(v)), float(np.quantile(boots, 0.025)), float(np.quantile(boots, 0.975))
+
+
+def gains(returns: dict[str, dict[str, float]], a: str, b: str) -> dict:
+    seeds = sorted(returns, key=int)
+    ra = np.array([returns[s][a] for s in seeds])
+    rb = np.array([returns[s][b] for s in seeds])
+    g = (ra - rb) / np.abs(rb)
+    mean, lo, hi = t_interval(g)
+    med, mlo, mhi = median_interval(g)
+    return {
+        "n": len(seeds),
+        "mean": mean,
+        "ci95": [lo, hi],
+        "median": med,
+        "median_ci95": [mlo, mhi],
+        "wins": int((ra > rb).sum()),
+        "per_seed": dict(zip(seeds, g.tolist(), strict=True)),
+    }
+
+
+def phase_table(env_ids: list[str], command: str) -> None:
+    summary: dict = {"command": command, "envs": {}}
+    lines = []
+    for env_id in env_ids:
+        name = env_name(env_id)
+        env_data = env_records(name)
+        if not env_data:
+            continue
+        fem_data = _load(OUT / f"{name}_fem.json")
+        env_r = {s: {p: row[p]["return"] for p in row} for s, row in env_data["seeds"].items()}
+        fem_r = {s: {p: row[p]["return"] for p in row} for s, row in fem_data.get("seeds", {}).items()}
+        both = sorted(set(env_r) & set(fem_r), key=int)
+        entry: dict = {"seeds": sorted(env_r, key=int), "mean_return": {}, "gains": {}}
+        for p in POLICIES:
+            entry["mean_return"][p] = {"env": float(np.mean([env_r[s][p] for s in env_r]))}
+            if both:
+                fe = np.mean([fem_r[s][p] for s in both])
+                en = np.mean([env_r[s][p] for s in both])
+                entry["mean_return"][p].update(
+                    {
+                        "fem": float(fe),
+                        "env_on_fem_seeds": float(en),
+                        "env_vs_fem": float((en - fe) / abs(fe)),
+                    }
+                )
+        # quasi-static share of the tip return, per policy: 1 - sum(y_vib^2) / sum(y_tip^2)
+        shares = {}
+        for p in POLICIES:
+            tip = np.concatenate([np.asarray(env_data["seeds"][s][p]["tip"][1:]) for s in env_r])
+            qs = np.concatenate([np.asarray(env_data["seeds"][s][p]["tip_static"][1:]) for s in env_r])
+            shares[p] = float(1.0 - ((tip - qs) ** 2).sum() / (tip**2).sum())
+        entry["quasi_static_share"] = shares
+        for a, b in COMPARISONS:
+            key = f"{a} vs {b}"
+            entry["gains"][key] = {"env": gains(env_r, a, b)}
+            if both:
+                entry["gains"][key]["fem"] = gains({s: fem_r[s] for s in both}, a, b)
+                sign_env = np.sign([env_r[s][a] - env_r[s][b] for s in both])
+                sign_fem = np.sign([fem_r[s][a] - fem_r[s][b] for s in both])
+                entry["gains"][key]["same_sign"] = int((sign_env == sign_fem).sum())
+        summary["envs"][env_id] = entry
+        lines += [
+            f"### {name}",
+            "",
+            f"Seeds {entry['seeds'][0]}-{entry['seeds'][-1]} ({len(env_r)}); "
+            f"FEM replays on {len(both)} of them.",
+            "",
+            "| policy | mean return (env) | mean return (FEM) | env vs FEM "
+            "| quasi-static share of the tip return |",
+            "|---|---|---|---|---|",
+        ]
+        for p in POLICIES:
+            m = entry["mean_return"][p]
+            fem_txt = f"{m['fem']:.4g}" if "fem" in m else "-"
+            dev = f"{100 * m['env_vs_fem']:+.1f} %" if "fem" in m else "-"
+            lines.append(f"| {p} | {m['env']:.4g} | {fem_txt} | {dev} | {100 * shares[p]:.1f} % |")
+        lines += [
+            "",
+            "| comparison | model | mean per-seed gain [95 %] | median [95 %] | wins | same sign env/FEM |",
+            "|---|---|---|---|---|---|",
+        ]
+        for key, g in entry["gains"].items():
+            for model in ("env", "fem"):
+                if model not in g:
+                    continue
+                x = g[model]
+                same = f"{g['same_sign']}/{len(both)}" if model == "fem" else ""
+                lines.append(
+                    f"| {key} | {model} | {100 * x['mean']:+.1f} % "
+                    f"[{100 * x['ci95'][0]:+.1f}, {100 * x['ci95'][1]:+.1f}]"
+                    f" | {100 * x['median']:+.1f} % [{100 * x['median_ci95'][0]:+.1f}, "
+                    f"{100 * x['median_ci95'][1]:+.1f}] | {x['wins']}/{x['n']} | {same} |"
+                )
+        lines.append("")
+    _save(ROOT / "benchmarks" / "results" / "vibration_tier.json", summary)
+    md = [
+        "# The vibration tier: headroom in the env and on the continuous FEM",
+        "",
+        f"Written by `{command}` from the raw files in `benchmarks/results/vibration_tier/`.",
+        "",
+        *lines,
+    ]
+    (ROOT / "benchmarks" / "results" / "vibration_tier_table.md").write_text("\n".join(md) + "\n")
+    print("\n".join(md))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--phase", choices=("env", "budget", "fem", "shares", "table"), required=True)
+    ap.add_argument("--env", action="append", help="tier id (repeatable; default both)")
+    ap.add_argument("--seeds", default="100-139")
+    ap.add_argument("--part", default="", help="env phase: write {EnvName}_env{PART}.json (parallel runs)")
+    ap.add_argument("--fem-dt", type=float, default=None)
+    ap.add_argument("--fem-elements", type=int, default=None)
+    args = ap.parse_args()
+    command = "python benchmarks/vibration_tier.py " + " ".join(sys.argv[1:])
+    env_ids = args.env or list(beam_env.VIBRATION_ENV_IDS)
+    if args.phase == "table":
+        phase_table(env_ids, command)
+        return
+    if args.phase == "shares":
+        phase_shares(command)
+        return
+    for env_id in env_ids:
+        if args.phase == "env":
+            phase_env(env_id, parse_seeds(args.seeds), command, args.part)
+        elif args.phase == "budget":
+            phase_budget(env_id, parse_seeds(args.seeds), command)
+        else:
+            kw = {}
+            if args.fem_dt is not None:
+                kw["dt"] = args.fem_dt
+            if args.fem_elements is not None:
+                kw["n_elements"] = args.fem_elements
+            phase_fem(env_id, command, kw)
+
+
+if __name__ == "__main__":
+    main()
