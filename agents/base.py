@@ -33,7 +33,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from beam_env.envs.base import BeamBatch, BeamEnv
+from beam_env.envs.base import BeamBatch, BeamConfig, BeamEnv
 
 __all__ = ["CONFIG_KEYWORDS", "Lookahead", "Policy", "beam_env_of", "clip_action", "clone_env"]
 
@@ -49,23 +49,7 @@ def beam_env_of(env: gym.Env | Any) -> BeamEnv:
     return inner
 
 
-CONFIG_KEYWORDS = (
-    "scenario",
-    "params",
-    "dt",
-    "n_substeps",
-    "x0_bounds",
-    "actuator_speed",
-    "actuator_accel",
-    "horizon",
-    "effort_weight",
-    "observe_modes",
-    "y_ref",
-    "n_modes",
-    "n_grid",
-    "options",
-    "objective",
-)
+CONFIG_KEYWORDS = BeamConfig.ENV_KEYWORDS
 """The keywords of a beam_env env that its ``config`` records (everything but the render mode)."""
 
 
@@ -77,7 +61,7 @@ def clone_env(env: gym.Env | Any, state: dict[str, Any] | None = None) -> BeamEn
     """
     inner = beam_env_of(env)
     cfg = inner.config
-    clone = type(inner)(**{k: getattr(cfg, k) for k in CONFIG_KEYWORDS})
+    clone = type(inner)(**cfg.keywords())
     clone.set_state(inner.get_state() if state is None else state)
     return clone
 

@@ -168,56 +168,88 @@ def _count(name: str, value: Any, minimum: int) -> int:
 
 @dataclass(frozen=True)
 class BeamConfig:
-    """Validated keywords of an environment (everything but the render mode)."""
+    """The settings of an environment: the one list of its keywords (everything but the render mode).
 
-    kind: str
-    scenario: Scenario
-    params: BeamParams
-    dt: float
-    n_substeps: int
-    x0_bounds: tuple[float, float]
-    actuator_speed: float
-    actuator_accel: float
-    horizon: float
-    n_steps: int
-    effort_weight: float
-    observe_modes: bool
-    y_ref: float
-    n_modes: int
-    n_grid: int
-    options: PhysicsOptions
+    The single env, the vector env and the planners' clones all take these fields as keywords
+    (``gym.make(env_id, **fields)``); the env classes' docstrings describe each one. Construction
+    validates every field (``ValueError`` naming it) and resolves the defaults (``None``: the
+    scenario's or the model's value), so a config holds what the engine uses and
+    ``BeamConfig(**asdict(config)) == config``.
+
+    Attributes (after construction):
+        kind: ``"support"`` (model 1) or ``"mass"`` (model 2); set by the env class.
+        scenario: the :class:`~beam_env.envs.scenarios.Scenario` (given by name or instance).
+        params: the beam (:class:`~beam_env.physics.BeamParams`; default the paper's, Eq 94).
+        dt: control step, s. n_substeps: substeps per step of the actuator path.
+        x0_bounds: (low, high) of the support or block, m (default: ``default_x0_bounds`` times l).
+        actuator_speed, actuator_accel: the actuator's limits, m/s and m/s^2 (default the scenario's).
+        horizon: episode length, s (default the scenario's; a whole number of steps).
+        effort_weight: weight of the actuator-effort penalty. observe_modes: append the modal state.
+        y_ref: reference deflection of the reward and the observation, m (default
+            :func:`~beam_env.envs.scenarios.reference_deflection` of the largest payload).
+        n_modes, n_grid: modes kept and x0 grid points of the mode table.
+        options: :class:`~beam_env.physics.PhysicsOptions` (default the scenario's, less the
+            block-only terms for the support model).
+        objective: what the reward scores, one of :data:`OBJECTIVES`.
+        default_x0_bounds: the env class's default bounds as fractions of l (used when
+            ``x0_bounds`` is None); set by the env class.
+    """
+
+    kind: str = "support"
+    scenario: str | Scenario = DEFAULT_SCENARIO
+    params: BeamParams | None = None
+    dt: float = 0.005
+    n_substeps: int = 1
+    x0_bounds: tuple[float, float] | None = None
+    actuator_speed: float | None = None
+    actuator_accel: float | None = None
+    horizon: float | None = None
+    effort_weight: float = 0.0
+    observe_modes: bool = False
+    y_ref: float | None = None
+    n_modes: int = 8
+    n_grid: int = 1001
+    options: PhysicsOptions | None = None
     objective: str = "tip"
+    default_x0_bounds: tuple[float, float] = (0.1, 0.95)
 
-    @classmethod
-    def make(
-        cls,
-        kind: str,
-        default_bounds: tuple[float, float],
-        scenario: str | Scenario = DEFAULT_SCENARIO,
-        params: BeamParams | None = None,
-        dt: float = 0.005,
-        n_substeps: int = 1,
-        x0_bounds: tuple[float, float] | None = None,
-        actuator_speed: float | None = None,
-        actuator_accel: float | None = None,
-        horizon: float | None = None,
-        effort_weight: float = 0.0,
-        observe_modes: bool = False,
-        y_ref: float | None = None,
-        n_modes: int = 8,
-        n_grid: int = 1001,
-        options: PhysicsOptions | None = None,
-        objective: str = "tip",
-    ) -> BeamConfig:
-        sc = get_scenario(scenario)
-        if params is None:
-            params = BeamParams.paper()
+    ENV_KEYWORDS: ClassVar[tuple[str, ...]] = (
+        "scenario",
+        "params",
+        "dt",
+        "n_substeps",
+        "x0_bounds",
+        "actuator_speed",
+        "actuator_accel",
+        "horizon",
+        "effort_weight",
+        "observe_modes",
+        "y_ref",
+        "n_modes",
+        "n_grid",
+        "options",
+        "objective",
+    )
+    """The fields a user sets (the env's keywords); ``kind`` and ``default_x0_bounds`` come from the class."""
+
+    def __post_init__(self) -> None:
+        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731 - frozen
+        kind = self.kind
+        if kind not in ("support", "mass"):
+            raise ValueError(f"kind must be 'support' or 'mass', got {kind!r}")
+        sc = get_scenario(self.scenario)
+        put("scenario", sc)
+        params = BeamParams.paper() if self.params is None else self.params
         if not isinstance(params, BeamParams):
             raise ValueError(f"params must be a BeamParams, got {type(params).__name__}")
-        dt = _number("dt", dt)
-        n_substeps = _count("n_substeps", n_substeps, 1)
+        put("params", params)
+        dt = _number("dt", self.dt)
+        put("dt", dt)
+        put("n_substeps", _count("n_substeps", self.n_substeps, 1))
         length = params.length
+        x0_bounds = self.x0_bounds
         if x0_bounds is None:
+            default_bounds = self.default_x0_bounds
             x0_bounds = (default_bounds[0] * length, default_bounds[1] * length)
         try:
             lo, hi = (float(v) for v in x0_bounds)
@@ -233,21 +265,26 @@ class BeamConfig:
                 f"x0_bounds must satisfy {lim_lo!r} < low < high < {lim_hi!r} (m) for kind={kind!r} "
                 f"({what}), got {x0_bounds!r}"
             )
-        speed = sc.actuator_speed if actuator_speed is None else _number("actuator_speed", actuator_speed)
-        accel = (
-            sc.actuator_accel
-            if actuator_accel is None
-            else _number("actuator_accel", actuator_accel, finite=False)
+        put("x0_bounds", (lo, hi))
+        speed = self.actuator_speed
+        put("actuator_speed", sc.actuator_speed if speed is None else _number("actuator_speed", speed))
+        accel = self.actuator_accel
+        put(
+            "actuator_accel",
+            sc.actuator_accel if accel is None else _number("actuator_accel", accel, finite=False),
         )
-        horizon = sc.horizon if horizon is None else _number("horizon", horizon)
+        horizon = sc.horizon if self.horizon is None else _number("horizon", self.horizon)
         n_steps = int(round(horizon / dt))
         if n_steps < 1 or abs(n_steps * dt - horizon) > 1e-9 * max(horizon, 1.0):
             raise ValueError(f"horizon={horizon!r} must be a whole number (>= 1) of steps dt={dt!r}")
-        effort_weight = _number("effort_weight", effort_weight, positive=False)
-        if not isinstance(observe_modes, (bool, np.bool_)):
-            raise ValueError(f"observe_modes must be a bool, got {observe_modes!r}")
-        n_modes = _count("n_modes", n_modes, 1)
-        n_grid = _count("n_grid", n_grid, 2)
+        put("horizon", horizon)
+        put("effort_weight", _number("effort_weight", self.effort_weight, positive=False))
+        if not isinstance(self.observe_modes, (bool, np.bool_)):
+            raise ValueError(f"observe_modes must be a bool, got {self.observe_modes!r}")
+        put("observe_modes", bool(self.observe_modes))
+        put("n_modes", _count("n_modes", self.n_modes, 1))
+        put("n_grid", _count("n_grid", self.n_grid, 2))
+        options = self.options
         if options is None:
             options = sc.options
             if kind == "support" and (options.coriolis or options.moving_mass):
@@ -257,30 +294,42 @@ class BeamConfig:
             raise ValueError(f"options must be a PhysicsOptions, got {options!r}")
         if kind == "support" and (options.coriolis or options.moving_mass):
             raise ValueError("options coriolis and moving_mass apply to the sliding-mass model only")
-        if not isinstance(objective, str) or objective not in OBJECTIVES:
-            raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
+        put("options", options)
+        if not isinstance(self.objective, str) or self.objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
+        y_ref = self.y_ref
         if y_ref is None:
             y_ref = reference_deflection(params, sc.reference_payload_mass(params))
-        y_ref = _number("y_ref", y_ref)
-        return cls(
-            kind,
-            sc,
-            params,
-            dt,
-            n_substeps,
-            (lo, hi),
-            speed,
-            accel,
-            horizon,
-            n_steps,
-            effort_weight,
-            bool(observe_modes),
-            y_ref,
-            int(n_modes),
-            int(n_grid),
-            options,
-            objective,
-        )
+        put("y_ref", _number("y_ref", y_ref))
+        put("default_x0_bounds", tuple(float(v) for v in self.default_x0_bounds))
+
+    @classmethod
+    def for_env(cls, env_class: type, **kwargs: Any) -> BeamConfig:
+        """The config of an env class (its kind and defaults) from the user's keywords.
+
+        ``scenario`` and ``objective`` given as None take the class's defaults; an unknown keyword
+        is a ValueError listing the valid ones.
+        """
+        unknown = sorted(set(kwargs) - set(cls.ENV_KEYWORDS))
+        if unknown:
+            raise ValueError(
+                f"unknown keyword(s) {unknown} for {env_class.__name__}; valid: {list(cls.ENV_KEYWORDS)} "
+                "and render_mode"
+            )
+        if kwargs.get("scenario") is None:
+            kwargs["scenario"] = env_class.default_scenario
+        if kwargs.get("objective") is None:
+            kwargs["objective"] = env_class.default_objective
+        return cls(kind=env_class.kind, default_x0_bounds=env_class.default_x0_bounds, **kwargs)
+
+    def keywords(self) -> dict[str, Any]:
+        """The env keywords that make this config again (``type(env)(**config.keywords())``)."""
+        return {name: getattr(self, name) for name in self.ENV_KEYWORDS}
+
+    @property
+    def n_steps(self) -> int:
+        """Control steps per episode, ``horizon / dt``."""
+        return int(round(self.horizon / self.dt))  # type: ignore[operator]
 
     @property
     def h(self) -> float:
@@ -1184,48 +1233,12 @@ class BeamEnv(ConfigProperties, gym.Env):
     default_scenario: ClassVar[str] = DEFAULT_SCENARIO
     default_objective: ClassVar[str] = "tip"
 
-    def __init__(
-        self,
-        scenario: str | Scenario | None = None,
-        params: BeamParams | None = None,
-        render_mode: str | None = None,
-        dt: float = 0.005,
-        n_substeps: int = 1,
-        x0_bounds: tuple[float, float] | None = None,
-        actuator_speed: float | None = None,
-        actuator_accel: float | None = None,
-        horizon: float | None = None,
-        effort_weight: float = 0.0,
-        observe_modes: bool = False,
-        y_ref: float | None = None,
-        n_modes: int = 8,
-        n_grid: int = 1001,
-        options: PhysicsOptions | None = None,
-        objective: str | None = None,
-    ) -> None:
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
             )
-        self.config = BeamConfig.make(
-            self.kind,
-            self.default_x0_bounds,
-            scenario=self.default_scenario if scenario is None else scenario,
-            params=params,
-            dt=dt,
-            n_substeps=n_substeps,
-            x0_bounds=x0_bounds,
-            actuator_speed=actuator_speed,
-            actuator_accel=actuator_accel,
-            horizon=horizon,
-            effort_weight=effort_weight,
-            observe_modes=observe_modes,
-            y_ref=y_ref,
-            n_modes=n_modes,
-            n_grid=n_grid,
-            options=options,
-            objective=self.default_objective if objective is None else objective,
-        )
+        self.config = BeamConfig.for_env(type(self), **kwargs)
         self.render_mode = render_mode
         self.metadata = dict(self.metadata, render_fps=max(1, int(round(1.0 / self.config.dt / 4))))
         self.action_space = self.config.action_space()

@@ -71,12 +71,7 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
             raise ValueError(
                 f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
             )
-        cls = self.single_env_class
-        if kwargs.get("scenario") is None:
-            kwargs["scenario"] = self.single_env_class.default_scenario
-        if kwargs.get("objective") is None:
-            kwargs["objective"] = self.single_env_class.default_objective
-        self.config = BeamConfig.make(cls.kind, cls.default_x0_bounds, **kwargs)
+        self.config = BeamConfig.for_env(self.single_env_class, **kwargs)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.metadata = dict(self.metadata, render_fps=max(1, int(round(1.0 / self.config.dt / 4))))

@@ -108,7 +108,8 @@ class PhysicsOptions:
     def __post_init__(self) -> None:
         if self.moving_mass_step not in ("exact", "perturbation"):
             raise ValueError(
-                f"PhysicsOptions.moving_mass_step must be 'exact' or 'perturbation', got {self.moving_mass_step!r}"
+                "PhysicsOptions.moving_mass_step must be 'exact' or 'perturbation', "
+                f"got {self.moving_mass_step!r}"
             )
 
 
