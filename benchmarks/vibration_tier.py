@@ -113,6 +113,14 @@ def _save(path: Path, data: dict) -> None:
     tmp.replace(path)
 
 
+BUDGETS = {
+    "21x30": {"n_knots": 21, "population": 96, "iterations": 30},
+    "+81x60": {"n_knots": 21, "population": 96, "iterations": 30, "refinements": ((81, 60),)},
+    "tier": VIBRATION_BUDGET,
+    "tier x2": {"n_knots": 21, "population": 96, "iterations": 60, "refinements": ((81, 120), (301, 300))},
+}
+
+
 def env_records(name: str) -> dict:
     """The env phase's records of a tier id: ``{name}_env.json`` and its parts (``--part``) merged."""
     merged: dict = {}
@@ -124,11 +132,11 @@ def env_records(name: str) -> dict:
     return merged
 
 
-def phase_env(env_id: str, seeds: list[int], command: str, part: str = "") -> None:
+def phase_env(env_id: str, seeds: list[int], command: str, part: str = "", budget: str = "tier") -> None:
     path = OUT / f"{env_name(env_id)}_env{part}.json"
-    data = _load(path) or {"command": command, "env": env_id, "budget": VIBRATION_BUDGET, "seeds": {}}
+    data = _load(path) or {"command": command, "env": env_id, "budget": BUDGETS[budget], "seeds": {}}
     env = gym.make(env_id)
-    policies = {name: make_policy(name) for name in POLICIES}
+    policies = {name: make_policy(name, BUDGETS[budget]) for name in POLICIES}
     for seed in seeds:
         if str(seed) in data["seeds"]:
             continue
@@ -143,14 +151,6 @@ def phase_env(env_id: str, seeds: list[int], command: str, part: str = "") -> No
             + f"; oracle vs best-fixed {100 * gain:+.1f} %",
             flush=True,
         )
-
-
-BUDGETS = {
-    "21x30": {"n_knots": 21, "population": 96, "iterations": 30},
-    "+81x60": {"n_knots": 21, "population": 96, "iterations": 30, "refinements": ((81, 60),)},
-    "tier (+301x150)": VIBRATION_BUDGET,
-    "tier x2": {"n_knots": 21, "population": 96, "iterations": 60, "refinements": ((81, 120), (301, 300))},
-}
 
 
 def phase_budget(env_id: str, seeds: list[int], command: str) -> None:
@@ -223,6 +223,30 @@ def phase_shares(command: str) -> None:
         )
 
 
+def actuator_path(cfg, rec: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(times, positions) of the path the env's speed-limited actuator took, at its substep boundaries.
+
+    The env's actuator moves at constant speed inside each substep (``BeamBatch._actuator_path``):
+    from the recorded start of each step and its command the substep boundaries follow exactly.
+    """
+    if math.isfinite(cfg.actuator_accel):
+        raise ValueError("the replay reconstructs the speed-limited actuator only (actuator_accel = inf)")
+    ns, h = cfg.n_substeps, cfg.h
+    reach = cfg.actuator_speed * h
+    xs = [rec["x0"][0]]
+    for k, cmd in enumerate(rec["command"]):
+        x = rec["x0"][k]
+        for _ in range(ns):
+            e = cmd - x
+            x = cmd if abs(e) <= reach else x + min(max(e, -reach), reach)
+            xs.append(x)
+        if abs(x - rec["x0"][k + 1]) > 1e-12:
+            raise ValueError(
+                f"step {k}: the reconstructed actuator path ends at {x}, the env at {rec['x0'][k + 1]}"
+            )
+    return np.arange(len(xs)) * h, np.array(xs)
+
+
 def phase_fem(env_id: str, command: str, fem_kwargs: dict) -> None:
     from beam_env.physics.fem_replay import replay_on_fem
 
@@ -237,16 +261,17 @@ def phase_fem(env_id: str, command: str, fem_kwargs: dict) -> None:
             continue
         env.reset(seed=int(seed))
         params, arm = inner.params, inner.episode.arm
-        times = np.arange(cfg.n_steps + 1) * cfg.dt
         out = {}
         for name, rec in row.items():
             t0 = time.perf_counter()
+            times, knots = actuator_path(cfg, rec)
             rep = replay_on_fem(
                 params,
                 cfg.kind,
                 arm,
                 times,
-                np.asarray(rec["x0"]),
+                knots,
+                t_out=np.arange(cfg.n_steps + 1) * cfg.dt,
                 coriolis=cfg.options.coriolis or cfg.kind == "mass",
                 moving_mass=cfg.kind == "mass",
                 payload_events=[(t, inner._batch.payloads[g]) for t, g in inner.episode.payload_events],
@@ -396,6 +421,12 @@ def main() -> None:
     ap.add_argument("--phase", choices=("env", "budget", "fem", "shares", "table"), required=True)
     ap.add_argument("--env", action="append", help="tier id (repeatable; default both)")
     ap.add_argument("--seeds", default="100-139")
+    ap.add_argument(
+        "--budget",
+        default="tier",
+        choices=("21x30", "+81x60", "tier", "tier x2"),
+        help="env phase: the oracle's budget (default the tier's, VIBRATION_BUDGET)",
+    )
     ap.add_argument("--part", default="", help="env phase: write {EnvName}_env{PART}.json (parallel runs)")
     ap.add_argument("--fem-dt", type=float, default=None)
     ap.add_argument("--fem-elements", type=int, default=None)
@@ -410,7 +441,7 @@ def main() -> None:
         return
     for env_id in env_ids:
         if args.phase == "env":
-            phase_env(env_id, parse_seeds(args.seeds), command, args.part)
+            phase_env(env_id, parse_seeds(args.seeds), command, args.part, args.budget)
         elif args.phase == "budget":
             phase_budget(env_id, parse_seeds(args.seeds), command)
         else:

@@ -320,6 +320,8 @@ class BeamConfig:
             kwargs["scenario"] = env_class.default_scenario
         if kwargs.get("objective") is None:
             kwargs["objective"] = env_class.default_objective
+        for name, value in getattr(env_class, "default_settings", {}).items():
+            kwargs.setdefault(name, value)
         return cls(kind=env_class.kind, default_x0_bounds=env_class.default_x0_bounds, **kwargs)
 
     def keywords(self) -> dict[str, Any]:
@@ -1232,6 +1234,8 @@ class BeamEnv(ConfigProperties, gym.Env):
     default_x0_bounds: ClassVar[tuple[float, float]] = (0.1, 0.95)
     default_scenario: ClassVar[str] = DEFAULT_SCENARIO
     default_objective: ClassVar[str] = "tip"
+    default_settings: ClassVar[dict[str, Any]] = {}
+    """Other keywords whose default the class sets (a tier id's solver settings)."""
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Any, ClassVar
 
 from .base import BeamEnv
 
@@ -167,7 +167,7 @@ class MovableSupportBeamEnv(BeamEnv):
 class MovableSupportVibrationEnv(MovableSupportBeamEnv):
     """The vibration tier of model 1: :class:`MovableSupportBeamEnv` scored on the vibration alone.
 
-    Everything is as in :class:`MovableSupportBeamEnv` (spaces, physics, keywords) except three
+    Everything is as in :class:`MovableSupportBeamEnv` (spaces, physics, keywords) except four
     defaults:
 
     * ``objective="vibration"``: ``reward = -(y_vib / y_ref)**2 - effort_weight * (...)`` with
@@ -179,8 +179,15 @@ class MovableSupportVibrationEnv(MovableSupportBeamEnv):
       0.15-0.3 s, quintic; up to 8.9 g at the tip), payloads 0-1 kg, from static equilibrium
       (:data:`beam_env.envs.scenarios.VIBRATION_SCENARIO`; its block-only Coriolis load is dropped).
     * ``x0_bounds = (0.10 l, 0.50 l)``: a support that rides on the inner half of the arm. On the
-      -v0 env's track to 0.95 l a support parked near the tip all but pins it, and every policy's
-      vibration is ~0 (``benchmarks/results/vibration_tier.md`` measures it): nothing to control.
+      -v0 env's track to 0.95 l a support parked near the tip all but pins it, and the best
+      constant leaves almost no vibration: nothing to control.
+    * ``n_substeps=8``: the support moves in 8 substeps of 0.625 ms per step. On this objective
+      the quasistatic procedure's error for a moving pin (the paper's, Eqs 90-93: the state is
+      projected onto the modes of the new position, which drops the constraint's velocity term
+      ``y_t(x0) = -x0_dot y_x(x0)``) dominates with one substep: policies that move the support fast
+      score 2-10 times less vibration in the env than on the continuous FEM. With 8 substeps the
+      env is within a few % of the FEM on the trajectories checked
+      (``benchmarks/results/vibration_tier.md``), at 1/6 of the speed.
 
     ## Version history
 
@@ -190,3 +197,4 @@ class MovableSupportVibrationEnv(MovableSupportBeamEnv):
     default_x0_bounds: ClassVar[tuple[float, float]] = (0.1, 0.5)
     default_scenario: ClassVar[str] = "fast-indexing"
     default_objective: ClassVar[str] = "vibration"
+    default_settings: ClassVar[dict[str, Any]] = {"n_substeps": 8}

@@ -54,6 +54,9 @@ def test_tier_ids_registered_with_their_defaults(kind):
     assert (cfg.options.coriolis, cfg.options.moving_mass) == (mass, mass)
     if mass:  # on the fast path
         assert cfg.options.moving_mass_step == "perturbation"
+    # the moving pin needs substeps on this objective (the FEM check of the tier's study)
+    assert cfg.n_substeps == (1 if mass else 8)
+    assert gym.make(env_id, n_substeps=2).unwrapped.config.n_substeps == 2
     vec = gym.make_vec(env_id, num_envs=2)
     assert isinstance(vec.unwrapped, vec_cls)
     assert vec.unwrapped.config == cfg
