@@ -389,6 +389,12 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
+        "--dummy-vec-env",
+        action="store_true",
+        help="train on DummyVecEnv over single envs even when the env has a native vector env "
+        "(the same numbers, slower)",
+    )
+    p.add_argument(
         "--ship",
         action="store_true",
         help="when done, copy the best model and its statistics to agents/pretrained/{algo}-{EnvName}.* "
@@ -559,15 +565,36 @@ def _training_seeds_wrapper():
     return TrainingSeeds
 
 
-def make_train_env(cfg: dict[str, Any], run_dir: Path, append_monitor: bool) -> Any:
-    """DummyVecEnv of Monitor-wrapped training envs (SubprocVecEnv was 2x slower on 2 cores)."""
+def make_train_env(
+    cfg: dict[str, Any], run_dir: Path, append_monitor: bool, dummy_vec_env: bool = False
+) -> Any:
+    """The training VecEnv: the env's native vector env when it has one (all envs stepped as arrays
+    in one call, :class:`agents.native_vec_env.NativeVecEnv`), else (or with ``dummy_vec_env``,
+    ``--dummy-vec-env``) DummyVecEnv of Monitor-wrapped envs (SubprocVecEnv was 2x slower on 2 cores).
+
+    Both give the same numbers (observations, rewards, episodes, Monitor CSVs, the training seeds and
+    their generator states for --resume), so a run is the same run on either path.
+    """
     import gymnasium as gym
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv
 
+    from agents.native_vec_env import NativeVecEnv, has_native_vector_env
+
     wrapper = _training_seeds_wrapper()
     env_kwargs = dict(cfg["hyperparams"].get("env_kwargs") or {})
     (run_dir / "monitor").mkdir(parents=True, exist_ok=True)
+    if not dummy_vec_env and has_native_vector_env(cfg["env_id"]):
+        return NativeVecEnv(
+            cfg["env_id"],
+            n_envs=cfg["n_envs"],
+            seed=train_seed(cfg["seed"], 0),  # env i: train_seed(seed, i), as TrainingSeeds seeds them
+            env_kwargs=env_kwargs,
+            repeat=decision_repeat(cfg["hyperparams"]),
+            monitor_dir=run_dir / "monitor",
+            monitor_append=append_monitor,
+            fixed_seeds=True,  # SB3's model seed does not override the training seeds
+        )
 
     def factory(rank: int) -> Callable[[], gym.Env]:
         def make() -> gym.Env:
@@ -856,7 +883,9 @@ def truncate_monitors(run_dir: Path, rows: list[int]) -> None:
 
 
 # ---------------------------------------------------------------------- the model
-def build_model(cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None) -> tuple[Any, Any]:
+def build_model(
+    cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None, dummy_vec_env: bool = False
+) -> tuple[Any, Any]:
     """(model, training VecEnv): a new model, or the run's latest checkpoint when ``state`` has one."""
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.vec_env import VecNormalize
@@ -866,7 +895,7 @@ def build_model(cfg: dict[str, Any], run_dir: Path, state: dict[str, Any] | None
     resuming = state is not None and state.get("checkpoint")
     if resuming and isinstance(state["checkpoint"].get("monitor_rows"), list):
         truncate_monitors(run_dir, state["checkpoint"]["monitor_rows"])
-    venv = make_train_env(cfg, run_dir, append_monitor=bool(resuming))
+    venv = make_train_env(cfg, run_dir, append_monitor=bool(resuming), dummy_vec_env=dummy_vec_env)
     nkw = normalize_kwargs(hp)
     if not resuming:
         if nkw is not None:
@@ -1119,7 +1148,7 @@ def train(args: argparse.Namespace) -> int:
         run_dir / "hyperparams.yml", yaml.safe_dump({cfg["env_id"]: cfg["hyperparams"]}, sort_keys=False)
     )
 
-    model, venv = build_model(cfg, run_dir, state if resuming else None)
+    model, venv = build_model(cfg, run_dir, state if resuming else None, dummy_vec_env=args.dummy_vec_env)
     repeat = decision_repeat(cfg["hyperparams"])
     setattr(model, REPEAT_ATTRIBUTE, repeat)  # saved in every zip of the run (agents.sb3_policy reads it)
     setattr(model, ENV_ATTRIBUTE, cfg["env_id"])  # so is the env it is made for

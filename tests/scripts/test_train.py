@@ -139,6 +139,41 @@ def test_ppo_run_decides_as_configured_on_the_plain_env(ppo_run: Path) -> None:
         np.testing.assert_allclose(h["results"][-1], replayed, rtol=1e-5)  # Monitor rounds to 6 digits
 
 
+def test_native_vec_env_run_equals_the_dummy_vec_env_run(ppo_run: Path, tmp_path: Path) -> None:
+    """ppo_run trained on the native vector env (the env has one); --dummy-vec-env trains on
+    DummyVecEnv over single envs: the same episodes (Monitor CSVs), evaluations and final weights."""
+    import csv
+
+    import torch
+
+    from agents.sb3_policy import load_model
+
+    out = tmp_path / "dummy"
+    rc = run_train(
+        "--algo", "ppo", "--config", small_config(tmp_path, "ppo"), "--timesteps", 384, "--out", out,
+        "--eval-freq", 128, "--eval-episodes", 2, "--save-freq", 128, "--compare-episodes", 0,
+        "--dummy-vec-env",
+    )  # fmt: skip
+    assert rc == 0
+
+    def episodes(run: Path, rank: int) -> list[tuple[str, str]]:
+        with open(run / "monitor" / f"{rank}.monitor.csv") as handle:
+            next(handle)
+            return [(row["r"], row["l"]) for row in csv.DictReader(handle)]
+
+    for rank in (0, 1):
+        assert episodes(ppo_run, rank) == episodes(out, rank) and episodes(out, rank)
+    with np.load(ppo_run / "eval" / "evaluations.npz") as a, np.load(out / "eval" / "evaluations.npz") as b:
+        np.testing.assert_array_equal(a["results"], b["results"])
+    native, dummy = load_model(ppo_run / "model.zip"), load_model(out / "model.zip")
+    for (k, x), (_, y) in zip(
+        native.policy.state_dict().items(), dummy.policy.state_dict().items(), strict=True
+    ):
+        assert torch.equal(x, y), k
+    states = [json.loads((run / "state.json").read_text())["checkpoint"]["env_rng"] for run in (ppo_run, out)]
+    assert states[0] == states[1]
+
+
 def test_sac_smoke(tmp_path: Path) -> None:
     out = tmp_path / "run"
     rc = run_train(
