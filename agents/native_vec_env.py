@@ -312,5 +312,7 @@ class NativeVecEnv(VecEnv):
         keys = self._info_keys
         if keys is None:
             keys = self._info_keys = tuple(k for k in infos if not k.startswith("_"))
-        table = np.column_stack([np.asarray(infos[k], dtype=np.float64) for k in keys]).tolist()
-        return [dict(zip(keys, row, strict=True)) for row in table]
+        table = np.empty((len(keys), self.num_envs))
+        for j, key in enumerate(keys):
+            table[j] = infos[key]
+        return [dict(zip(keys, row, strict=True)) for row in table.T.tolist()]

@@ -8,9 +8,18 @@ configs/ppo.yml and configs/sac.yml for each env:
 
 1. the single env alone (random actions), steps/s;
 2. PPO: ``learn`` over whole rollouts (n_steps x n_envs steps each) after one warm-up rollout, with
-   DummyVecEnv (what train.py uses) and SubprocVecEnv (for the record: why not);
-3. SAC: ``learn`` after its warm-up (learning_starts), i.e. with a gradient step every train_freq;
-4. the wall time of the shipped agents' training, read from their provenance files
+   DummyVecEnv over single envs (train.py's ``--dummy-vec-env`` path: ``ppo``), the native vector
+   env (:class:`agents.native_vec_env.NativeVecEnv`, what train.py trains on: ``ppo_native``) and
+   SubprocVecEnv (for the record: why not);
+3. SAC: ``learn`` after its warm-up (learning_starts), i.e. with a gradient step every train_freq
+   (``sac``: DummyVecEnv, ``sac_native``);
+4. both VecEnvs side by side with 16 and 64 envs, PPO and SAC (``vec_env_comparison``): PPO with
+   n_steps scaled so that a rollout keeps the config's size (n_steps x n_envs of the config), SAC
+   with the config's train_freq and gradient_steps (so one gradient step per n_envs transitions).
+   ``rollout_*`` counts only the time SB3 spends collecting experience (from each rollout's start
+   to its end, policy and VecNormalize included, updates excluded); ``learn_*`` the whole ``learn``;
+   the two paths are measured one after the other for each setting, so they share the machine's load;
+5. the wall time of the shipped agents' training, read from their provenance files
    (agents/pretrained/{algo}-{EnvName}.json, written when they were trained).
 
 A config whose ``env_wrapper`` is ActionRepeat makes each agent step ``repeat`` env steps (the
@@ -67,20 +76,54 @@ def env_speed(env_id: str, seconds: float) -> float:
     return n / (time.perf_counter() - t0)
 
 
-def make_model(algo: str, env_id: str, vec: str = "dummy"):
+VEC_ENVS = ("dummy", "native")
+COMPARISON_N_ENVS = (16, 64)
+
+
+def configured_env_ids() -> list[str]:
+    """The env ids that configs/ppo.yml and configs/sac.yml both have (the trained envs)."""
+    import yaml
+
+    keys = [set(yaml.safe_load((ROOT / "configs" / f"{a}.yml").read_text())) for a in ("ppo", "sac")]
+    return [e for e in beam_env.ENV_IDS if all(e in k for k in keys)]
+
+
+def scaled_hyperparams(algo: str, env_id: str, n_envs: int | None) -> dict:
+    """The config of ``algo`` for ``env_id``; with ``n_envs``, that many envs (PPO: n_steps scaled so
+    that a rollout keeps the config's n_steps x n_envs steps)."""
+    hp = train.read_hyperparams(ROOT / "configs" / f"{algo}.yml", env_id)
+    if n_envs is not None:
+        if algo == "ppo":
+            hp["n_steps"] = max(1, int(hp["n_steps"]) * int(hp.get("n_envs", 1)) // n_envs)
+        hp["n_envs"] = n_envs
+    return hp
+
+
+def make_model(algo: str, env_id: str, vec: str = "dummy", n_envs: int | None = None):
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv, VecNormalize
 
-    hp = train.read_hyperparams(ROOT / "configs" / f"{algo}.yml", env_id)
-    venv = make_vec_env(
-        env_id,
-        n_envs=int(hp.get("n_envs", 1)),
-        seed=0,
-        env_kwargs=hp.get("env_kwargs") or {},
-        vec_env_cls=SubprocVecEnv if vec == "subproc" else None,
-        wrapper_class=lambda env: train.wrap_decisions(env, hp),
-    )
+    from agents.native_vec_env import NativeVecEnv
+
+    hp = scaled_hyperparams(algo, env_id, n_envs)
+    if vec == "native":
+        venv = NativeVecEnv(
+            env_id,
+            n_envs=int(hp.get("n_envs", 1)),
+            seed=0,
+            env_kwargs=hp.get("env_kwargs") or {},
+            repeat=train.decision_repeat(hp),
+        )
+    else:
+        venv = make_vec_env(
+            env_id,
+            n_envs=int(hp.get("n_envs", 1)),
+            seed=0,
+            env_kwargs=hp.get("env_kwargs") or {},
+            vec_env_cls=SubprocVecEnv if vec == "subproc" else None,
+            wrapper_class=lambda env: train.wrap_decisions(env, hp),
+        )
     nkw = train.normalize_kwargs(hp)
     if nkw is not None:
         venv = VecNormalize(venv, **nkw)
@@ -90,12 +133,46 @@ def make_model(algo: str, env_id: str, vec: str = "dummy"):
     ), hp
 
 
-def ppo_speed(env_id: str, rollouts: int, vec: str = "dummy") -> dict:
-    model, hp = make_model("ppo", env_id, vec)
+def _rollout_timer():
+    """A callback that adds up the time SB3 spends collecting experience and the steps collected."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class RolloutTimer(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.seconds = 0.0
+            self.steps = 0
+
+        def _on_rollout_start(self) -> None:
+            self._t0, self._n0 = time.perf_counter(), self.model.num_timesteps
+
+        def _on_rollout_end(self) -> None:
+            self.seconds += time.perf_counter() - self._t0
+            self.steps += self.model.num_timesteps - self._n0
+
+        def _on_step(self) -> bool:
+            return True
+
+    return RolloutTimer()
+
+
+def _rates(steps: int, wall: float, timer, repeat: int) -> dict:
+    return {
+        "rollout_s": timer.seconds,
+        "rollout_steps_per_s": timer.steps / timer.seconds if timer.seconds else None,
+        "rollout_env_steps_per_s": timer.steps * repeat / timer.seconds if timer.seconds else None,
+        "learn_steps_per_s": steps / wall,
+        "learn_env_steps_per_s": steps * repeat / wall,
+    }
+
+
+def ppo_speed(env_id: str, rollouts: int, vec: str = "dummy", n_envs: int | None = None) -> dict:
+    model, hp = make_model("ppo", env_id, vec, n_envs)
     per_rollout = int(hp["n_steps"]) * int(hp.get("n_envs", 1))
     model.learn(per_rollout)  # warm-up: first rollout and update
+    timer = _rollout_timer()
     t0 = time.perf_counter()
-    model.learn(rollouts * per_rollout, reset_num_timesteps=False)
+    model.learn(rollouts * per_rollout, reset_num_timesteps=False, callback=timer)
     wall = time.perf_counter() - t0
     model.get_env().close()
     repeat = train.decision_repeat(hp)
@@ -107,15 +184,18 @@ def ppo_speed(env_id: str, rollouts: int, vec: str = "dummy") -> dict:
         "env_steps_per_s": rollouts * per_rollout * repeat / wall,
         "n_envs": int(hp.get("n_envs", 1)),
         "vec_env": vec,
+        "n_steps": int(hp["n_steps"]),
+        **_rates(rollouts * per_rollout, wall, timer, repeat),
     }
 
 
-def sac_speed(env_id: str, steps: int) -> dict:
-    model, hp = make_model("sac", env_id)
+def sac_speed(env_id: str, steps: int, vec: str = "dummy", n_envs: int | None = None) -> dict:
+    model, hp = make_model("sac", env_id, vec, n_envs)
     n_envs = int(hp.get("n_envs", 1))
     model.learn(int(hp.get("learning_starts", 100)) + 10 * n_envs)  # warm-up: random steps, first updates
+    timer = _rollout_timer()
     t0 = time.perf_counter()
-    model.learn(steps, reset_num_timesteps=False)
+    model.learn(steps, reset_num_timesteps=False, callback=timer)
     wall = time.perf_counter() - t0
     done = int(model.num_timesteps)
     model.get_env().close()
@@ -130,7 +210,42 @@ def sac_speed(env_id: str, steps: int) -> dict:
         "n_envs": n_envs,
         "gradient_steps_per_s": steps / n_envs * gradient_steps / wall,
         "num_timesteps": done,
+        "vec_env": vec,
+        **_rates(steps, wall, timer, repeat),
     }
+
+
+def load_average() -> list[float] | None:
+    return list(os.getloadavg()) if hasattr(os, "getloadavg") else None
+
+
+def vec_env_comparison(env_id: str, rollouts: int, sac_vector_steps: int) -> dict:
+    """PPO and SAC with 16 and 64 envs on DummyVecEnv and on the native vector env, side by side."""
+    out: dict = {}
+    for algo in ("ppo", "sac"):
+        for n_envs in COMPARISON_N_ENVS:
+            entry: dict = {"load_average_at_start": load_average()}
+            for vec in VEC_ENVS:
+                if algo == "ppo":
+                    entry[vec] = ppo_speed(env_id, rollouts, vec, n_envs)
+                else:
+                    entry[vec] = sac_speed(env_id, sac_vector_steps * n_envs, vec, n_envs)
+            d, n = entry["dummy"], entry["native"]
+            entry["native_over_dummy"] = {
+                "rollout": n["rollout_steps_per_s"] / d["rollout_steps_per_s"],
+                "learn": n["learn_steps_per_s"] / d["learn_steps_per_s"],
+            }
+            entry["load_average_at_end"] = load_average()
+            out[f"{algo}/{n_envs}"] = entry
+            print(
+                f"  {algo.upper()} {n_envs:>2} envs: rollout {d['rollout_env_steps_per_s']:>9,.0f} -> "
+                f"{n['rollout_env_steps_per_s']:>9,.0f} env steps/s "
+                f"(x{entry['native_over_dummy']['rollout']:.2f}), learn "
+                f"{d['learn_env_steps_per_s']:>9,.0f} -> {n['learn_env_steps_per_s']:>9,.0f} "
+                f"(x{entry['native_over_dummy']['learn']:.2f})",
+                flush=True,
+            )
+    return out
 
 
 def shipped_training() -> dict:
@@ -165,6 +280,7 @@ def main() -> int:
     args = parser.parse_args()
     torch.set_num_threads(1)
     rollouts, sac_steps, env_seconds = (1, 200, 0.5) if args.quick else (4, 2000, 5.0)
+    cmp_rollouts, cmp_sac_vector_steps = (1, 20) if args.quick else (3, 150)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     results: dict = {
         "command": "python benchmarks/train_speed.py" + (" --quick" if args.quick else ""),
@@ -178,22 +294,30 @@ def main() -> int:
         },
         "envs": {},
     }
-    for env_id in beam_env.ENV_IDS:
+    for env_id in configured_env_ids():
         r = {"env_alone_steps_per_s": env_speed(env_id, env_seconds)}
         r["ppo"] = ppo_speed(env_id, rollouts)
+        r["ppo_native"] = ppo_speed(env_id, rollouts, "native")
         r["sac"] = sac_speed(env_id, sac_steps)
+        r["sac_native"] = sac_speed(env_id, sac_steps, "native")
         results["envs"][env_id] = r
         ppo, sac = r["ppo"], r["sac"]
         print(
             f"{env_id}: env {r['env_alone_steps_per_s']:,.0f} steps/s, PPO {ppo['env_steps_per_s']:,.0f} env "
-            f"steps/s (repeat {ppo['action_repeat']}), SAC {sac['env_steps_per_s']:,.0f} env steps/s "
-            f"(repeat {sac['action_repeat']})",
+            f"steps/s (repeat {ppo['action_repeat']}; native {r['ppo_native']['env_steps_per_s']:,.0f}), "
+            f"SAC {sac['env_steps_per_s']:,.0f} env steps/s (repeat {sac['action_repeat']}; native "
+            f"{r['sac_native']['env_steps_per_s']:,.0f})",
             flush=True,
         )
     # why DummyVecEnv: the same PPO run with SubprocVecEnv (on the default env)
     results["ppo_subproc_vec_env"] = ppo_speed(train.DEFAULT_ENV, rollouts, vec="subproc")
     subproc = results["ppo_subproc_vec_env"]["env_steps_per_s"]
     print(f"PPO with SubprocVecEnv on {train.DEFAULT_ENV}: {subproc:,.0f} env steps/s")
+    results["vec_env_comparison"] = {}
+    for env_id in configured_env_ids():
+        print(f"{env_id}: DummyVecEnv -> native vector env", flush=True)
+        results["vec_env_comparison"][env_id] = vec_env_comparison(env_id, cmp_rollouts, cmp_sac_vector_steps)
+    results["machine"]["load_average_at_end"] = load_average()
     results["shipped_training"] = shipped_training()
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=1) + "\n")

@@ -16,10 +16,12 @@ observation of the new episode with reward 0 and both flags False. ``reset(optio
 Infos follow the vector convention: a dict of (N,) arrays, each key ``k`` with a boolean mask
 ``"_k"`` (always all True here: every beam reports every key every step).
 
-Stable-Baselines3 uses its own VecEnv API, not Gymnasium's vector envs: vectorize the single env
-with ``stable_baselines3.common.env_util.make_vec_env("beam_env/SlidingMassBeam-v0", n_envs=8)``
-(``DummyVecEnv``; ``vec_env_cls=SubprocVecEnv`` for processes). The native vector env is for code
-that speaks Gymnasium's vector API (CleanRL-style loops, batched evaluation, planners).
+Stable-Baselines3 uses its own VecEnv API, not Gymnasium's vector envs: ``agents.native_vec_env.
+NativeVecEnv("beam_env/SlidingMassBeam-v0", n_envs=16, seed=0)`` is an SB3 VecEnv over this env
+(SB3's immediate autoreset, Monitor's statistics, ActionRepeat's decisions; the same numbers as
+``make_vec_env``'s DummyVecEnv over single envs, in one call; train.py trains on it). The native
+vector env itself is for code that speaks Gymnasium's vector API (CleanRL-style loops, batched
+evaluation, planners).
 """
 
 from __future__ import annotations
