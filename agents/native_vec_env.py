@@ -39,15 +39,21 @@ wall time), across autoresets (tests/agents/test_native_vec_env.py checks it ste
 Per-env methods (:meth:`env_method`): ``rng_state()`` (a copy of the env's generator state, the
 ``bit_generator.state`` dict of a single env's ``np_random``) and ``set_rng_state(state)`` (set it; the
 env's next reset continues it instead of taking a pending seed). :meth:`get_attr` gives the single
-env's spaces (``observation_space``, ``action_space``), ``np_random`` (each env's generator),
-``render_mode``, ``repeat`` and any attribute of the native vector env shared by all beams (``dt``,
-``config``, ``x0_bounds``, ``spec``, ...); :meth:`set_attr` sets a shared attribute (every index).
-No rendering (``render`` and ``get_images`` give None).
+env's spaces (``observation_space``, ``action_space``) and ``spec``, ``np_random`` (each env's
+generator), ``render_mode``, ``repeat`` and any attribute of the native vector env shared by all
+beams (``dt``, ``config``, ``x0_bounds``, ...); :meth:`set_attr` sets a shared attribute (every
+index at once). No rendering (``render`` and ``get_images`` give None).
+
+The adapter steps the native env's :class:`~beam_env.envs.base.BeamBatch` itself (``_batch``: one
+engine for the single and the vector envs) and reads and sets its per-beam generators (``_rngs``),
+resetting through the native env's ``reset(options={"reset_mask": ...})``: private parts of the same
+project, pinned by the equality tests.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 import os
 import time
 from collections.abc import Sequence
@@ -111,6 +117,7 @@ class NativeVecEnv(VecEnv):
         n = int(n_envs)
         self.repeat = ActionRepeat.check_repeat(repeat)
         self.env_id = env_id
+        self._env_kwargs = dict(env_kwargs or {})
         native = gym.make_vec(
             env_id, num_envs=n, vectorization_mode="vector_entry_point", **(env_kwargs or {})
         )
@@ -243,6 +250,9 @@ class NativeVecEnv(VecEnv):
             value = None
         elif attr_name == "repeat":
             value = self.repeat
+        elif attr_name == "spec":  # the single env's, as gym.make(env_id, **env_kwargs) records it
+            spec = gym.spec(self.env_id)
+            value = dataclasses.replace(spec, kwargs={**spec.kwargs, **self._env_kwargs})
         elif attr_name.startswith("_") or attr_name in (
             "num_envs",
             "single_observation_space",

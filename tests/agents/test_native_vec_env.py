@@ -149,6 +149,7 @@ def test_seeds_as_sb3_seeds_them() -> None:
     assert fixed.get_attr("np_random", indices=1)[0].bit_generator.state == states[1]
     assert fixed.get_attr("observation_space") == [single.observation_space] * 2
     assert fixed.get_attr("dt") == [single.unwrapped.dt] * 2
+    assert fixed.get_attr("spec", indices=[0]) == [single.spec]
     assert fixed.env_is_wrapped(Monitor) == [True, True] and fixed.env_is_wrapped(ActionRepeat) == [False] * 2
     assert NativeVecEnv(MASS, n_envs=1, env_kwargs=KWARGS, repeat=10).env_is_wrapped(ActionRepeat) == [True]
     with pytest.raises(AttributeError, match="no per-env method"):
