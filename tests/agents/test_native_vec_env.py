@@ -22,10 +22,12 @@ MASS = "beam_env/SlidingMassBeam-v0"
 KWARGS = {"horizon": 0.1}  # 20 steps per episode
 
 
-def dummy_vec_env(env_id: str, n: int, seed: int, repeat: int, monitor_dir=None) -> DummyVecEnv:
+def dummy_vec_env(
+    env_id: str, n: int, seed: int, repeat: int, monitor_dir=None, kwargs: dict | None = None
+) -> DummyVecEnv:
     def factory(rank: int):
         def make() -> gym.Env:
-            env = gym.make(env_id, **KWARGS)
+            env = gym.make(env_id, **(KWARGS if kwargs is None else kwargs))
             env = Monitor(env, None if monitor_dir is None else str(monitor_dir / str(rank)))
             return ActionRepeat(env, repeat) if repeat > 1 else env
 
@@ -59,9 +61,12 @@ def actions_for(rng: np.random.Generator, n: int) -> np.ndarray:
     return rng.uniform(-1.3, 1.3, size=(n, 1)).astype(np.float32)  # some outside [-1, 1]: clipped alike
 
 
-def run_both(env_id: str, n: int, repeat: int, steps: int, seed: int = 7) -> tuple[NativeVecEnv, DummyVecEnv]:
-    native = NativeVecEnv(env_id, n_envs=n, seed=seed, env_kwargs=KWARGS, repeat=repeat)
-    dummy = dummy_vec_env(env_id, n, seed, repeat)
+def run_both(
+    env_id: str, n: int, repeat: int, steps: int, seed: int = 7, min_episodes: int = 3, kwargs=None
+) -> tuple[NativeVecEnv, DummyVecEnv]:
+    kwargs = KWARGS if kwargs is None else kwargs
+    native = NativeVecEnv(env_id, n_envs=n, seed=seed, env_kwargs=kwargs, repeat=repeat)
+    dummy = dummy_vec_env(env_id, n, seed, repeat, kwargs=kwargs)
     np.testing.assert_array_equal(native.reset(), dummy.reset())
     assert_same_infos(native.reset_infos, dummy.reset_infos)
     rng = np.random.default_rng(0)
@@ -80,7 +85,7 @@ def run_both(env_id: str, n: int, repeat: int, steps: int, seed: int = 7) -> tup
         if want[2].any():
             assert_same_infos([native.reset_infos[i] for i in range(n)], dummy.reset_infos)
         episodes += int(want[2].sum())
-    assert episodes >= 3 * n  # several autoresets crossed
+    assert episodes >= min_episodes * n  # autoresets crossed
     return native, dummy
 
 
@@ -95,6 +100,20 @@ def test_equal_to_dummy_vec_env_across_autoresets(env_id: str, repeat: int) -> N
     native, dummy = run_both(env_id, 3, repeat, steps=3 * per_episode + 2)
     native.close()
     dummy.close()
+
+
+@pytest.mark.parametrize(
+    ("env_id", "kwargs", "repeat"),
+    [
+        (MASS, {"scenario": "pick-and-release"}, 7),  # payload changes inside decisions
+        ("beam_env/MovableSupportVibration-v0", {"horizon": 0.1}, 1),
+        ("beam_env/SlidingMassVibration-v0", {"horizon": 0.1}, 3),
+    ],
+)
+def test_equal_on_other_scenarios_and_the_vibration_tier(env_id: str, kwargs: dict, repeat: int) -> None:
+    native = NativeVecEnv(env_id, n_envs=1, env_kwargs=kwargs)
+    per_episode = -(-native.native.config.n_steps // repeat)
+    run_both(env_id, 3, repeat, steps=2 * per_episode + 2, min_episodes=2, kwargs=kwargs)
 
 
 def test_beams_out_of_step_reset_one_at_a_time() -> None:
