@@ -37,8 +37,10 @@ wall time), across autoresets (tests/agents/test_native_vec_env.py checks it ste
   model seed must not override).
 
 Per-env methods (:meth:`env_method`): ``rng_state()`` (a copy of the env's generator state, the
-``bit_generator.state`` dict of a single env's ``np_random``) and ``set_rng_state(state)`` (set it; the
-env's next reset continues it instead of taking a pending seed). :meth:`get_attr` gives the single
+``bit_generator.state`` dict of a single env's ``np_random``), ``set_rng_state(state)`` (set it; the
+env's next reset continues it instead of taking a pending seed) and Monitor's
+``get_episode_rewards()``, ``get_episode_lengths()``, ``get_episode_times()`` and
+``get_total_steps()`` (env steps). :meth:`get_attr` gives the single
 env's spaces (``observation_space``, ``action_space``) and ``spec``, ``np_random`` (each env's
 generator), ``render_mode``, ``repeat`` and any attribute of the native vector env shared by all
 beams (``dt``, ``config``, ``x0_bounds``, ...); :meth:`set_attr` sets a shared attribute (every
@@ -135,6 +137,8 @@ class NativeVecEnv(VecEnv):
         self._info_keys: tuple[str, ...] | None = None
         # Monitor: each beam's rewards of its episode (indexed by step), the time origin, the files
         self._episode_rewards = np.zeros((n, int(self.native.config.n_steps)))
+        self._episodes: list[tuple[list[float], list[int], list[float]]] = [([], [], []) for _ in range(n)]
+        self._total_steps = np.zeros(n, dtype=np.int64)
         self.t_start = time.time()
         self._writers: list[ResultsWriter] | None = None
         if monitor_dir is not None:
@@ -197,10 +201,12 @@ class NativeVecEnv(VecEnv):
             if active is None:
                 total += r
                 buf[everyone, steps - 1] = r
+                self._total_steps += 1
             else:
                 total = np.where(active, total + r, total)
                 sel = np.flatnonzero(active)
                 buf[sel, steps[sel] - 1] = r[sel]
+                self._total_steps += active
             done |= b.truncated()
             if done.all():
                 break
@@ -215,6 +221,10 @@ class NativeVecEnv(VecEnv):
                 length = int(b.steps[i])
                 ep_rew = sum(buf[i, :length].tolist())  # as Monitor sums them (Python's sum, in order)
                 ep_info = {"r": round(ep_rew, 6), "l": length, "t": round(now - self.t_start, 6)}
+                returns, lengths, times = self._episodes[i]
+                returns.append(ep_rew)
+                lengths.append(length)
+                times.append(now - self.t_start)
                 if self._writers is not None:
                     self._writers[i].write_row(ep_info)
                 info["episode"] = ep_info
@@ -280,8 +290,14 @@ class NativeVecEnv(VecEnv):
             for i in idx:
                 self._set_rng_state(i, *method_args, **method_kwargs)
             return [None for _ in idx]
+        monitor = {"get_episode_rewards": 0, "get_episode_lengths": 1, "get_episode_times": 2}
+        if method_name in monitor:  # Monitor's: every episode since the VecEnv was made
+            return [self._episodes[i][monitor[method_name]] for i in idx]
+        if method_name == "get_total_steps":
+            return [int(self._total_steps[i]) for i in idx]
         raise AttributeError(
-            f"NativeVecEnv has no per-env method {method_name!r} (it has 'rng_state' and 'set_rng_state')"
+            f"NativeVecEnv has no per-env method {method_name!r} (it has 'rng_state', 'set_rng_state' and "
+            f"Monitor's get_episode_rewards, get_episode_lengths, get_episode_times, get_total_steps)"
         )
 
     def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:

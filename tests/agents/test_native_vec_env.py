@@ -71,6 +71,7 @@ def run_both(
     assert_same_infos(native.reset_infos, dummy.reset_infos)
     rng = np.random.default_rng(0)
     episodes = 0
+    methods = ("get_episode_rewards", "get_episode_lengths", "get_total_steps")
     for _ in range(steps):
         a = actions_for(rng, n)
         got, want = native.step(a), dummy.step(a)
@@ -85,6 +86,8 @@ def run_both(
         if want[2].any():
             assert_same_infos([native.reset_infos[i] for i in range(n)], dummy.reset_infos)
         episodes += int(want[2].sum())
+        for method in methods:  # Monitor's statistics (train.py counts its CSV rows with them)
+            assert native.env_method(method) == dummy.env_method(method), method
     assert episodes >= min_episodes * n  # autoresets crossed
     return native, dummy
 
