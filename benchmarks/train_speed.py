@@ -18,7 +18,8 @@ configs/ppo.yml and configs/sac.yml for each env:
    with the config's train_freq and gradient_steps (so one gradient step per n_envs transitions).
    ``rollout_*`` counts only the time SB3 spends collecting experience (from each rollout's start
    to its end, policy and VecNormalize included, updates excluded); ``learn_*`` the whole ``learn``;
-   the two paths are measured one after the other for each setting, so they share the machine's load;
+   the two paths are measured in turn, twice each, for each setting (each path's fastest trial is
+   reported, and every trial), so they share the machine's load;
 5. the wall time of the shipped agents' training, read from their provenance files
    (agents/pretrained/{algo}-{EnvName}.json, written when they were trained).
 
@@ -36,6 +37,7 @@ import argparse
 import json
 import os
 import platform
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -219,30 +221,47 @@ def load_average() -> list[float] | None:
     return list(os.getloadavg()) if hasattr(os, "getloadavg") else None
 
 
-def vec_env_comparison(env_id: str, rollouts: int, sac_vector_steps: int) -> dict:
-    """PPO and SAC with 16 and 64 envs on DummyVecEnv and on the native vector env, side by side."""
+def vec_env_comparison(env_id: str, rollouts: int, sac_vector_steps: int, trials: int) -> dict:
+    """PPO and SAC with 16 and 64 envs on DummyVecEnv and on the native vector env, side by side.
+
+    Each setting is measured ``trials`` times per path, the paths alternating (dummy, native, dummy,
+    ...), so that both meet the same load; ``dummy`` and ``native`` are each path's fastest trial
+    (the least disturbed by other jobs on a shared machine), ``trials`` every trial's rates, and
+    ``native_over_dummy`` the ratio of the fastest rates (``median_ratio``: of the medians).
+    """
     out: dict = {}
     for algo in ("ppo", "sac"):
         for n_envs in COMPARISON_N_ENVS:
             entry: dict = {"load_average_at_start": load_average()}
-            for vec in VEC_ENVS:
-                if algo == "ppo":
-                    entry[vec] = ppo_speed(env_id, rollouts, vec, n_envs)
-                else:
-                    entry[vec] = sac_speed(env_id, sac_vector_steps * n_envs, vec, n_envs)
-            d, n = entry["dummy"], entry["native"]
-            entry["native_over_dummy"] = {
-                "rollout": n["rollout_steps_per_s"] / d["rollout_steps_per_s"],
-                "learn": n["learn_steps_per_s"] / d["learn_steps_per_s"],
-            }
+            runs: dict[str, list[dict]] = {vec: [] for vec in VEC_ENVS}
+            for _ in range(trials):
+                for vec in VEC_ENVS:
+                    if algo == "ppo":
+                        runs[vec].append(ppo_speed(env_id, rollouts, vec, n_envs))
+                    else:
+                        runs[vec].append(sac_speed(env_id, sac_vector_steps * n_envs, vec, n_envs))
+            ratio: dict = {}
+            median: dict = {}
+            for vec, results in runs.items():
+                entry[vec] = max(results, key=lambda r: r["rollout_steps_per_s"])
+                entry[vec]["trials"] = [
+                    {k: r[k] for k in ("rollout_steps_per_s", "learn_steps_per_s", "wall_s")} for r in results
+                ]
+            for rate in ("rollout", "learn"):
+                best = {v: max(r[f"{rate}_steps_per_s"] for r in runs[v]) for v in VEC_ENVS}
+                med = {v: statistics.median(r[f"{rate}_steps_per_s"] for r in runs[v]) for v in VEC_ENVS}
+                ratio[rate] = best["native"] / best["dummy"]
+                median[rate] = med["native"] / med["dummy"]
+            entry["native_over_dummy"] = ratio
+            entry["native_over_dummy_median_ratio"] = median
+            entry["trials"] = trials
             entry["load_average_at_end"] = load_average()
             out[f"{algo}/{n_envs}"] = entry
+            d, n = entry["dummy"], entry["native"]
             print(
                 f"  {algo.upper()} {n_envs:>2} envs: rollout {d['rollout_env_steps_per_s']:>9,.0f} -> "
-                f"{n['rollout_env_steps_per_s']:>9,.0f} env steps/s "
-                f"(x{entry['native_over_dummy']['rollout']:.2f}), learn "
-                f"{d['learn_env_steps_per_s']:>9,.0f} -> {n['learn_env_steps_per_s']:>9,.0f} "
-                f"(x{entry['native_over_dummy']['learn']:.2f})",
+                f"{n['rollout_env_steps_per_s']:>9,.0f} env steps/s (x{ratio['rollout']:.2f}, median "
+                f"x{median['rollout']:.2f}), learn x{ratio['learn']:.2f} (median x{median['learn']:.2f})",
                 flush=True,
             )
     return out
@@ -280,7 +299,7 @@ def main() -> int:
     args = parser.parse_args()
     torch.set_num_threads(1)
     rollouts, sac_steps, env_seconds = (1, 200, 0.5) if args.quick else (4, 2000, 5.0)
-    cmp_rollouts, cmp_sac_vector_steps = (1, 20) if args.quick else (3, 150)
+    cmp_rollouts, cmp_sac_vector_steps, cmp_trials = (1, 20, 1) if args.quick else (3, 250, 2)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     results: dict = {
         "command": "python benchmarks/train_speed.py" + (" --quick" if args.quick else ""),
@@ -316,7 +335,9 @@ def main() -> int:
     results["vec_env_comparison"] = {}
     for env_id in configured_env_ids():
         print(f"{env_id}: DummyVecEnv -> native vector env", flush=True)
-        results["vec_env_comparison"][env_id] = vec_env_comparison(env_id, cmp_rollouts, cmp_sac_vector_steps)
+        results["vec_env_comparison"][env_id] = vec_env_comparison(
+            env_id, cmp_rollouts, cmp_sac_vector_steps, cmp_trials
+        )
     results["machine"]["load_average_at_end"] = load_average()
     results["shipped_training"] = shipped_training()
     args.out.parent.mkdir(parents=True, exist_ok=True)
