@@ -40,11 +40,11 @@ Per-env methods (:meth:`env_method`): ``rng_state()`` (a copy of the env's gener
 ``bit_generator.state`` dict of a single env's ``np_random``), ``set_rng_state(state)`` (set it; the
 env's next reset continues it instead of taking a pending seed) and Monitor's
 ``get_episode_rewards()``, ``get_episode_lengths()``, ``get_episode_times()`` and
-``get_total_steps()`` (env steps). :meth:`get_attr` gives the single
-env's spaces (``observation_space``, ``action_space``) and ``spec``, ``np_random`` (each env's
-generator), ``render_mode``, ``repeat`` and any attribute of the native vector env shared by all
-beams (``dt``, ``config``, ``x0_bounds``, ...); :meth:`set_attr` sets a shared attribute (every
-index at once). No rendering (``render`` and ``get_images`` give None).
+``get_total_steps()`` (env steps). :meth:`get_attr` gives the single env's spaces
+(``observation_space``, ``action_space``) and ``spec``, ``np_random`` (each env's generator),
+``render_mode``, ``repeat`` and any attribute of the native vector env shared by all beams (``dt``,
+``config``, ``x0_bounds``, ...); :meth:`set_attr` sets a shared attribute (every index at once).
+No rendering (``render`` and ``get_images`` give None).
 
 The adapter steps the native env's :class:`~beam_env.envs.base.BeamBatch` itself (``_batch``: one
 engine for the single and the vector envs) and reads and sets its per-beam generators (``_rngs``),
