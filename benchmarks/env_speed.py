@@ -46,6 +46,9 @@ from beam_env.physics import BeamModel, Excitation  # noqa: E402
 from beam_env.physics.modes import static_deflection  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
+TIP_IDS = tuple(i for i in beam_env.ENV_IDS if i not in beam_env.VIBRATION_ENV_IDS)
+"""The -v0 ids: the substep and accuracy studies run on them (the vibration tier's solver settings and
+their accuracy against the continuous FEM are in benchmarks/results/vibration_tier.md)."""
 
 
 # ---------------------------------------------------------------------- speed
@@ -116,7 +119,7 @@ def vector_env_speed(n_envs: int, n_steps: int) -> dict:
 
 def substep_cost(burst: int) -> dict:
     out = {}
-    for env_id in beam_env.ENV_IDS:
+    for env_id in TIP_IDS:
         for ns in (1, 2, 5):
             env = gym.make(env_id, n_substeps=ns)
             env.reset(seed=0)
@@ -181,7 +184,7 @@ def accuracy(n_steps: int, fine: int = 10) -> dict:
     out = {}
     rng = np.random.default_rng(1)
     random_actions = [rng.uniform(-1, 1, 1).astype(np.float32) for _ in range(n_steps)]
-    for env_id in beam_env.ENV_IDS:
+    for env_id in TIP_IDS:
         for scenario in ("paper-fig5", "random-maneuver"):
             for policy in ("random", "hold"):
                 if policy == "random":

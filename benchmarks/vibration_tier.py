@@ -330,85 +330,145 @@ def gains(returns: dict[str, dict[str, float]], a: str, b: str) -> dict:
     }
 
 
+VARIANTS = (
+    ("SlidingMassVibration-v0", "", "the tier's settings (Coriolis and moving-mass terms, fast path)"),
+    (
+        "SlidingMassVibration-v0",
+        "nomm_",
+        "evidence: the env without the moving-mass terms (the FEM has them)",
+    ),
+    ("MovableSupportVibration-v0", "", "the tier's settings (n_substeps=8); oracle budget 21x30 + 81x60"),
+    ("MovableSupportVibration-v0", "ns1_", "evidence: one substep per step"),
+)
+
+
+def summarize(env_data: dict, fem_data: dict) -> dict:
+    """Mean returns env / FEM, quasi-static shares and per-seed gains of one set of records."""
+    env_r = {s: {p: row[p]["return"] for p in row} for s, row in env_data["seeds"].items()}
+    fem_r = {s: {p: row[p]["return"] for p in row} for s, row in fem_data.get("seeds", {}).items()}
+    both = sorted(set(env_r) & set(fem_r), key=int)
+    entry: dict = {"seeds": sorted(env_r, key=int), "fem_seeds": both, "mean_return": {}, "gains": {}}
+    for p in POLICIES:
+        entry["mean_return"][p] = {"env": float(np.mean([env_r[s][p] for s in env_r]))}
+        if both:
+            fe = float(np.mean([fem_r[s][p] for s in both]))
+            en = float(np.mean([env_r[s][p] for s in both]))
+            entry["mean_return"][p].update(
+                {"fem": fe, "env_on_fem_seeds": en, "env_vs_fem": (en - fe) / abs(fe)}
+            )
+    # quasi-static share of the tip return, per policy: 1 - sum(y_vib^2) / sum(y_tip^2)
+    shares = {}
+    for p in POLICIES:
+        tip = np.concatenate([np.asarray(env_data["seeds"][s][p]["tip"][1:]) for s in env_r])
+        qs = np.concatenate([np.asarray(env_data["seeds"][s][p]["tip_static"][1:]) for s in env_r])
+        shares[p] = float(1.0 - ((tip - qs) ** 2).sum() / (tip**2).sum())
+    entry["quasi_static_share"] = shares
+    for a, b in COMPARISONS:
+        key = f"{a} vs {b}"
+        entry["gains"][key] = {"env": gains(env_r, a, b)}
+        if both:
+            entry["gains"][key]["fem"] = gains({s: fem_r[s] for s in both}, a, b)
+            sign_env = np.sign([env_r[s][a] - env_r[s][b] for s in both])
+            sign_fem = np.sign([fem_r[s][a] - fem_r[s][b] for s in both])
+            entry["gains"][key]["same_sign"] = int((sign_env == sign_fem).sum())
+    return entry
+
+
+def entry_lines(title: str, entry: dict) -> list[str]:
+    seeds, both = entry["seeds"], entry["fem_seeds"]
+    lines = [
+        f"### {title}",
+        "",
+        f"Seeds {seeds[0]}-{seeds[-1]} ({len(seeds)}); replayed on the FEM: {len(both)} of them.",
+        "",
+        "| policy | mean return, env (all seeds) | env (FEM seeds) | FEM | env vs FEM "
+        "| quasi-static share of the tip return |",
+        "|---|---|---|---|---|---|",
+    ]
+    for p in POLICIES:
+        m = entry["mean_return"][p]
+        env_f = f"{m['env_on_fem_seeds']:.4g}" if "fem" in m else "-"
+        fem_txt = f"{m['fem']:.4g}" if "fem" in m else "-"
+        dev = f"{100 * m['env_vs_fem']:+.1f} %" if "fem" in m else "-"
+        share = 100 * entry["quasi_static_share"][p]
+        lines.append(f"| {p} | {m['env']:.4g} | {env_f} | {fem_txt} | {dev} | {share:.1f} % |")
+    lines += [
+        "",
+        "| comparison | model | mean per-seed gain [95 %] | median [95 %] | seeds won | same sign env/FEM |",
+        "|---|---|---|---|---|---|",
+    ]
+    for key, g in entry["gains"].items():
+        for model in ("env", "fem"):
+            if model not in g:
+                continue
+            x = g[model]
+            same = f"{g['same_sign']}/{len(both)}" if model == "fem" else ""
+            lines.append(
+                f"| {key} | {model} | {100 * x['mean']:+.1f} % "
+                f"[{100 * x['ci95'][0]:+.1f}, {100 * x['ci95'][1]:+.1f}]"
+                f" | {100 * x['median']:+.1f} % [{100 * x['median_ci95'][0]:+.1f}, "
+                f"{100 * x['median_ci95'][1]:+.1f}] | {x['wins']}/{x['n']} | {same} |"
+            )
+    return [*lines, ""]
+
+
 def phase_table(env_ids: list[str], command: str) -> None:
-    summary: dict = {"command": command, "envs": {}}
-    lines = []
-    for env_id in env_ids:
-        name = env_name(env_id)
-        env_data = env_records(name)
+    summary: dict = {"command": command, "envs": {}, "budget": {}, "shares": {}}
+    lines: list[str] = ["## Headroom", ""]
+    for name, prefix, what in VARIANTS:
+        env_data = env_records(name) if not prefix else _load(OUT / f"{prefix}{name}_env.json")
         if not env_data:
             continue
-        fem_data = _load(OUT / f"{name}_fem.json")
-        env_r = {s: {p: row[p]["return"] for p in row} for s, row in env_data["seeds"].items()}
-        fem_r = {s: {p: row[p]["return"] for p in row} for s, row in fem_data.get("seeds", {}).items()}
-        both = sorted(set(env_r) & set(fem_r), key=int)
-        entry: dict = {"seeds": sorted(env_r, key=int), "mean_return": {}, "gains": {}}
-        for p in POLICIES:
-            entry["mean_return"][p] = {"env": float(np.mean([env_r[s][p] for s in env_r]))}
-            if both:
-                fe = np.mean([fem_r[s][p] for s in both])
-                en = np.mean([env_r[s][p] for s in both])
-                entry["mean_return"][p].update(
-                    {
-                        "fem": float(fe),
-                        "env_on_fem_seeds": float(en),
-                        "env_vs_fem": float((en - fe) / abs(fe)),
-                    }
-                )
-        # quasi-static share of the tip return, per policy: 1 - sum(y_vib^2) / sum(y_tip^2)
-        shares = {}
-        for p in POLICIES:
-            tip = np.concatenate([np.asarray(env_data["seeds"][s][p]["tip"][1:]) for s in env_r])
-            qs = np.concatenate([np.asarray(env_data["seeds"][s][p]["tip_static"][1:]) for s in env_r])
-            shares[p] = float(1.0 - ((tip - qs) ** 2).sum() / (tip**2).sum())
-        entry["quasi_static_share"] = shares
-        for a, b in COMPARISONS:
-            key = f"{a} vs {b}"
-            entry["gains"][key] = {"env": gains(env_r, a, b)}
-            if both:
-                entry["gains"][key]["fem"] = gains({s: fem_r[s] for s in both}, a, b)
-                sign_env = np.sign([env_r[s][a] - env_r[s][b] for s in both])
-                sign_fem = np.sign([fem_r[s][a] - fem_r[s][b] for s in both])
-                entry["gains"][key]["same_sign"] = int((sign_env == sign_fem).sum())
-        summary["envs"][env_id] = entry
+        entry = summarize(env_data, _load(OUT / f"{prefix}{name}_fem.json"))
+        entry["what"] = what
+        summary["envs"][f"{prefix}{name}"] = entry
+        lines += entry_lines(f"{name}: {what}", entry)
+    budget_lines = []
+    for name in (env_name(e) for e in env_ids):
+        data = _load(OUT / f"{name}_budget.json")
+        if not data:
+            continue
+        summary["budget"][name] = data
+        names = list(data["budgets"])
+        budget_lines += [
+            f"### {name} (validation seeds {', '.join(data['seeds'])})",
+            "",
+            "| seed | " + " | ".join(names) + " |",
+            "|---|" + "---|" * len(names),
+        ]
+        for seed, row in data["seeds"].items():
+            cells = [
+                f"{100 * row[b]['gain']:+.1f} % ({row[b]['rollouts']} rollouts, {row[b]['wall_s']:.0f} s)"
+                for b in names
+            ]
+            budget_lines.append(f"| {seed} | " + " | ".join(cells) + " |")
+        budget_lines.append("")
+    if budget_lines:
+        lines += ["## The oracle's gain over best-fixed against its budget", "", *budget_lines]
+    shares = _load(OUT / "shares.json")
+    if shares:
+        summary["shares"] = shares
         lines += [
-            f"### {name}",
+            "## Quasi-static share of the tip return (tip objective; fixed and best-fixed)",
             "",
-            f"Seeds {entry['seeds'][0]}-{entry['seeds'][-1]} ({len(env_r)}); "
-            f"FEM replays on {len(both)} of them.",
+            f"`{shares['command']}`; seeds 100-119 (the paper cases: seed 0).",
             "",
-            "| policy | mean return (env) | mean return (FEM) | env vs FEM "
-            "| quasi-static share of the tip return |",
+            "| candidate | env | scenario | fixed | best-fixed |",
             "|---|---|---|---|---|",
         ]
-        for p in POLICIES:
-            m = entry["mean_return"][p]
-            fem_txt = f"{m['fem']:.4g}" if "fem" in m else "-"
-            dev = f"{100 * m['env_vs_fem']:+.1f} %" if "fem" in m else "-"
-            lines.append(f"| {p} | {m['env']:.4g} | {fem_txt} | {dev} | {100 * shares[p]:.1f} % |")
-        lines += [
-            "",
-            "| comparison | model | mean per-seed gain [95 %] | median [95 %] | wins | same sign env/FEM |",
-            "|---|---|---|---|---|---|",
-        ]
-        for key, g in entry["gains"].items():
-            for model in ("env", "fem"):
-                if model not in g:
-                    continue
-                x = g[model]
-                same = f"{g['same_sign']}/{len(both)}" if model == "fem" else ""
-                lines.append(
-                    f"| {key} | {model} | {100 * x['mean']:+.1f} % "
-                    f"[{100 * x['ci95'][0]:+.1f}, {100 * x['ci95'][1]:+.1f}]"
-                    f" | {100 * x['median']:+.1f} % [{100 * x['median_ci95'][0]:+.1f}, "
-                    f"{100 * x['median_ci95'][1]:+.1f}] | {x['wins']}/{x['n']} | {same} |"
-                )
+        for cand, row in shares["candidates"].items():
+            q = row["quasi_static_share"]
+            lines.append(
+                f"| {cand} | {row['env'].split('/')[-1]} | {row['scenario']} | "
+                f"{100 * q['fixed']:.2f} % | {100 * q['best-fixed']:.2f} % |"
+            )
         lines.append("")
     _save(ROOT / "benchmarks" / "results" / "vibration_tier.json", summary)
     md = [
-        "# The vibration tier: headroom in the env and on the continuous FEM",
+        "# The vibration tier: headroom in the env and on the continuous FEM (generated)",
         "",
-        f"Written by `{command}` from the raw files in `benchmarks/results/vibration_tier/`.",
+        f"Written by `{command}` from the raw files in `benchmarks/results/vibration_tier/`; the",
+        "narrative is in `benchmarks/results/vibration_tier.md`.",
         "",
         *lines,
     ]
