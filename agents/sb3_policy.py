@@ -66,6 +66,7 @@ from .safe_files import (
 __all__ = [
     "ENV_ATTRIBUTE",
     "PRETRAINED_DIR",
+    "NOT_SHIPPED",
     "SHIPPED",
     "ModelFileError",
     "SpaceMismatchError",
@@ -86,6 +87,12 @@ __all__ = [
 
 PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 """Where the shipped agents live."""
+
+NOT_SHIPPED: dict[tuple[str, str], str] = {
+    ("sac", "beam_env/MovableSupportBeam-v0"): "not shipped: every SAC trained on it lost to the best "
+    "constant position on held-out seeds (README, Results)",
+}
+"""Shipped names deliberately left without an agent for an env, and why."""
 
 SHIPPED: dict[str, dict[str, Any]] = {
     "ppo": {"algo": "ppo", "normalize": True},
@@ -588,9 +595,11 @@ def load_sb3_policy(
             raise ValueError(f"the shipped agent {key!r} needs an env id (one per environment)")
         model_path, stats_path = shipped_files(key, env_id)
         if not model_path.is_file():
+            why = NOT_SHIPPED.get((key, env_id))
             raise ModelFileError(
-                f"{model_path}: no shipped {key} agent for {env_id} (expected this file; train one with "
-                f"`python train.py --algo {SHIPPED[key]['algo']} --env {env_id}`)"
+                f"{model_path}: no shipped {key} agent for {env_id} "
+                + (f"({why}); " if why else "(expected this file); ")
+                + f"train one with `python train.py --algo {SHIPPED[key]['algo']} --env {env_id}`"
             )
         config = shipped_config(model_path)
         _check_env(model_path, config.get("env_id"), env_id, "its provenance JSON")

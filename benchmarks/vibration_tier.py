@@ -16,6 +16,8 @@ Phases (each writes its raw output under ``benchmarks/results/vibration_tier/``)
   for the fixed and best-fixed policies (best-fixed searched on the tip objective), on every candidate
   of the headroom study and on the tier's scenarios (``shares.json``): how much of what the -v0 envs
   score is the sag, not vibration.
+* ``--phase scenarios``: the tier's other scenarios (trapezoidal/S-curve profiles, pick and release)
+  with the fixed policy, env against FEM on 6 seeds each (``scenarios_fem.json``).
 * ``--phase table``: per-seed relative gains ``(R_a - R_b) / |R_b|`` with 95 % intervals (Student t,
   and a bootstrap of the median), win counts, env vs FEM, written to
   ``benchmarks/results/vibration_tier.md`` and ``vibration_tier.json``.
@@ -245,6 +247,43 @@ def actuator_path(cfg, rec: dict) -> tuple[np.ndarray, np.ndarray]:
                 f"step {k}: the reconstructed actuator path ends at {x}, the env at {rec['x0'][k + 1]}"
             )
     return np.arange(len(xs)) * h, np.array(xs)
+
+
+def phase_scenarios(command: str) -> None:
+    """The tier's other scenarios on the FEM: the fixed policy's return in the env and on the FEM."""
+    from beam_env.physics.fem_replay import replay_on_fem
+
+    data: dict = {"command": command, "policy": "fixed", "rows": {}}
+    for env_id in beam_env.VIBRATION_ENV_IDS:
+        for sc in ("fast-indexing-trapezoidal", "pick-and-release"):
+            env = gym.make(env_id, scenario=sc)
+            inner, cfg = env.unwrapped, env.unwrapped.config
+            rows = {}
+            for seed in range(100, 106):
+                rec = run_recorded(env, make_policy("fixed"), seed)
+                env.reset(seed=seed)
+                times, knots = actuator_path(cfg, rec)
+                rep = replay_on_fem(
+                    inner.params,
+                    cfg.kind,
+                    inner.episode.arm,
+                    times,
+                    knots,
+                    t_out=np.arange(cfg.n_steps + 1) * cfg.dt,
+                    coriolis=cfg.kind == "mass",
+                    moving_mass=cfg.kind == "mass",
+                    payload_events=[(t, inner._batch.payloads[g]) for t, g in inner.episode.payload_events],
+                )
+                fem = -float((((rep.tip[1:] - rep.tip_static[1:]) / cfg.y_ref) ** 2).sum())
+                rows[str(seed)] = {
+                    "env": rec["return"],
+                    "fem": fem,
+                    "env_vs_fem": (rec["return"] - fem) / abs(fem),
+                }
+            data["rows"][f"{env_name(env_id)}:{sc}"] = rows
+            worst = max(abs(r["env_vs_fem"]) for r in rows.values())
+            print(f"{env_name(env_id)} {sc}: env vs FEM at most {100 * worst:.1f} % over 6 seeds", flush=True)
+    _save(OUT / "scenarios_fem.json", data)
 
 
 def phase_fem(env_id: str, command: str, fem_kwargs: dict) -> None:
@@ -478,7 +517,9 @@ def phase_table(env_ids: list[str], command: str) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--phase", choices=("env", "budget", "fem", "shares", "table"), required=True)
+    ap.add_argument(
+        "--phase", choices=("env", "budget", "fem", "shares", "scenarios", "table"), required=True
+    )
     ap.add_argument("--env", action="append", help="tier id (repeatable; default both)")
     ap.add_argument("--seeds", default="100-139")
     ap.add_argument(
@@ -498,6 +539,9 @@ def main() -> None:
         return
     if args.phase == "shares":
         phase_shares(command)
+        return
+    if args.phase == "scenarios":
+        phase_scenarios(command)
         return
     for env_id in env_ids:
         if args.phase == "env":

@@ -24,13 +24,18 @@ beam_env/SlidingMassBeam-v0:
   policy_kwargs: "dict(net_arch=[128, 128])"
 
 beam_env/MovableSupportBeam-v0:
+  # the agent decides every 10 steps (50 ms), as on SlidingMassBeam-v0: per-step SAC (100k steps)
+  # lost to the best constant; n_timesteps, learning_starts and gamma are per decision (1M env steps)
+  env_wrapper:
+    - beam_env.envs.wrappers.ActionRepeat:
+        repeat: 10
   n_timesteps: 100000
   policy: MlpPolicy
   n_envs: 4
-  learning_starts: 2000
+  learning_starts: 800
   buffer_size: 200000
   batch_size: 256
-  gamma: 0.99
+  gamma: 0.904
   tau: 0.005
   learning_rate: 0.0003
   train_freq: 1

@@ -173,8 +173,8 @@ class BeamConfig:
     The single env, the vector env and the planners' clones all take these fields as keywords
     (``gym.make(env_id, **fields)``); the env classes' docstrings describe each one. Construction
     validates every field (``ValueError`` naming it) and resolves the defaults (``None``: the
-    scenario's or the model's value), so a config holds what the engine uses and
-    ``BeamConfig(**asdict(config)) == config``.
+    scenario's or the model's value), so a config holds what the engine uses, and a config made
+    again from its own fields is equal to it.
 
     Attributes (after construction):
         kind: ``"support"`` (model 1) or ``"mass"`` (model 2); set by the env class.
@@ -195,7 +195,7 @@ class BeamConfig:
             ``x0_bounds`` is None); set by the env class.
     """
 
-    kind: str = "support"
+    kind: str
     scenario: str | Scenario = DEFAULT_SCENARIO
     params: BeamParams | None = None
     dt: float = 0.005
@@ -213,24 +213,9 @@ class BeamConfig:
     objective: str = "tip"
     default_x0_bounds: tuple[float, float] = (0.1, 0.95)
 
-    ENV_KEYWORDS: ClassVar[tuple[str, ...]] = (
-        "scenario",
-        "params",
-        "dt",
-        "n_substeps",
-        "x0_bounds",
-        "actuator_speed",
-        "actuator_accel",
-        "horizon",
-        "effort_weight",
-        "observe_modes",
-        "y_ref",
-        "n_modes",
-        "n_grid",
-        "options",
-        "objective",
-    )
-    """The fields a user sets (the env's keywords); ``kind`` and ``default_x0_bounds`` come from the class."""
+    ENV_KEYWORDS: ClassVar[tuple[str, ...]]
+    """The fields a user sets (the env's keywords): all but ``kind`` and ``default_x0_bounds``, which
+    come from the env class (set from the fields below the class)."""
 
     def __post_init__(self) -> None:
         put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731 - frozen
@@ -351,6 +336,11 @@ class BeamConfig:
 
     def action_space(self) -> spaces.Box:
         return spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+
+
+BeamConfig.ENV_KEYWORDS = tuple(
+    f.name for f in dataclasses.fields(BeamConfig) if f.name not in ("kind", "default_x0_bounds")
+)
 
 
 # ---------------------------------------------------------------------- the batch
@@ -949,6 +939,14 @@ class BeamBatch:
         cor = self.coriolis_load if self._coriolis else None
         if sel is None:  # every beam
             self.tip, self.tip_velocity, self.energy = st.outputs(idx, q, qdot, self.accel, self.theta_ddot)
+            if self.n == 1:  # Python floats: the same operations as TabulatedStepper.static_tip
+                i = int(idx[0])
+                coef = st._static_tip
+                y = coef.item(i, 0) * self.accel.item(0) + coef.item(i, 1) * self.theta_ddot.item(0)
+                if cor is not None:
+                    y = y + st._static_coriolis.item(i) * cor.item(0)
+                self.tip_static = np.array([y])
+                return
             self.tip_static = st.static_tip(idx, self.accel, self.theta_ddot, cor)
             return
         self.tip[sel], self.tip_velocity[sel], self.energy[sel] = st.outputs(

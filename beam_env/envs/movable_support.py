@@ -185,9 +185,9 @@ class MovableSupportVibrationEnv(MovableSupportBeamEnv):
       the quasistatic procedure's error for a moving pin (the paper's, Eqs 90-93: the state is
       projected onto the modes of the new position, which drops the constraint's velocity term
       ``y_t(x0) = -x0_dot y_x(x0)``) dominates with one substep: policies that move the support fast
-      score 2-10 times less vibration in the env than on the continuous FEM. With 8 substeps the
-      env is within a few % of the FEM on the trajectories checked
-      (``benchmarks/results/vibration_tier.md``), at 1/6 of the speed.
+      score 2-10 times less vibration in the env than on the continuous FEM. With 8 substeps every
+      policy's mean return is within 0.3 % of the FEM's (40 seeds,
+      ``benchmarks/results/vibration_tier.md``), at a sixth of the speed.
 
     ## Version history
 

@@ -428,9 +428,14 @@ def test_ship_copies_the_best_model_with_provenance(ppo_run: Path, tmp_path: Pat
 def test_shipped_agents_load_and_act(name: str, env_id: str) -> None:
     import gymnasium as gym
 
-    from agents.sb3_policy import load_sb3_policy, shipped_files
+    from agents.sb3_policy import NOT_SHIPPED, ModelFileError, load_sb3_policy, shipped_files
 
     model_path, stats_path = shipped_files(name, env_id)
+    if (name, env_id) in NOT_SHIPPED:  # deliberately not shipped: a clear error that says why
+        assert not model_path.exists()
+        with pytest.raises(ModelFileError, match="not shipped: every SAC"):
+            load_sb3_policy(name, env_id)
+        return
     assert model_path.is_file() and stats_path.is_file(), f"missing shipped agent {model_path}"
     meta = json.loads(model_path.with_suffix(".json").read_text())
     assert meta["algo"] == name and meta["env_id"] == env_id and meta["command"].startswith("python train.py")
