@@ -531,11 +531,7 @@ class TabulatedStepper:
             raise ValueError("the coriolis option needs theta_dot_nodes and x0_dot")
         if not (opts.centrifugal or opts.moving_mass) or (self._mm_force and not opts.centrifugal):
             n = q.shape[1]
-            if self._mm_force:
-                return self._advance_mm_force(
-                    idx, q, qdot, accel_nodes, theta_ddot_nodes, theta_dot_nodes, x0_dot, x0_ddot
-                )
-            if q.shape[0] == 1:
+            if q.shape[0] == 1 and not self._mm_force:
                 xd = float(np.asarray(x0_dot).reshape(-1)[0]) if opts.coriolis else 0.0
                 z = self.advance_one(
                     int(idx[0]),
@@ -551,6 +547,8 @@ class TabulatedStepper:
             if opts.coriolis:
                 parts.append(theta_dot_nodes * np.asarray(x0_dot)[:, None])  # type: ignore[operator]
             z = (self._m[idx] @ np.concatenate(parts, axis=1)[:, :, None])[:, :, 0]
+            if self._mm_force:
+                self._add_mm_force(z, idx, q, qdot, x0_dot, x0_ddot)
             return z[:, :n], z[:, n:]
         gamma = t.gamma[idx]  # (N, n, 2)
         force = -(
@@ -600,31 +598,28 @@ class TabulatedStepper:
         k = xdd[:, None, None] * gm + (xd * xd)[:, None, None] * hm
         return -((k @ q[:, :, None])[:, :, 0] + 2.0 * xd[:, None] * (gm @ qdot[:, :, None])[:, :, 0])
 
-    def _advance_mm_force(
+    def _add_mm_force(
         self,
+        z: NDArray[np.float64],
         idx: NDArray[np.int64],
         q: NDArray[np.float64],
         qdot: NDArray[np.float64],
-        accel_nodes: NDArray[np.float64],
-        theta_ddot_nodes: NDArray[np.float64],
-        theta_dot_nodes: NDArray[np.float64] | None,
         x0_dot: NDArray[np.float64] | None,
         x0_ddot: NDArray[np.float64] | None,
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """:meth:`advance` with ``moving_mass_step="perturbation"``: the exact step of the loads (one
-        matrix product per beam), plus the moving-mass force of the moving beams (Heun: its values
-        at the substep's start and at the end predicted with it held, interpolated linearly in time
-        at the Lobatto nodes and integrated exactly by the modal step's load weights)."""
+    ) -> None:
+        """Add the moving-mass force's response to the loads' step ``z`` (N, 2n), in place
+        (``moving_mass_step="perturbation"``).
+
+        Heun's method: the force of the moving beams at the substep's start and at the end
+        predicted with it held, interpolated linearly in time at the Lobatto nodes and integrated
+        exactly by the modal step's load weights.
+        """
         n = q.shape[1]
-        parts = [q, qdot, accel_nodes, theta_ddot_nodes]
-        if self.options.coriolis:
-            parts.append(theta_dot_nodes * np.asarray(x0_dot)[:, None])  # type: ignore[operator]
-        z = (self._m[idx] @ np.concatenate(parts, axis=1)[:, :, None])[:, :, 0]
         xd = np.zeros(q.shape[0]) if x0_dot is None else np.asarray(x0_dot, dtype=np.float64)
         xdd = np.zeros(q.shape[0]) if x0_ddot is None else np.asarray(x0_ddot, dtype=np.float64)
         moving = np.flatnonzero((xd != 0.0) | (xdd != 0.0))
         if moving.size == 0:
-            return z[:, :n], z[:, n:]
+            return
         i = idx[moving]
         gm, hm, g = self._block_first[i], self._block_second[i], self._g[i]  # type: ignore[index]
         xd_m, xdd_m = xd[moving], xdd[moving]
@@ -638,7 +633,6 @@ class TabulatedStepper:
         pred = z[moving] + response(f0, f0)
         f1 = self._mm_modal_force(gm, hm, xd_m, xdd_m, pred[:, :n], pred[:, n:])
         z[moving] = z[moving] + response(f0, f1)
-        return z[:, :n], z[:, n:]
 
     def advance_one(
         self,
