@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import shlex
 import sys
@@ -39,6 +38,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from agents.evaluation import mean_ci, paired_difference, run_episode
+
+__all__ = ["mean_ci", "paired_difference", "run_episode", "summarize"]  # the benchmarks import these
 
 
 # ---------------------------------------------------------------------- arguments
@@ -237,37 +240,6 @@ def check_writable(path: Path) -> None:
         raise ValueError(f"cannot write {path} (permission denied)")
 
 
-# ---------------------------------------------------------------------- one episode
-def run_episode(env, policy, seed: int) -> dict:
-    """One episode; returns the return and the time histories (s, m) of x0 and the tip deflection."""
-    obs, info = env.reset(seed=seed)
-    policy.reset(env)
-    times, x0, tip = [0.0], [info["x0"]], [info["tip_deflection"]]
-    total = 0.0
-    while True:
-        action, _ = policy.predict(obs, deterministic=True)
-        obs, reward, terminated, truncated, info = env.step(action)
-        total += float(reward)
-        times.append(info["time"])
-        x0.append(info["x0"])
-        tip.append(info["tip_deflection"])
-        if terminated or truncated:
-            break
-    return {"return": total, "time": np.array(times), "x0": np.array(x0), "tip": np.array(tip)}
-
-
-# ---------------------------------------------------------------------- statistics
-def mean_ci(values: np.ndarray) -> tuple[float, float]:
-    """Mean and the half-width of its 95% interval (Student t; 0 for a single value)."""
-    from scipy import stats
-
-    v = np.asarray(values, dtype=float)
-    if v.size < 2:
-        return float(v.mean()), 0.0
-    half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
-    return float(v.mean()), half
-
-
 def summarize(episodes: list[dict]) -> dict:
     returns = np.array([e["return"] for e in episodes])
     tips = [e["tip"][1:] for e in episodes]  # the outputs after each step (as the rewards)
@@ -282,17 +254,6 @@ def summarize(episodes: list[dict]) -> dict:
         "rms_tip_per_seed": [float(np.sqrt(np.mean(t**2))) for t in tips],
         "max_tip_per_seed": [float(np.max(np.abs(t))) for t in tips],
         "x0_final_per_seed": [float(e["x0"][-1]) for e in episodes],
-    }
-
-
-def paired_difference(returns: list[float], reference: list[float]) -> dict:
-    d = np.asarray(returns) - np.asarray(reference)
-    mean, half = mean_ci(d)
-    ref_mean = float(np.mean(reference))
-    return {
-        "mean": mean,
-        "ci95": [mean - half, mean + half],
-        "relative": mean / abs(ref_mean) if ref_mean != 0 else float("nan"),
     }
 
 

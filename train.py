@@ -65,7 +65,6 @@ import csv
 import datetime as _dt
 import inspect
 import json
-import math
 import os
 import platform
 import re
@@ -80,6 +79,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from agents.evaluation import mean_ci
 from agents.safe_files import load_vecnormalize_json, save_vecnormalize_json
 from agents.sb3_policy import (
     ENV_ATTRIBUTE,
@@ -1030,16 +1030,6 @@ def run_episodes(policy: Any, env_id: str, env_kwargs: dict[str, Any], seeds: li
         returns.append(total)
     env.close()
     return returns
-
-
-def mean_ci(values: list[float] | np.ndarray) -> tuple[float, float]:
-    """(mean, half-width of the 95% t interval)."""
-    from scipy import stats
-
-    x = np.asarray(values, dtype=float)
-    if x.size < 2:
-        return float(x.mean()), math.nan
-    return float(x.mean()), float(stats.t.ppf(0.975, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
 
 
 def compare_with_baseline(

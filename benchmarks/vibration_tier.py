@@ -47,6 +47,7 @@ import gymnasium as gym  # noqa: E402
 
 import beam_env  # noqa: E402
 from agents import BestFixedPolicy, CEMOracle, FixedPolicy, StepwiseOptimizer  # noqa: E402
+from agents.evaluation import mean_ci  # noqa: E402
 from agents.oracle import VIBRATION_BUDGET  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "vibration_tier"
@@ -334,13 +335,8 @@ def phase_fem(env_id: str, command: str, fem_kwargs: dict) -> None:
 
 # ---------------------------------------------------------------------- statistics
 def t_interval(values: np.ndarray) -> tuple[float, float, float]:
-    from scipy import stats
-
-    v = np.asarray(values, dtype=float)
-    m = float(v.mean())
-    if v.size < 2:
-        return m, m, m
-    half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
+    """(mean, low, high) of the 95 % Student-t interval (agents.evaluation.mean_ci)."""
+    m, half = mean_ci(values)
     return m, m - half, m + half
 
 

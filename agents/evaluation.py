@@ -1,0 +1,78 @@
+"""Running a policy for an episode, and the statistics every script reports (one copy of each).
+
+``evaluate.py``, ``train.py`` (its final comparison) and the benchmark studies use these:
+
+* :func:`run_episode`: one episode of a policy on an env (the project's protocol: ``reset`` with the
+  seed, then ``policy.reset(env)``, then ``predict`` each step), with the time histories of x0 and the
+  tip deflection;
+* :func:`mean_ci`: a mean with the half-width of its 95 % Student-t interval;
+* :func:`paired_difference`: the mean of per-seed differences of returns with its interval.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+__all__ = ["mean_ci", "paired_difference", "run_episode"]
+
+
+def run_episode(env: Any, policy: Any, seed: int) -> dict[str, Any]:
+    """One episode from ``env.reset(seed=seed)``; the policy acts deterministically.
+
+    Returns:
+        ``{"return": float, "time": (T + 1,), "x0": (T + 1,), "tip": (T + 1,)}``: the sum of the
+        rewards and the time histories (s, m) of x0 and the tip deflection, the reset included.
+    """
+    obs, info = env.reset(seed=seed)
+    policy.reset(env)
+    times, x0, tip = [0.0], [info["x0"]], [info["tip_deflection"]]
+    total = 0.0
+    while True:
+        action, _ = policy.predict(obs, deterministic=True)
+        obs, reward, terminated, truncated, info = env.step(action)
+        total += float(reward)
+        times.append(info["time"])
+        x0.append(info["x0"])
+        tip.append(info["tip_deflection"])
+        if terminated or truncated:
+            break
+    return {"return": total, "time": np.array(times), "x0": np.array(x0), "tip": np.array(tip)}
+
+
+def mean_ci(values: ArrayLike) -> tuple[float, float]:
+    """(mean, half-width of its 95 % Student-t interval) of ``values``.
+
+    A single value has no interval: its half-width is reported as 0 (a JSON-safe number; the
+    number of values is always reported beside it).
+
+    Raises:
+        ValueError: if ``values`` is empty.
+    """
+    from scipy import stats
+
+    v = np.asarray(values, dtype=float)
+    if v.size == 0:
+        raise ValueError("mean_ci needs at least one value")
+    if v.size < 2:
+        return float(v.mean()), 0.0
+    half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
+    return float(v.mean()), half
+
+
+def paired_difference(returns: ArrayLike, reference: ArrayLike) -> dict[str, Any]:
+    """Per-seed ``returns - reference``: ``{"mean", "ci95": [low, high], "relative"}``.
+
+    ``relative`` is the mean difference over ``|mean(reference)|`` (NaN when that is 0).
+    """
+    d = np.asarray(returns, dtype=float) - np.asarray(reference, dtype=float)
+    mean, half = mean_ci(d)
+    ref_mean = float(np.mean(reference))
+    return {
+        "mean": mean,
+        "ci95": [mean - half, mean + half],
+        "relative": mean / abs(ref_mean) if ref_mean != 0 else float("nan"),
+    }
