@@ -276,22 +276,25 @@ def print_table(results: dict, reference: str | None) -> None:
 
 
 def save_plot(histories: dict[str, dict], env_id: str, seed: int, out_dir: Path) -> Path:
-    """x0(t) in dm and the tip deflection in cm for each policy (the paper's Fig 5 style)."""
+    """x0(t) in dm and the tip deflection in cm for each policy (the paper's Fig 5 style), and the tip's
+    vibration about its quasi-static equilibrium in mm (what the vibration tier scores)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (ax0, ax1) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    fig, (ax0, ax1, ax2) = plt.subplots(3, 1, sharex=True, figsize=(8, 8))
     for name, h in histories.items():
         ax0.plot(h["time"], 10.0 * h["x0"], label=name)
         ax1.plot(h["time"], 100.0 * h["tip"], label=name)
+        ax2.plot(h["time"], 1e3 * h["tip_vibration"], label=name, lw=0.9)
     ax0.set_ylabel("x0 [dm]")
     ax1.set_ylabel("tip deflection [cm]")
-    ax1.set_xlabel("t [s]")
+    ax2.set_ylabel("tip vibration [mm]")
+    ax2.set_xlabel("t [s]")
     ax0.set_title(f"{env_id}, seed {seed}")
     ax0.legend(loc="best", fontsize="small")
-    for ax in (ax0, ax1):
+    for ax in (ax0, ax1, ax2):
         ax.grid(alpha=0.3)
     fig.tight_layout()
     out_dir.mkdir(parents=True, exist_ok=True)

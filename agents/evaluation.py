@@ -24,12 +24,14 @@ def run_episode(env: Any, policy: Any, seed: int) -> dict[str, Any]:
     """One episode from ``env.reset(seed=seed)``; the policy acts deterministically.
 
     Returns:
-        ``{"return": float, "time": (T + 1,), "x0": (T + 1,), "tip": (T + 1,)}``: the sum of the
-        rewards and the time histories (s, m) of x0 and the tip deflection, the reset included.
+        ``{"return": float, "time", "x0", "tip", "tip_vibration"}``: the sum of the rewards and the
+        time histories, (T + 1,) each with the reset (s, m): x0, the tip deflection and its
+        deviation from the quasi-static equilibrium (``info["tip_vibration"]``).
     """
     obs, info = env.reset(seed=seed)
     policy.reset(env)
     times, x0, tip = [0.0], [info["x0"]], [info["tip_deflection"]]
+    vib = [info.get("tip_vibration", np.nan)]
     total = 0.0
     while True:
         action, _ = policy.predict(obs, deterministic=True)
@@ -38,9 +40,16 @@ def run_episode(env: Any, policy: Any, seed: int) -> dict[str, Any]:
         times.append(info["time"])
         x0.append(info["x0"])
         tip.append(info["tip_deflection"])
+        vib.append(info.get("tip_vibration", np.nan))
         if terminated or truncated:
             break
-    return {"return": total, "time": np.array(times), "x0": np.array(x0), "tip": np.array(tip)}
+    return {
+        "return": total,
+        "time": np.array(times),
+        "x0": np.array(x0),
+        "tip": np.array(tip),
+        "tip_vibration": np.array(vib),
+    }
 
 
 def mean_ci(values: ArrayLike) -> tuple[float, float]:
