@@ -287,11 +287,12 @@ def phase_scenarios(command: str) -> None:
     _save(OUT / "scenarios_fem.json", data)
 
 
-def phase_fem(env_id: str, command: str, fem_kwargs: dict) -> None:
+def phase_fem(env_id: str, command: str, fem_kwargs: dict, prefix: str = "") -> None:
     from beam_env.physics.fem_replay import replay_on_fem
 
-    src = env_records(env_name(env_id))
-    path = OUT / f"{env_name(env_id)}_fem.json"
+    name = env_name(env_id)
+    src = _load(OUT / f"{prefix}{name}_env.json") if prefix else env_records(name)
+    path = OUT / f"{prefix}{name}_fem.json"
     data = _load(path) or {"command": command, "env": env_id, "fem": fem_kwargs, "seeds": {}}
     env = gym.make(env_id)
     inner = env.unwrapped
@@ -374,6 +375,7 @@ VARIANTS = (
     ),
     ("MovableSupportVibration-v0", "", "the tier's settings (n_substeps=8); oracle budget 21x30 + 81x60"),
     ("MovableSupportVibration-v0", "ns1_", "evidence: one substep per step"),
+    ("MovableSupportVibration-v0", "fullbudget_", "the tier's settings with the tier's full oracle budget"),
 )
 
 
@@ -525,6 +527,7 @@ def main() -> None:
         help="env phase: the oracle's budget (default the tier's, VIBRATION_BUDGET)",
     )
     ap.add_argument("--part", default="", help="env phase: write {EnvName}_env{PART}.json (parallel runs)")
+    ap.add_argument("--prefix", default="", help="fem phase: replay {PREFIX}{EnvName}_env.json (a variant)")
     ap.add_argument("--fem-dt", type=float, default=None)
     ap.add_argument("--fem-elements", type=int, default=None)
     args = ap.parse_args()
@@ -550,7 +553,7 @@ def main() -> None:
                 kw["dt"] = args.fem_dt
             if args.fem_elements is not None:
                 kw["n_elements"] = args.fem_elements
-            phase_fem(env_id, command, kw)
+            phase_fem(env_id, command, kw, args.prefix)
 
 
 if __name__ == "__main__":
