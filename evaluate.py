@@ -287,7 +287,7 @@ def save_plot(histories: dict[str, dict], env_id: str, seed: int, out_dir: Path)
     for name, h in histories.items():
         ax0.plot(h["time"], 10.0 * h["x0"], label=name)
         ax1.plot(h["time"], 100.0 * h["tip"], label=name)
-        ax2.plot(h["time"], 1e3 * h["tip_vibration"], label=name, lw=0.9)
+        ax2.plot(h["time"], 1e3 * (h["tip"] - h["tip_static"]), label=name, lw=0.9)
     ax0.set_ylabel("x0 [dm]")
     ax1.set_ylabel("tip deflection [cm]")
     ax2.set_ylabel("tip vibration [mm]")

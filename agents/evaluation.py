@@ -24,32 +24,27 @@ def run_episode(env: Any, policy: Any, seed: int) -> dict[str, Any]:
     """One episode from ``env.reset(seed=seed)``; the policy acts deterministically.
 
     Returns:
-        ``{"return": float, "time", "x0", "tip", "tip_vibration"}``: the sum of the rewards and the
-        time histories, (T + 1,) each with the reset (s, m): x0, the tip deflection and its
-        deviation from the quasi-static equilibrium (``info["tip_vibration"]``).
+        ``{"return", "time", "x0", "x0_command", "tip", "tip_static", "tip_mass"}``: the sum of the
+        rewards; the time histories, (T + 1,) each with the reset (s, m), of x0, its command, the
+        tip deflection and the quasi-static tip deflection (``info["tip_static"]``; the vibration
+        is ``tip - tip_static``); and the payload at the end, kg.
     """
     obs, info = env.reset(seed=seed)
     policy.reset(env)
-    times, x0, tip = [0.0], [info["x0"]], [info["tip_deflection"]]
-    vib = [info.get("tip_vibration", np.nan)]
+    keys = ("time", "x0", "x0_command", "tip_deflection", "tip_static")
+    history = {k: [0.0 if k == "time" else info[k]] for k in keys}
     total = 0.0
     while True:
         action, _ = policy.predict(obs, deterministic=True)
         obs, reward, terminated, truncated, info = env.step(action)
         total += float(reward)
-        times.append(info["time"])
-        x0.append(info["x0"])
-        tip.append(info["tip_deflection"])
-        vib.append(info.get("tip_vibration", np.nan))
+        for k in keys:
+            history[k].append(info[k])
         if terminated or truncated:
             break
-    return {
-        "return": total,
-        "time": np.array(times),
-        "x0": np.array(x0),
-        "tip": np.array(tip),
-        "tip_vibration": np.array(vib),
-    }
+    out = {k: np.array(v) for k, v in history.items()}
+    out["tip"] = out.pop("tip_deflection")
+    return {"return": total, **out, "tip_mass": info["tip_mass"]}
 
 
 def mean_ci(values: ArrayLike) -> tuple[float, float]:

@@ -47,7 +47,7 @@ import gymnasium as gym  # noqa: E402
 
 import beam_env  # noqa: E402
 from agents import BestFixedPolicy, CEMOracle, FixedPolicy, StepwiseOptimizer  # noqa: E402
-from agents.evaluation import mean_ci  # noqa: E402
+from agents.evaluation import mean_ci, run_episode  # noqa: E402
 from agents.oracle import VIBRATION_BUDGET  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "vibration_tier"
@@ -80,29 +80,16 @@ def make_policy(name: str, budget: dict | None = None):
 def run_recorded(env: gym.Env, policy, seed: int) -> dict:
     """One episode with every step's command, achieved x0, tip and quasi-static tip (m)."""
     t0 = time.perf_counter()  # the planners plan at the reset: timed with the episode
-    obs, info = env.reset(seed=seed)
-    policy.reset(env)
-    rec = {
-        "x0": [info["x0"]],
-        "command": [],
-        "tip": [info["tip_deflection"]],
-        "tip_static": [info["tip_static"]],
+    ep = run_episode(env, policy, seed)
+    return {
+        "x0": ep["x0"].tolist(),
+        "command": ep["x0_command"][1:].tolist(),  # the commands of the steps (not the reset's)
+        "tip": ep["tip"].tolist(),
+        "tip_static": ep["tip_static"].tolist(),
+        "return": ep["return"],
+        "wall_s": time.perf_counter() - t0,
+        "tip_mass": ep["tip_mass"],
     }
-    total = 0.0
-    while True:
-        action, _ = policy.predict(obs, deterministic=True)
-        obs, reward, terminated, truncated, info = env.step(action)
-        total += float(reward)
-        rec["command"].append(info["x0_command"])
-        rec["x0"].append(info["x0"])
-        rec["tip"].append(info["tip_deflection"])
-        rec["tip_static"].append(info["tip_static"])
-        if terminated or truncated:
-            break
-    rec["return"] = total
-    rec["wall_s"] = time.perf_counter() - t0
-    rec["tip_mass"] = info["tip_mass"]
-    return rec
 
 
 def _load(path: Path) -> dict:
@@ -250,32 +237,45 @@ def actuator_path(cfg, rec: dict) -> tuple[np.ndarray, np.ndarray]:
     return np.arange(len(xs)) * h, np.array(xs)
 
 
-def phase_scenarios(command: str) -> None:
-    """The tier's other scenarios on the FEM: the fixed policy's return in the env and on the FEM."""
+def fem_replay(inner, rec: dict, **fem_kwargs):
+    """(FemReplay, return) of a recorded episode on the FEM, the env ``inner`` just reset to its seed.
+
+    The replay follows the actuator's substep path, with the block's Coriolis and moving-mass terms
+    (the physics the FEM checks the env against) and the episode's payload events; the return is
+    minus the vibration objective at the step ends, as the env's.
+    """
     from beam_env.physics.fem_replay import replay_on_fem
 
+    cfg = inner.config
+    times, knots = actuator_path(cfg, rec)
+    block = cfg.kind == "mass"
+    rep = replay_on_fem(
+        inner.params,
+        cfg.kind,
+        inner.episode.arm,
+        times,
+        knots,
+        t_out=np.arange(cfg.n_steps + 1) * cfg.dt,
+        coriolis=block,
+        moving_mass=block,
+        payload_events=[(t, inner._batch.payloads[g]) for t, g in inner.episode.payload_events],
+        **fem_kwargs,
+    )
+    return rep, -rep.objectives(cfg.y_ref)["vibration"]
+
+
+def phase_scenarios(command: str) -> None:
+    """The tier's other scenarios on the FEM: the fixed policy's return in the env and on the FEM."""
     data: dict = {"command": command, "policy": "fixed", "rows": {}}
     for env_id in beam_env.VIBRATION_ENV_IDS:
         for sc in ("fast-indexing-trapezoidal", "pick-and-release"):
             env = gym.make(env_id, scenario=sc)
-            inner, cfg = env.unwrapped, env.unwrapped.config
+            inner = env.unwrapped
             rows = {}
             for seed in range(100, 106):
                 rec = run_recorded(env, make_policy("fixed"), seed)
                 env.reset(seed=seed)
-                times, knots = actuator_path(cfg, rec)
-                rep = replay_on_fem(
-                    inner.params,
-                    cfg.kind,
-                    inner.episode.arm,
-                    times,
-                    knots,
-                    t_out=np.arange(cfg.n_steps + 1) * cfg.dt,
-                    coriolis=cfg.kind == "mass",
-                    moving_mass=cfg.kind == "mass",
-                    payload_events=[(t, inner._batch.payloads[g]) for t, g in inner.episode.payload_events],
-                )
-                fem = -float((((rep.tip[1:] - rep.tip_static[1:]) / cfg.y_ref) ** 2).sum())
+                _, fem = fem_replay(inner, rec)
                 rows[str(seed)] = {
                     "env": rec["return"],
                     "fem": fem,
@@ -288,39 +288,22 @@ def phase_scenarios(command: str) -> None:
 
 
 def phase_fem(env_id: str, command: str, fem_kwargs: dict, prefix: str = "") -> None:
-    from beam_env.physics.fem_replay import replay_on_fem
-
     name = env_name(env_id)
     src = _load(OUT / f"{prefix}{name}_env.json") if prefix else env_records(name)
     path = OUT / f"{prefix}{name}_fem.json"
     data = _load(path) or {"command": command, "env": env_id, "fem": fem_kwargs, "seeds": {}}
     env = gym.make(env_id)
     inner = env.unwrapped
-    cfg = inner.config
     for seed, row in src["seeds"].items():
         if seed in data["seeds"]:
             continue
         env.reset(seed=int(seed))
-        params, arm = inner.params, inner.episode.arm
         out = {}
-        for name, rec in row.items():
+        for policy, rec in row.items():
             t0 = time.perf_counter()
-            times, knots = actuator_path(cfg, rec)
-            rep = replay_on_fem(
-                params,
-                cfg.kind,
-                arm,
-                times,
-                knots,
-                t_out=np.arange(cfg.n_steps + 1) * cfg.dt,
-                coriolis=cfg.options.coriolis or cfg.kind == "mass",
-                moving_mass=cfg.kind == "mass",
-                payload_events=[(t, inner._batch.payloads[g]) for t, g in inner.episode.payload_events],
-                **fem_kwargs,
-            )
-            vib = (rep.tip[1:] - rep.tip_static[1:]) / cfg.y_ref
-            out[name] = {
-                "return": -float((vib**2).sum()),
+            rep, fem_return = fem_replay(inner, rec, **fem_kwargs)
+            out[policy] = {
+                "return": fem_return,
                 "wall_s": time.perf_counter() - t0,
                 "tip": rep.tip.tolist(),
                 "tip_static": rep.tip_static.tolist(),

@@ -305,7 +305,7 @@ class BeamConfig:
             kwargs["scenario"] = env_class.default_scenario
         if kwargs.get("objective") is None:
             kwargs["objective"] = env_class.default_objective
-        for name, value in getattr(env_class, "default_settings", {}).items():
+        for name, value in env_class.default_settings.items():
             kwargs.setdefault(name, value)
         return cls(kind=env_class.kind, default_x0_bounds=env_class.default_x0_bounds, **kwargs)
 

@@ -11,13 +11,14 @@ one keeps it alive, and a closed env's physics is freed once newer setups push i
 from __future__ import annotations
 
 import functools
-import os
 import threading
 from collections import OrderedDict
 from collections.abc import Callable
 from typing import Any, TypeVar
 
 import numpy as np
+
+from beam_env.physics.table import megabytes_from_env
 
 __all__ = ["DEFAULT_MEMORY_CACHE_MB", "bounded_cache", "cache_bytes", "clear_memory_cache", "nbytes_of"]
 
@@ -33,16 +34,7 @@ _total = 0
 
 def memory_limit() -> float:
     """The bound in bytes (ValueError naming ``BEAM_ENV_MEMORY_CACHE_MB`` if it is not a number >= 0)."""
-    text = os.environ.get("BEAM_ENV_MEMORY_CACHE_MB")
-    if text is None or text == "":
-        return DEFAULT_MEMORY_CACHE_MB * 1e6
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not value >= 0:
-        raise ValueError(f"BEAM_ENV_MEMORY_CACHE_MB must be a number of megabytes >= 0, got {text!r}")
-    return value * 1e6
+    return megabytes_from_env("BEAM_ENV_MEMORY_CACHE_MB", DEFAULT_MEMORY_CACHE_MB)
 
 
 def nbytes_of(value: Any) -> int:

@@ -50,6 +50,7 @@ __all__ = [
     "TABLE_VERSION",
     "cache_dir",
     "clear_cache",
+    "megabytes_from_env",
     "payload_projection",
 ]
 
@@ -72,18 +73,27 @@ def cache_dir() -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "beam_env"
 
 
-def cache_max_bytes() -> float:
-    """The disk cache's bound in bytes, from ``$BEAM_ENV_CACHE_MAX_MB`` (ValueError naming it if bad)."""
-    text = os.environ.get("BEAM_ENV_CACHE_MAX_MB")
+def megabytes_from_env(name: str, default_mb: float) -> float:
+    """A bound in bytes from the environment variable ``name`` (megabytes; unset or empty: the default).
+
+    Raises:
+        ValueError: naming the variable, if it is not a number >= 0.
+    """
+    text = os.environ.get(name)
     if text is None or text == "":
-        return DEFAULT_CACHE_MAX_MB * 1e6
+        return default_mb * 1e6
     try:
         value = float(text)
     except ValueError:
         value = float("nan")
     if not value >= 0:
-        raise ValueError(f"BEAM_ENV_CACHE_MAX_MB must be a number of megabytes >= 0, got {text!r}")
+        raise ValueError(f"{name} must be a number of megabytes >= 0, got {text!r}")
     return value * 1e6
+
+
+def cache_max_bytes() -> float:
+    """The disk cache's bound in bytes, from ``$BEAM_ENV_CACHE_MAX_MB`` (ValueError naming it if bad)."""
+    return megabytes_from_env("BEAM_ENV_CACHE_MAX_MB", DEFAULT_CACHE_MAX_MB)
 
 
 def clear_cache() -> int:
