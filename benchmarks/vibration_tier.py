@@ -6,6 +6,10 @@ Phases (each writes its raw output under ``benchmarks/results/vibration_tier/``)
   stepwise optimizer on the vibration objective, per step) and ``oracle`` (CEM over x0(t) with
   :data:`agents.oracle.VIBRATION_BUDGET`), and record each step's x0 command, achieved x0, tip
   deflection and quasi-static tip deflection (``{EnvName}_env.json``; resumable, seed by seed).
+* ``--phase agents``: the same records for learned agents (``--agents ppo,sac``: shipped names or
+  model paths; ``{EnvName}_agents.json``); ``--phase agents-fem`` replays them on the FEM
+  (``{EnvName}_agents_fem.json``), and the table compares them with best-fixed, the baseline and the
+  oracle on the seeds both phases recorded.
 * ``--phase budget``: the oracle's gain over best-fixed for growing budgets on a few seeds
   (``{EnvName}_budget.json``): is the search converged?
 * ``--phase fem``: replay every recorded x0(t) on the continuous FEM
@@ -139,6 +143,34 @@ def phase_env(env_id: str, seeds: list[int], command: str, part: str = "", budge
             f"{env_name(env_id)} seed {seed}: "
             + ", ".join(f"{k} {v:.4g}" for k, v in r.items())
             + f"; oracle vs best-fixed {100 * gain:+.1f} %",
+            flush=True,
+        )
+
+
+def phase_agents(env_id: str, seeds: list[int], command: str, names: list[str]) -> None:
+    """Record learned agents' episodes (``{EnvName}_agents.json``), as the env phase records the others.
+
+    ``names`` are what ``evaluate.py --policies`` takes: a shipped agent (``ppo``, ``sac``) or a model
+    path; each is recorded under its name, with the provenance of its files.
+    """
+    from agents.registry import load_policy
+
+    path = OUT / f"{env_name(env_id)}_agents.json"
+    data = _load(path) or {"command": command, "env": env_id, "agents": {}, "seeds": {}}
+    env = gym.make(env_id)
+    policies = {n: load_policy(n, env_id) for n in names}
+    for n, p in policies.items():
+        data["agents"][n] = {"policy": repr(p)}
+    for seed in seeds:
+        row = data["seeds"].setdefault(str(seed), {})
+        todo = [n for n in policies if n not in row]
+        if not todo:
+            continue
+        for n in todo:
+            row[n] = run_recorded(env, policies[n], seed)
+        _save(path, data)
+        print(
+            f"{env_name(env_id)} seed {seed}: " + ", ".join(f"{n} {row[n]['return']:.4g}" for n in todo),
             flush=True,
         )
 
@@ -287,10 +319,14 @@ def phase_scenarios(command: str) -> None:
     _save(OUT / "scenarios_fem.json", data)
 
 
-def phase_fem(env_id: str, command: str, fem_kwargs: dict, prefix: str = "") -> None:
+def phase_fem(env_id: str, command: str, fem_kwargs: dict, prefix: str = "", agents: bool = False) -> None:
+    """Replay the env phase's records (or, with ``agents``, the agents phase's) on the FEM."""
     name = env_name(env_id)
-    src = _load(OUT / f"{prefix}{name}_env.json") if prefix else env_records(name)
-    path = OUT / f"{prefix}{name}_fem.json"
+    if agents:
+        src, path = _load(OUT / f"{name}_agents.json"), OUT / f"{name}_agents_fem.json"
+    else:
+        src = _load(OUT / f"{prefix}{name}_env.json") if prefix else env_records(name)
+        path = OUT / f"{prefix}{name}_fem.json"
     data = _load(path) or {"command": command, "env": env_id, "fem": fem_kwargs, "seeds": {}}
     env = gym.make(env_id)
     inner = env.unwrapped
@@ -362,13 +398,18 @@ VARIANTS = (
 )
 
 
-def summarize(env_data: dict, fem_data: dict) -> dict:
+def summarize(
+    env_data: dict,
+    fem_data: dict,
+    policies: tuple[str, ...] = POLICIES,
+    comparisons: tuple[tuple[str, str], ...] = COMPARISONS,
+) -> dict:
     """Mean returns env / FEM, quasi-static shares and per-seed gains of one set of records."""
     env_r = {s: {p: row[p]["return"] for p in row} for s, row in env_data["seeds"].items()}
     fem_r = {s: {p: row[p]["return"] for p in row} for s, row in fem_data.get("seeds", {}).items()}
     both = sorted(set(env_r) & set(fem_r), key=int)
     entry: dict = {"seeds": sorted(env_r, key=int), "fem_seeds": both, "mean_return": {}, "gains": {}}
-    for p in POLICIES:
+    for p in policies:
         entry["mean_return"][p] = {"env": float(np.mean([env_r[s][p] for s in env_r]))}
         if both:
             fe = float(np.mean([fem_r[s][p] for s in both]))
@@ -378,12 +419,12 @@ def summarize(env_data: dict, fem_data: dict) -> dict:
             )
     # quasi-static share of the tip return, per policy: 1 - sum(y_vib^2) / sum(y_tip^2)
     shares = {}
-    for p in POLICIES:
+    for p in policies:
         tip = np.concatenate([np.asarray(env_data["seeds"][s][p]["tip"][1:]) for s in env_r])
         qs = np.concatenate([np.asarray(env_data["seeds"][s][p]["tip_static"][1:]) for s in env_r])
         shares[p] = float(1.0 - ((tip - qs) ** 2).sum() / (tip**2).sum())
     entry["quasi_static_share"] = shares
-    for a, b in COMPARISONS:
+    for a, b in comparisons:
         key = f"{a} vs {b}"
         entry["gains"][key] = {"env": gains(env_r, a, b)}
         if both:
@@ -391,6 +432,44 @@ def summarize(env_data: dict, fem_data: dict) -> dict:
             sign_env = np.sign([env_r[s][a] - env_r[s][b] for s in both])
             sign_fem = np.sign([fem_r[s][a] - fem_r[s][b] for s in both])
             entry["gains"][key]["same_sign"] = int((sign_env == sign_fem).sum())
+    return entry
+
+
+def agents_entry(name: str) -> dict | None:
+    """The agents' records of a tier id beside the env phase's, on the seeds both have, summarized.
+
+    Adds, per agent, ``oracle_share``: its mean per-seed gain over best-fixed over the oracle's (env
+    and FEM), the fraction of the oracle's headroom the agent reaches.
+    """
+    agents_data = _load(OUT / f"{name}_agents.json")
+    if not agents_data:
+        return None
+    base_env, base_fem = env_records(name), _load(OUT / f"{name}_fem.json")
+    agents_fem = _load(OUT / f"{name}_agents_fem.json")
+    names = tuple(agents_data["agents"])
+    seeds = [
+        s for s, row in agents_data["seeds"].items() if s in base_env["seeds"] and set(names) <= set(row)
+    ]
+    env_data = {"seeds": {s: {**base_env["seeds"][s], **agents_data["seeds"][s]} for s in seeds}}
+    fem_seeds = [
+        s
+        for s in seeds
+        if s in base_fem.get("seeds", {}) and set(names) <= set(agents_fem.get("seeds", {}).get(s, {}))
+    ]
+    fem_data = {"seeds": {s: {**base_fem["seeds"][s], **agents_fem["seeds"][s]} for s in fem_seeds}}
+    comparisons = tuple((a, b) for a in names for b in ("best-fixed", "baseline", "oracle")) + (
+        ("oracle", "best-fixed"),
+    )
+    entry = summarize(env_data, fem_data, POLICIES + names, comparisons)
+    entry["agents"] = agents_data["agents"]
+    entry["oracle_share"] = {}
+    for a in names:
+        entry["oracle_share"][a] = {
+            model: entry["gains"][f"{a} vs best-fixed"][model]["mean"]
+            / entry["gains"]["oracle vs best-fixed"][model]["mean"]
+            for model in ("env", "fem")
+            if model in entry["gains"][f"{a} vs best-fixed"]
+        }
     return entry
 
 
@@ -405,7 +484,7 @@ def entry_lines(title: str, entry: dict) -> list[str]:
         "| quasi-static share of the tip return |",
         "|---|---|---|---|---|---|",
     ]
-    for p in POLICIES:
+    for p in entry["mean_return"]:
         m = entry["mean_return"][p]
         env_f = f"{m['env_on_fem_seeds']:.4g}" if "fem" in m else "-"
         fem_txt = f"{m['fem']:.4g}" if "fem" in m else "-"
@@ -429,11 +508,18 @@ def entry_lines(title: str, entry: dict) -> list[str]:
                 f" | {100 * x['median']:+.1f} % [{100 * x['median_ci95'][0]:+.1f}, "
                 f"{100 * x['median_ci95'][1]:+.1f}] | {x['wins']}/{x['n']} | {same} |"
             )
+    for a, share in entry.get("oracle_share", {}).items():
+        lines.append("")
+        lines.append(
+            f"{a}'s mean gain over best-fixed is "
+            + " and ".join(f"{100 * v:.0f} % of the oracle's ({m})" for m, v in share.items())
+            + "."
+        )
     return [*lines, ""]
 
 
 def phase_table(env_ids: list[str], command: str) -> None:
-    summary: dict = {"command": command, "envs": {}, "budget": {}, "shares": {}}
+    summary: dict = {"command": command, "envs": {}, "agents": {}, "budget": {}, "shares": {}}
     lines: list[str] = ["## Headroom", ""]
     for name, prefix, what in VARIANTS:
         env_data = env_records(name) if not prefix else _load(OUT / f"{prefix}{name}_env.json")
@@ -443,6 +529,14 @@ def phase_table(env_ids: list[str], command: str) -> None:
         entry["what"] = what
         summary["envs"][f"{prefix}{name}"] = entry
         lines += entry_lines(f"{name}: {what}", entry)
+    agent_lines: list[str] = []
+    for name in (env_name(e) for e in env_ids):
+        entry = agents_entry(name)
+        if entry is not None:
+            summary["agents"][name] = entry
+            agent_lines += entry_lines(f"{name}: learned agents ({', '.join(entry['agents'])})", entry)
+    if agent_lines:
+        lines += ["## Learned agents", "", *agent_lines]
     budget_lines = []
     for name in (env_name(e) for e in env_ids):
         data = _load(OUT / f"{name}_budget.json")
@@ -499,7 +593,12 @@ def phase_table(env_ids: list[str], command: str) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument(
-        "--phase", choices=("env", "budget", "fem", "shares", "scenarios", "table"), required=True
+        "--phase",
+        choices=("env", "agents", "budget", "fem", "agents-fem", "shares", "scenarios", "table"),
+        required=True,
+    )
+    ap.add_argument(
+        "--agents", default="ppo,sac", help="agents phase: comma-separated agent names or model paths"
     )
     ap.add_argument("--env", action="append", help="tier id (repeatable; default both)")
     ap.add_argument("--seeds", default="100-139")
@@ -528,6 +627,8 @@ def main() -> None:
     for env_id in env_ids:
         if args.phase == "env":
             phase_env(env_id, parse_seeds(args.seeds), command, args.part, args.budget)
+        elif args.phase == "agents":
+            phase_agents(env_id, parse_seeds(args.seeds), command, args.agents.split(","))
         elif args.phase == "budget":
             phase_budget(env_id, parse_seeds(args.seeds), command)
         else:
@@ -536,7 +637,7 @@ def main() -> None:
                 kw["dt"] = args.fem_dt
             if args.fem_elements is not None:
                 kw["n_elements"] = args.fem_elements
-            phase_fem(env_id, command, kw, args.prefix)
+            phase_fem(env_id, command, kw, args.prefix, agents=args.phase == "agents-fem")
 
 
 if __name__ == "__main__":
