@@ -9,9 +9,9 @@ Public API::
     bm.static_deflection(x0, x, accel=9.81, theta_ddot=0.0)
 """
 
-from .model import BeamModel, BeamState, Excitation, PhysicsOptions, StepInfo
+from .model import BeamModel, BeamState, Excitation, StepInfo
 from .modes import KINDS, ModeSet, natural_frequencies, static_deflection, x0_limits
-from .params import BeamParams
+from .params import BeamParams, PhysicsOptions
 
 __all__ = [
     "KINDS",

@@ -39,7 +39,7 @@ from .modes import (
     validate_x0,
     x0_limits,
 )
-from .params import BeamParams
+from .params import BeamParams, PhysicsOptions  # PhysicsOptions: re-exported, its old home
 
 __all__ = ["BeamModel", "BeamState", "Excitation", "PhysicsOptions", "StepInfo"]
 
@@ -80,37 +80,6 @@ class Excitation:
             arm.theta_dot,
             arm.theta,
         )
-
-
-@dataclass(frozen=True)
-class PhysicsOptions:
-    """Terms the paper drops; each is off by default, as in the paper's solution.
-
-    Attributes:
-        centrifugal: the ``mu y theta_dot^2`` term of Eq 16 (and on the payload). In mass-normalized
-            modes it lowers every omega_k^2 by theta_dot^2; theta_dot is taken at the step's middle.
-        coriolis: model 2: the block's Coriolis load ``-m_b 2 theta_dot x0_dot`` on the block.
-        moving_mass: model 2: the block's transverse acceleration is the material derivative
-            ``y_tt + 2 x0_dot y_xt + x0_ddot y_x + x0_dot^2 y_xx`` (couples the modes).
-        moving_mass_step: how the environments' tabulated stepper advances the moving-mass terms:
-            ``"exact"`` (a matrix exponential of the coupled modes per beam and substep: exact, slow)
-            or ``"perturbation"`` (the terms as a modal force ``-(x0_ddot G + x0_dot^2 H) q -
-            2 x0_dot G q_dot``, linear in time over the substep between its values at the start and
-            at a predicted end, on the fast path: second order in the substep, a few times faster).
-            :class:`~beam_env.physics.model.BeamModel` always steps exactly.
-    """
-
-    centrifugal: bool = False
-    coriolis: bool = False
-    moving_mass: bool = False
-    moving_mass_step: str = "exact"
-
-    def __post_init__(self) -> None:
-        if self.moving_mass_step not in ("exact", "perturbation"):
-            raise ValueError(
-                "PhysicsOptions.moving_mass_step must be 'exact' or 'perturbation', "
-                f"got {self.moving_mass_step!r}"
-            )
 
 
 @dataclass

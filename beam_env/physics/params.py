@@ -1,7 +1,9 @@
-"""Physical parameters of the beam, the payload and the sliding block (SI units).
+"""Physical parameters of the beam, the payload and the sliding block (SI units), and the options.
 
 The paper's data set (Eq 94) is given in cm, kg and N/cm^2; :meth:`BeamParams.paper`
-returns it converted to SI. Every other module works in SI units only.
+returns it converted to SI. Every other module works in SI units only. :class:`PhysicsOptions`
+switches on the terms the paper drops; it lives here, with the parameters, so that the fast path
+(:mod:`.table`) and the exact solver (:mod:`.model`) both take it from this module.
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-__all__ = ["BeamParams", "STANDARD_GRAVITY"]
+__all__ = ["BeamParams", "PhysicsOptions", "STANDARD_GRAVITY"]
 
 STANDARD_GRAVITY = 9.81  # m/s^2, the value used by the paper's example
 
@@ -117,3 +119,34 @@ class BeamParams:
     def block_mass(self) -> float:
         """m_b * delta, kg."""
         return self.block_mass_per_length * self.block_length
+
+
+@dataclass(frozen=True)
+class PhysicsOptions:
+    """Terms the paper drops; each is off by default, as in the paper's solution.
+
+    Attributes:
+        centrifugal: the ``mu y theta_dot^2`` term of Eq 16 (and on the payload). In mass-normalized
+            modes it lowers every omega_k^2 by theta_dot^2; theta_dot is taken at the step's middle.
+        coriolis: model 2: the block's Coriolis load ``-m_b 2 theta_dot x0_dot`` on the block.
+        moving_mass: model 2: the block's transverse acceleration is the material derivative
+            ``y_tt + 2 x0_dot y_xt + x0_ddot y_x + x0_dot^2 y_xx`` (couples the modes).
+        moving_mass_step: how the environments' tabulated stepper advances the moving-mass terms:
+            ``"exact"`` (a matrix exponential of the coupled modes per beam and substep: exact, slow)
+            or ``"perturbation"`` (the terms as a modal force ``-(x0_ddot G + x0_dot^2 H) q -
+            2 x0_dot G q_dot``, linear in time over the substep between its values at the start and
+            at a predicted end, on the fast path: second order in the substep, a few times faster).
+            :class:`~beam_env.physics.model.BeamModel` always steps exactly.
+    """
+
+    centrifugal: bool = False
+    coriolis: bool = False
+    moving_mass: bool = False
+    moving_mass_step: str = "exact"
+
+    def __post_init__(self) -> None:
+        if self.moving_mass_step not in ("exact", "perturbation"):
+            raise ValueError(
+                "PhysicsOptions.moving_mass_step must be 'exact' or 'perturbation', "
+                f"got {self.moving_mass_step!r}"
+            )

@@ -37,9 +37,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import modal_step
-from .model import PhysicsOptions
 from .modes import compute_modes, mass_inner_product, static_deflection_parts, validate_x0, x0_limits
-from .params import BeamParams
+from .params import BeamParams, PhysicsOptions
 
 __all__ = [
     "DEFAULT_CACHE_MAX_MB",
@@ -403,7 +402,7 @@ class TabulatedStepper:
     Args:
         table: the tabulated modes.
         h: substep, s (> 0). Loads are sampled at ``t + h * nodes`` inside each substep.
-        options: optional physics (:class:`~beam_env.physics.model.PhysicsOptions`). The centrifugal
+        options: optional physics (:class:`~beam_env.physics.params.PhysicsOptions`). The centrifugal
             and moving-mass options recompute the step matrices every substep (slower).
     """
 
