@@ -28,8 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from beam_env.physics import BeamModel, BeamParams, Excitation, PhysicsOptions
-from beam_env.physics.fem import BeamFEM
 from beam_env.physics.linkage import PointToPointMotion
+from beam_env.physics.reference.fem import BeamFEM
 
 OUT = Path(__file__).resolve().parent / "results" / "convergence.json"
 

@@ -45,8 +45,6 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 from beam_env.physics import BeamParams  # noqa: E402
-from beam_env.physics.fem import BeamFEM  # noqa: E402
-from beam_env.physics.fem_replay import _engine, replay_on_fem  # noqa: E402
 from beam_env.physics.linkage import (  # noqa: E402
     PAPER_L1,
     PAPER_L2,
@@ -56,6 +54,8 @@ from beam_env.physics.linkage import (  # noqa: E402
     FourBarLinkage,
     PointToPointMotion,
 )
+from beam_env.physics.reference.fem import BeamFEM  # noqa: E402
+from beam_env.physics.reference.fem_replay import _engine, replay_on_fem  # noqa: E402
 
 OUT = Path(__file__).resolve().parent / "results" / "fem_replay_convergence.json"
 PARAMS = BeamParams.paper(tip_mass=1.0)

@@ -244,7 +244,7 @@ def fem_replay(inner, rec: dict, **fem_kwargs):
     (the physics the FEM checks the env against) and the episode's payload events; the return is
     minus the vibration objective at the step ends, as the env's.
     """
-    from beam_env.physics.fem_replay import replay_on_fem
+    from beam_env.physics.reference.fem_replay import replay_on_fem
 
     cfg = inner.config
     times, knots = actuator_path(cfg, rec)

@@ -1,12 +1,12 @@
-"""The exact modal solver against the independent Hermite FEM (beam_env/physics/fem.py)."""
+"""The exact modal solver against the independent Hermite FEM (beam_env/physics/reference/fem.py)."""
 
 import numpy as np
 import pytest
 
 from beam_env.physics import BeamModel, BeamParams, Excitation, natural_frequencies
-from beam_env.physics.fem import BeamFEM
 from beam_env.physics.linkage import PointToPointMotion
 from beam_env.physics.modes import static_deflection_parts
+from beam_env.physics.reference.fem import BeamFEM
 
 P = BeamParams.paper()
 MANEUVER = PointToPointMotion(0.0, 1.2, 0.4, t_start=0.05)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from beam_env.physics import BeamModel, BeamParams, Excitation
-from beam_env.physics.laplace import constant_transform, cosine_transform, laplace_tip_response
+from beam_env.physics.reference.laplace import constant_transform, cosine_transform, laplace_tip_response
 
 P0 = BeamParams.paper(damping_ratio=0.0)
 

@@ -1,4 +1,4 @@
-"""Tests of the finite-element reference model (beam_env.physics.fem).
+"""Tests of the finite-element reference model (beam_env.physics.reference.fem).
 
 The oracles are independent of the FEM code: the literature tables in the paper notes
 (shared/paper/NOTES.md), closed-form static deflections, exact free vibration of one mode and
@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from beam_env.physics.fem import BeamFEM, build_mesh, hermite_shape_functions
 from beam_env.physics.params import BeamParams
+from beam_env.physics.reference.fem import BeamFEM, build_mesh, hermite_shape_functions
 
 P = BeamParams.paper()  # SI; m = 3 kg/m, l = 1 m, m_p = 2 kg, m_b = 60 kg/m, delta = 1 cm
 G = P.gravity

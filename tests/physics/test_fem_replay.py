@@ -1,4 +1,4 @@
-"""The FEM replay of an episode's x0 path (beam_env/physics/fem_replay.py).
+"""The FEM replay of an episode's x0 path (beam_env/physics/reference/fem_replay.py).
 
 References are independent of the replay's own integrator: the unmodified
 ``BeamFEM.simulate_moving`` (same algorithm, matrices assembled over the whole mesh, damping from an
@@ -15,8 +15,6 @@ import numpy as np
 import pytest
 
 from beam_env.physics import BeamModel, BeamParams, Excitation
-from beam_env.physics.fem import BeamFEM
-from beam_env.physics.fem_replay import FemReplay, _engine, replay_on_fem
 from beam_env.physics.linkage import (
     PAPER_L1,
     PAPER_L2,
@@ -27,6 +25,8 @@ from beam_env.physics.linkage import (
     PointToPointMotion,
 )
 from beam_env.physics.modes import static_deflection
+from beam_env.physics.reference.fem import BeamFEM
+from beam_env.physics.reference.fem_replay import FemReplay, _engine, replay_on_fem
 
 P = BeamParams.paper(tip_mass=1.0)
 ARM = ArmMotion.direct(PointToPointMotion(0.0, 0.3, 0.1))

@@ -1,4 +1,4 @@
-"""Tests of beam_env.physics.laplace, the paper's Laplace-transform route (Eqs 24-48, 79-89, 99).
+"""Tests of beam_env.physics.reference.laplace, the paper's Laplace-transform route (Eqs 24-48, 79-89, 99).
 
 The references here are independent of the module: closed-form static deflections, the tip-mass
 cantilever table of NOTES.md, and a modal series built in this file from the exact frequency equation
@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from beam_env.physics import laplace as lp
 from beam_env.physics.params import BeamParams
+from beam_env.physics.reference import laplace as lp
 
 G = 9.81
 

@@ -1,6 +1,6 @@
 """The quasistatic procedure with a moving support or block against the FEM's continuous motion.
 
-The FEM (beam_env/physics/fem.py) enforces the moving constraint y(x0(t), t) = 0 at every one of its
+The FEM (beam_env/physics/reference/fem.py) enforces the moving constraint y(x0(t), t) = 0 at every one of its
 time steps (or moves the block's mass continuously), with the same optional terms. The full study
 with the order of convergence is benchmarks/convergence.py (results in benchmarks/results/).
 """
@@ -8,8 +8,8 @@ with the order of convergence is benchmarks/convergence.py (results in benchmark
 import numpy as np
 
 from beam_env.physics import BeamModel, BeamParams, Excitation, PhysicsOptions
-from beam_env.physics.fem import BeamFEM
 from beam_env.physics.linkage import PointToPointMotion
+from beam_env.physics.reference.fem import BeamFEM
 
 P = BeamParams.paper()
 T_END = 0.05

@@ -138,7 +138,7 @@ from dataclasses import dataclass
 import mpmath
 import numpy as np
 
-from beam_env.physics.params import BeamParams
+from ..params import BeamParams
 
 __all__ = [
     "KINDS",

@@ -56,7 +56,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
-from .params import BeamParams
+from ..params import BeamParams
 
 __all__ = [
     "BeamFEM",

@@ -3,9 +3,9 @@
 The environments step the exact modal solver with x0 held fixed inside each solver step (the
 paper's quasistatic procedure, Eqs 90-93) and score the tip (Eq 67-68) or its vibration about the
 quasi-static equilibrium. :func:`replay_on_fem` runs the same episode on the independent
-finite-element model of :mod:`beam_env.physics.fem`, where the pin (Eq 19) or the block (Eqs 71-72)
-moves *continuously*, so that an objective computed by the env can be checked against a solver that
-shares none of its approximations.
+finite-element model of :mod:`beam_env.physics.reference.fem`, where the pin (Eq 19) or the block
+(Eqs 71-72) moves *continuously*, so that an objective computed by the env can be checked against a
+solver that shares none of its approximations.
 
 The path
 --------
@@ -88,9 +88,9 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
+from ..modes import x0_limits
+from ..params import BeamParams
 from .fem import BeamFEM
-from .modes import x0_limits
-from .params import BeamParams
 
 __all__ = ["FemReplay", "X0_DDOT_TREATMENTS", "replay_on_fem"]
 
