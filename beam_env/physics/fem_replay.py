@@ -1,0 +1,9 @@
+"""Moved to :mod:`beam_env.physics.reference.fem_replay`; this module re-exports it (the old import path).
+
+The FEM replay of environment trajectories now lives in ``beam_env/physics/reference/fem_replay.py``.
+"""
+
+from .reference.fem_replay import X0_DDOT_TREATMENTS, FemReplay, replay_on_fem
+from .reference.fem_replay import _engine as _engine  # private, but imported by old benchmarks and tests
+
+__all__ = ["FemReplay", "X0_DDOT_TREATMENTS", "replay_on_fem"]
