@@ -29,7 +29,18 @@ LOBATTO_DEGREE = 4
 
 
 def lobatto_nodes(p: int = LOBATTO_DEGREE) -> NDArray[np.float64]:
-    """Chebyshev-Lobatto nodes on [0, 1] (p + 1 of them, both ends included)."""
+    """Chebyshev-Lobatto nodes on [0, 1] (p + 1 of them, both ends included).
+
+    Parameters
+    ----------
+    p : int
+        Degree of the force polynomial: the nodes number ``p + 1``.
+
+    Returns
+    -------
+    ndarray, shape (p + 1,)
+        ``s_j = (1 - cos(pi j / p)) / 2``, increasing from 0 to 1.
+    """
     return 0.5 * (1.0 - np.cos(np.pi * np.arange(p + 1) / p))
 
 
@@ -55,15 +66,28 @@ def oscillator_step(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Exact step matrices of ``q'' + 2 zeta omega q' + omega^2 q = f(t)`` over a step h.
 
-    Args:
-        omega: natural frequencies, rad/s (> 0), any shape S.
-        zeta: damping ratio, 0 <= zeta < 1.
-        h: step, s (> 0).
-        p: degree of the force polynomial inside the step.
+    Parameters
+    ----------
+    omega : ndarray, any shape S
+        Natural frequencies, rad/s (> 0).
+    zeta : float or ndarray
+        Damping ratio, 0 <= zeta < 1.
+    h : float
+        Step, s (> 0).
+    p : int, optional
+        Degree of the force polynomial inside the step.
 
-    Returns:
-        ``phi`` of shape S + (2, 2) and ``g`` of shape S + (2, p + 1) such that
-        ``[q, v](t + h) = phi @ [q, v](t) + g @ f(t + h s_j)`` with s_j = :func:`lobatto_nodes`.
+    Returns
+    -------
+    phi : ndarray, shape S + (2, 2)
+    g : ndarray, shape S + (2, p + 1)
+        Such that ``[q, v](t + h) = phi @ [q, v](t) + g @ f(t + h s_j)`` with
+        s_j = :func:`lobatto_nodes`.
+
+    Raises
+    ------
+    ValueError
+        If ``h <= 0``, ``zeta`` is outside ``[0, 1)`` or an ``omega`` is not > 0.
     """
     if not h > 0:
         raise ValueError(f"h must be > 0, got {h!r}")
@@ -125,7 +149,22 @@ def propagate(
     g: NDArray[np.float64],
     force: NDArray[np.float64],
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """One step of decoupled modes: q, v of shape (..., n); force at the nodes (..., n, p + 1)."""
+    """One step of decoupled modes.
+
+    Parameters
+    ----------
+    q, v : ndarray, shape (..., n)
+        Modal displacements and velocities at the start of the step.
+    phi, g : ndarray
+        The step matrices of :func:`oscillator_step`.
+    force : ndarray, shape (..., n, p + 1)
+        The modal force at the nodes.
+
+    Returns
+    -------
+    q, v : ndarray, shape (..., n)
+        The state at the end of the step.
+    """
     q1 = phi[..., 0, 0] * q + phi[..., 0, 1] * v + np.sum(g[..., 0, :] * force, axis=-1)
     v1 = phi[..., 1, 0] * q + phi[..., 1, 1] * v + np.sum(g[..., 1, :] * force, axis=-1)
     return q1, v1
@@ -142,8 +181,26 @@ def coupled_step(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Exact step of ``q'' + C q' + K q = f(t)`` with full (n, n) matrices C and K (K invertible).
 
-    ``force`` has shape (n, p + 1): the force at the Lobatto nodes of the step. The force polynomial
-    gets a polynomial particular solution, the homogeneous part a matrix exponential.
+    The force polynomial gets a polynomial particular solution, the homogeneous part a matrix
+    exponential.
+
+    Parameters
+    ----------
+    q, v : ndarray, shape (n,)
+        Modal displacements and velocities at the start of the step.
+    stiffness, damping : ndarray, shape (n, n)
+        K and C.
+    h : float
+        Step, s.
+    force : ndarray, shape (n, p + 1)
+        The force at the Lobatto nodes of the step.
+    p : int, optional
+        Degree of the force polynomial.
+
+    Returns
+    -------
+    q, v : ndarray, shape (n,)
+        The state at the end of the step.
     """
     n = q.shape[0]
     a = np.zeros((2 * n, 2 * n))

@@ -54,11 +54,16 @@ def _const(value: float) -> ArrayFn:
 class Excitation:
     """The rigid-body motion that loads the beam, as functions of time (vectorized over t).
 
-    Attributes:
-        accel: ``g cos(theta(t)) + a_B^t(t)``, m/s^2 (Eq 16).
-        theta_ddot: angular acceleration of the arm, rad/s^2.
-        theta_dot: angular velocity, rad/s (used by the centrifugal and Coriolis options only).
-        theta: arm angle, rad (for reporting).
+    Attributes
+    ----------
+    accel : callable
+        ``g cos(theta(t)) + a_B^t(t)``, m/s^2 (Eq 16).
+    theta_ddot : callable
+        Angular acceleration of the arm, rad/s^2.
+    theta_dot : callable
+        Angular velocity, rad/s (used by the centrifugal and Coriolis options only).
+    theta : callable
+        Arm angle, rad (for reporting).
     """
 
     accel: ArrayFn
@@ -73,7 +78,15 @@ class Excitation:
 
     @classmethod
     def from_arm(cls, arm: Any, gravity: float) -> Excitation:
-        """From an arm motion with ``body_accel(t, gravity)``, ``theta_ddot``, ``theta_dot``, ``theta``."""
+        """From an arm motion.
+
+        Parameters
+        ----------
+        arm : object
+            An arm motion with ``body_accel(t, gravity)``, ``theta_ddot``, ``theta_dot``, ``theta``.
+        gravity : float
+            Passed to ``arm.body_accel``, m/s^2.
+        """
         return cls(
             lambda t: arm.body_accel(t, gravity),
             arm.theta_ddot,
@@ -86,11 +99,16 @@ class Excitation:
 class BeamState:
     """Everything that changes from step to step (a small, copyable object).
 
-    Attributes:
-        t: time, s.
-        x0: support or block position, m.
-        q: (n,) modal displacements, m sqrt(kg).
-        qdot: (n,) modal velocities.
+    Attributes
+    ----------
+    t : float
+        Time, s.
+    x0 : float
+        Support or block position, m.
+    q : ndarray, shape (n,)
+        Modal displacements, m sqrt(kg).
+    qdot : ndarray, shape (n,)
+        Modal velocities.
     """
 
     t: float
@@ -99,6 +117,7 @@ class BeamState:
     qdot: NDArray[np.float64]
 
     def copy(self) -> BeamState:
+        """A copy that shares no array with this state."""
         return BeamState(self.t, self.x0, self.q.copy(), self.qdot.copy())
 
 
@@ -106,10 +125,14 @@ class BeamState:
 class StepInfo:
     """What one step reports.
 
-    Attributes:
-        tip_deflection: y(l) at the end of the step, m (with the static correction).
-        energy: modal energy at the end of the step, J.
-        projection_energy_change: energy after minus before the projection onto the new x0, J.
+    Attributes
+    ----------
+    tip_deflection : float
+        y(l) at the end of the step, m (with the static correction).
+    energy : float
+        Modal energy at the end of the step, J.
+    projection_energy_change : float
+        Energy after minus before the projection onto the new x0, J.
     """
 
     tip_deflection: float
@@ -120,17 +143,29 @@ class StepInfo:
 class BeamModel:
     """Exact analytic solver of model 1 (``kind="support"``) or model 2 (``kind="mass"``).
 
-    Args:
-        params: the physical parameters.
-        kind: ``"support"`` (movable pin support, Eqs 14-21) or ``"mass"`` (sliding block, Eqs 71-78).
-        n_modes: modes kept in the time step (the frequencies themselves are exact for any n).
-        options: optional physics the paper drops (:class:`PhysicsOptions`).
+    Parameters
+    ----------
+    params : BeamParams
+        The physical parameters.
+    kind : {"support", "mass"}
+        ``"support"`` (movable pin support, Eqs 14-21) or ``"mass"`` (sliding block, Eqs 71-78).
+    n_modes : int, optional
+        Modes kept in the time step (the frequencies themselves are exact for any n).
+    options : PhysicsOptions, optional
+        Optional physics the paper drops (:class:`PhysicsOptions`).
 
-    Example:
-        >>> from beam_env.physics import BeamParams, BeamModel
-        >>> bm = BeamModel(BeamParams.paper(), kind="support")
-        >>> bm.natural_frequencies(0.5, 3).shape
-        (3,)
+    Raises
+    ------
+    ValueError
+        If ``params`` is not a :class:`BeamParams`, ``kind`` is unknown, ``n_modes`` is not a
+        positive integer, or the Coriolis or moving-mass option is asked of model 1.
+
+    Examples
+    --------
+    >>> from beam_env.physics import BeamParams, BeamModel
+    >>> bm = BeamModel(BeamParams.paper(), kind="support")
+    >>> bm.natural_frequencies(0.5, 3).shape
+    (3,)
     """
 
     def __init__(
@@ -169,6 +204,22 @@ class BeamModel:
         """Deflection (m) at x under the body loads of Eq 16 / Eq 71 with ``g cos(theta) + a_B^t = accel``.
 
         A positive accel gives a negative deflection, as in Eq 99.
+
+        Parameters
+        ----------
+        x0 : float
+            Support or block position, m.
+        x : array_like
+            Points along the beam, m.
+        accel : float, optional
+            ``g cos(theta) + a_B^t``, m/s^2.
+        theta_ddot : float, optional
+            Angular acceleration of the arm, rad/s^2.
+
+        Returns
+        -------
+        ndarray
+            The deflection at ``x``, m.
         """
         return static_deflection(self.params, self.kind, x0, x, accel, theta_ddot)
 
@@ -202,15 +253,30 @@ class BeamModel:
     ) -> BeamState:
         """A state at x0 from an initial shape f1(x) and velocity f2(x) (Eqs 22-23, 77-78).
 
-        Args:
-            x0: support or block position, m.
-            shape: a callable f1(x) (m), ``"payload-static"`` for Eq 99 made admissible (the static
-                deflection under the payload's weight alone, with the support or block in place; for
-                model 2 this is exactly Eq 99), or None / ``"rest"`` for the undeformed beam.
-            velocity: a callable f2(x) (m/s) or None for rest (Eq 100).
-            t: starting time, s.
-
         The functions are expanded on the modes in the mass inner product (payload included).
+
+        Parameters
+        ----------
+        x0 : float
+            Support or block position, m.
+        shape : callable, str or None, optional
+            A callable f1(x) (m), ``"payload-static"`` for Eq 99 made admissible (the static
+            deflection under the payload's weight alone, with the support or block in place; for
+            model 2 this is exactly Eq 99), or None / ``"rest"`` for the undeformed beam.
+        velocity : callable or None, optional
+            A callable f2(x) (m/s) or None for rest (Eq 100).
+        t : float, optional
+            Starting time, s.
+
+        Returns
+        -------
+        BeamState
+
+        Raises
+        ------
+        ValueError
+            If ``x0`` is out of range, ``shape`` is an unknown string, or a function returns
+            non-finite values.
         """
         data = self._modes(float(validate_x0(self.params, self.kind, x0)))
         n = self.n_modes
@@ -264,7 +330,22 @@ class BeamModel:
 
     # ------------------------------------------------------------------ stepping
     def project(self, state: BeamState, x0: float) -> tuple[BeamState, float]:
-        """Project a state onto the modes at a new x0; returns the new state and the energy change (J)."""
+        """Project a state onto the modes at a new x0.
+
+        Parameters
+        ----------
+        state : BeamState
+            The state to project (not modified).
+        x0 : float
+            The new support or block position, m.
+
+        Returns
+        -------
+        state : BeamState
+            The new state.
+        energy_change : float
+            The energy change, J.
+        """
         x0 = float(validate_x0(self.params, self.kind, x0))
         if x0 == state.x0:
             return state.copy(), 0.0
@@ -284,16 +365,30 @@ class BeamModel:
     ) -> tuple[BeamState, StepInfo]:
         """Advance the state by dt with the support or block at x0 (held fixed inside the step).
 
-        Args:
-            state: the state at the start of the step (not modified).
-            dt: step, s (> 0).
-            excitation: the loads.
-            x0: position for this step, m; None keeps the state's. A change projects the state first.
-            x0_dot, x0_ddot: the actuator's velocity and acceleration in this step (only used by the
-                Coriolis and moving-mass options of model 2).
+        Parameters
+        ----------
+        state : BeamState
+            The state at the start of the step (not modified).
+        dt : float
+            Step, s (> 0).
+        excitation : Excitation
+            The loads.
+        x0 : float or None, optional
+            Position for this step, m; None keeps the state's. A change projects the state first.
+        x0_dot, x0_ddot : float, optional
+            The actuator's velocity and acceleration in this step (only used by the Coriolis and
+            moving-mass options of model 2).
 
-        Returns:
-            The state at t + dt and a :class:`StepInfo`.
+        Returns
+        -------
+        state : BeamState
+            The state at t + dt.
+        info : StepInfo
+
+        Raises
+        ------
+        ValueError
+            If ``dt`` is not a finite number > 0, or the centrifugal term destabilizes the beam.
         """
         if not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a finite number > 0, got {dt!r}")
@@ -343,11 +438,29 @@ class BeamModel:
     ) -> tuple[BeamState, NDArray[np.float64]]:
         """Run n_steps of the quasistatic procedure.
 
-        ``x0_path(t)`` gives x0 for the step that starts at t, evaluated at the step's middle
-        ``t + dt/2`` (None: fixed); ``x0_dot_path`` and ``x0_ddot_path`` give the actuator's velocity
-        and acceleration there (used by the Coriolis and moving-mass options).
+        Parameters
+        ----------
+        state : BeamState
+            The initial state.
+        dt : float
+            Step, s.
+        n_steps : int
+            Number of steps.
+        excitation : Excitation
+            The loads.
+        x0_path : callable or None, optional
+            ``x0_path(t)`` gives x0 for the step that starts at t, evaluated at the step's middle
+            ``t + dt/2`` (None: fixed).
+        x0_dot_path, x0_ddot_path : callable or None, optional
+            The actuator's velocity and acceleration there (used by the Coriolis and moving-mass
+            options).
 
-        Returns the final state and the tip deflection after each step, shape (n_steps,).
+        Returns
+        -------
+        state : BeamState
+            The final state.
+        tips : ndarray, shape (n_steps,)
+            The tip deflection after each step.
         """
         tips = np.empty(int(n_steps))
         for i in range(int(n_steps)):

@@ -75,6 +75,18 @@ def x0_limits(params: BeamParams, kind: str) -> tuple[float, float]:
     ``"support"``: the pin must lie strictly inside the beam, ``0 < x0 < l``; the returned bounds are
     open ends, checked strictly by :func:`validate_x0`. ``"mass"``: the block must lie on the beam,
     ``delta/2 <= x0 <= l - delta/2``.
+
+    Parameters
+    ----------
+    params : BeamParams
+        The physical parameters.
+    kind : {"support", "mass"}
+        The model.
+
+    Returns
+    -------
+    low, high : float
+        The bounds, m.
     """
     _check_kind(kind)
     if kind == "support":
@@ -84,7 +96,29 @@ def x0_limits(params: BeamParams, kind: str) -> tuple[float, float]:
 
 
 def validate_x0(params: BeamParams, kind: str, x0: ArrayLike, name: str = "x0") -> NDArray[np.float64]:
-    """Return x0 as a float array, or raise ValueError naming ``name`` if it is off the beam or NaN."""
+    """Return x0 as a float array.
+
+    Parameters
+    ----------
+    params : BeamParams
+        The physical parameters.
+    kind : {"support", "mass"}
+        The model.
+    x0 : array_like
+        Support or block positions, m.
+    name : str, optional
+        The name the error message uses.
+
+    Returns
+    -------
+    ndarray
+        ``x0`` as floats (for the block, clipped to :func:`x0_limits`).
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``, if it is off the beam or NaN.
+    """
     arr = np.asarray(x0, dtype=float)
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite, got {x0!r}")
@@ -110,13 +144,20 @@ def validate_x0(params: BeamParams, kind: str, x0: ArrayLike, name: str = "x0") 
 class MemberChain:
     """Uniform members of a beam between nodes, for a batch of x0 values.
 
-    Attributes:
-        lengths: (B, n_members) member lengths, m; every entry > 0.
-        masses: (n_members,) mass per unit length of each member, kg/m.
-        starts: (B, n_members) x of each member's left node, m.
-        pinned_node: index of the node whose deflection is held at zero, or None.
-        flexural_rigidity: EI, N m^2.
-        tip_mass: payload at the last node, kg.
+    Attributes
+    ----------
+    lengths : ndarray, shape (B, n_members)
+        Member lengths, m; every entry > 0.
+    masses : ndarray, shape (n_members,)
+        Mass per unit length of each member, kg/m.
+    starts : ndarray, shape (B, n_members)
+        x of each member's left node, m.
+    pinned_node : int or None
+        Index of the node whose deflection is held at zero, or None.
+    flexural_rigidity : float
+        EI, N m^2.
+    tip_mass : float
+        Payload at the last node, kg.
     """
 
     lengths: NDArray[np.float64]
@@ -128,10 +169,12 @@ class MemberChain:
 
     @property
     def n_members(self) -> int:
+        """Number of members."""
         return self.masses.shape[0]
 
     @property
     def batch(self) -> int:
+        """Number of x0 values (B)."""
         return self.lengths.shape[0]
 
     def dof_map(self) -> NDArray[np.int64]:
@@ -149,10 +192,12 @@ class MemberChain:
 
     @property
     def n_dof(self) -> int:
+        """Number of free degrees of freedom of the chain."""
         return 2 * self.n_members - (1 if self.pinned_node is not None else 0)
 
     @property
     def tip_dof(self) -> int:
+        """Global index of the tip deflection's degree of freedom."""
         return int(self.dof_map()[-1, 2])
 
 
@@ -161,6 +206,19 @@ def members(params: BeamParams, kind: str, x0: ArrayLike) -> MemberChain:
 
     For ``"mass"`` a block touching an end of the beam (x0 = delta/2 or l - delta/2) leaves a member
     of zero length; such batches must be split by the caller (:func:`_split_structures`).
+
+    Parameters
+    ----------
+    params : BeamParams
+        The physical parameters.
+    kind : {"support", "mass"}
+        The model.
+    x0 : array_like
+        Support or block positions, m.
+
+    Returns
+    -------
+    MemberChain
     """
     _check_kind(kind)
     x = np.atleast_1d(validate_x0(params, kind, x0))
@@ -243,7 +301,22 @@ def member_dynamic_stiffness(
     """Exact dynamic stiffness matrix of a uniform Euler-Bernoulli member, shape (..., 4, 4).
 
     DOFs (w1, theta1, w2, theta2). At omega -> 0 it tends to the static stiffness
-    EI/L^3 [[12, 6L, -12, 6L], [6L, 4L^2, -6L, 2L^2], ...]. omega must be > 0.
+    EI/L^3 [[12, 6L, -12, 6L], [6L, 4L^2, -6L, 2L^2], ...].
+
+    Parameters
+    ----------
+    length : array_like
+        Member length, m.
+    mass_per_length : array_like
+        Mass per unit length, kg/m.
+    flexural_rigidity : float
+        EI, N m^2.
+    omega : array_like
+        Frequency, rad/s; must be > 0.
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 4)
     """
     length = np.asarray(length, dtype=float)
     mu = np.asarray(mass_per_length, dtype=float)
@@ -260,6 +333,16 @@ def clamped_clamped_count(lam: NDArray[np.float64]) -> NDArray[np.int64]:
     """J0: number of clamped-clamped frequencies of a member below the one with beta L = lam.
 
     Williams & Wittrick: j = i - (1 - (-1)^i sgn(1 - cos(lam) cosh(lam))) / 2 with i = floor(lam / pi).
+
+    Parameters
+    ----------
+    lam : ndarray
+        beta L of the member.
+
+    Returns
+    -------
+    ndarray of int
+        J0, the shape of ``lam``.
     """
     i = np.floor(lam / np.pi)
     sign = np.sign(1.0 - np.cos(lam) * np.cosh(np.minimum(lam, 700.0)))
@@ -291,7 +374,19 @@ def _global_dynamic_stiffness(chain: MemberChain, omega: NDArray[np.float64]) ->
 
 
 def wittrick_williams_count(chain: MemberChain, omega: ArrayLike) -> NDArray[np.int64]:
-    """Number of natural frequencies strictly below omega, shape (B, K) for omega of shape (B, K)."""
+    """Number of natural frequencies strictly below omega.
+
+    Parameters
+    ----------
+    chain : MemberChain
+        The member chain (batch B).
+    omega : array_like, shape (B, K)
+        Frequencies, rad/s.
+
+    Returns
+    -------
+    ndarray of int, shape (B, K)
+    """
     omega = np.asarray(omega, dtype=float)
     k = _global_dynamic_stiffness(chain, omega)
     count = np.sum(np.linalg.eigvalsh(k) < 0.0, axis=-1)
@@ -416,8 +511,25 @@ def natural_frequencies(params: BeamParams, kind: str, x0: ArrayLike, n: int) ->
     the boundary-condition system. Against 40-digit roots of the frequency equation of the tip-mass
     cantilever the relative error is at rounding (<= 3e-16 for the first 8 modes).
 
-    Raises:
-        ValueError: if x0 is off the beam or n < 1.
+    Parameters
+    ----------
+    params : BeamParams
+        The physical parameters.
+    kind : {"support", "mass"}
+        The model.
+    x0 : array_like
+        Support or block positions, m.
+    n : int
+        Number of frequencies.
+
+    Returns
+    -------
+    ndarray, shape x0.shape + (n,)
+
+    Raises
+    ------
+    ValueError
+        If x0 is off the beam or n < 1.
     """
     if int(n) != n or n < 1:
         raise ValueError(f"n must be a positive integer, got {n!r}")
@@ -435,12 +547,18 @@ def natural_frequencies(params: BeamParams, kind: str, x0: ArrayLike, n: int) ->
 class ModeSet:
     """Mass-normalized exact modes of one model for a batch of x0 values.
 
-    Attributes:
-        params, kind: the model.
-        x0: (B,) support / block positions, m.
-        omega: (B, n) natural frequencies, rad/s.
-        coeffs: (B, n, n_members, 4) member basis coefficients of each mode (see module docstring).
-        chain: the member chain (lengths, masses, starts).
+    Attributes
+    ----------
+    params, kind : BeamParams, str
+        The model.
+    x0 : ndarray, shape (B,)
+        Support / block positions, m.
+    omega : ndarray, shape (B, n)
+        Natural frequencies, rad/s.
+    coeffs : ndarray, shape (B, n, n_members, 4)
+        Member basis coefficients of each mode (see module docstring).
+    chain : MemberChain
+        The member chain (lengths, masses, starts).
     """
 
     params: BeamParams
@@ -452,6 +570,7 @@ class ModeSet:
 
     @property
     def n_modes(self) -> int:
+        """Number of modes (n)."""
         return self.omega.shape[1]
 
     def _locate(self, x: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
@@ -463,9 +582,23 @@ class ModeSet:
         return member, x - start
 
     def shape(self, x: ArrayLike, derivative: int = 0) -> NDArray[np.float64]:
-        """Mode shapes (or their x-derivatives, 0-3) at points x: shape (B, P, n).
+        """Mode shapes (or their x-derivatives, 0-3) at points x.
 
-        x is (P,) for the same points at every x0, or (B, P).
+        Parameters
+        ----------
+        x : array_like, shape (P,) or (B, P)
+            Points on the beam, m: (P,) for the same points at every x0, or (B, P).
+        derivative : {0, 1, 2, 3}, optional
+            Order of the x-derivative.
+
+        Returns
+        -------
+        ndarray, shape (B, P, n)
+
+        Raises
+        ------
+        ValueError
+            If a point is off the beam.
         """
         x = np.asarray(x, dtype=float)
         if x.ndim == 0:
@@ -489,10 +622,19 @@ class ModeSet:
         return self.shape(np.array([self.params.length]))[:, 0, :]
 
     def quadrature(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        """Points (B, Q), weights times mass per length (B, Q), and mode values (B, Q, n).
+        """The Gauss-Legendre rule of every member, with the mode values at its points.
 
-        The Gauss-Legendre rule of every member; sum(w * f(x)) = int mu f dx to rounding for the
-        smooth functions of a member. The payload is not included.
+        sum(w * f(x)) = int mu f dx to rounding for the smooth functions of a member. The payload is
+        not included.
+
+        Returns
+        -------
+        x : ndarray, shape (B, Q)
+            Points.
+        w : ndarray, shape (B, Q)
+            Weights times mass per length.
+        phi : ndarray, shape (B, Q, n)
+            Mode values.
         """
         x = self.chain.starts[:, :, None] + self.chain.lengths[:, :, None] * GL_NODES  # (B, M, G)
         w = (self.chain.lengths[:, :, None] * GL_WEIGHTS) * self.chain.masses[None, :, None]
@@ -599,6 +741,26 @@ def compute_modes(params: BeamParams, kind: str, x0: ArrayLike, n: int) -> list[
 
     For the support model (and block positions away from the beam's ends) this is a single ModeSet
     holding every x0 in order. Use :func:`modes_at` for one x0.
+
+    Parameters
+    ----------
+    params : BeamParams
+        The physical parameters.
+    kind : {"support", "mass"}
+        The model.
+    x0 : array_like
+        Support or block positions, m.
+    n : int
+        Number of modes.
+
+    Returns
+    -------
+    list of ModeSet
+
+    Raises
+    ------
+    ValueError
+        If x0 is off the beam or n < 1.
     """
     if int(n) != n or n < 1:
         raise ValueError(f"n must be a positive integer, got {n!r}")
@@ -611,7 +773,24 @@ def compute_modes(params: BeamParams, kind: str, x0: ArrayLike, n: int) -> list[
 
 
 def modes_at(params: BeamParams, kind: str, x0: float, n: int) -> ModeSet:
-    """Exact mass-normalized modes for one x0 (a ModeSet of batch 1)."""
+    """Exact mass-normalized modes for one x0.
+
+    Parameters
+    ----------
+    params : BeamParams
+        The physical parameters.
+    kind : {"support", "mass"}
+        The model.
+    x0 : float
+        Support or block position, m.
+    n : int
+        Number of modes.
+
+    Returns
+    -------
+    ModeSet
+        Of batch 1.
+    """
     return compute_modes(params, kind, float(x0), n)[0]
 
 
@@ -632,11 +811,27 @@ def _hermite(s: NDArray, length: NDArray) -> NDArray:
 def static_deflection_parts(
     params: BeamParams, kind: str, x0: float, x: ArrayLike, payload_only: bool = False
 ) -> NDArray[np.float64]:
-    """Unit static deflections at x, shape (2, P): per unit accel and per unit theta_ddot.
+    """Unit static deflections at x: per unit accel and per unit theta_ddot.
 
-    With ``payload_only`` the single row (1, P) is the deflection per unit accel under the payload's
-    load alone (the beam weightless): Eq 99's ``f1 = m_p g x^2 (x/3 - l) / (2 EI)`` is row 0 times g
-    for model 2, and the admissible version of it, with the support in place, for model 1.
+    Parameters
+    ----------
+    params : BeamParams
+        The physical parameters.
+    kind : {"support", "mass"}
+        The model.
+    x0 : float
+        Support or block position, m.
+    x : array_like, shape (P,)
+        Points on the beam, m.
+    payload_only : bool, optional
+        With ``payload_only`` the single row (1, P) is the deflection per unit accel under the
+        payload's load alone (the beam weightless): Eq 99's ``f1 = m_p g x^2 (x/3 - l) / (2 EI)`` is
+        row 0 times g for model 2, and the admissible version of it, with the support in place, for
+        model 1.
+
+    Returns
+    -------
+    ndarray, shape (2, P) or (1, P)
     """
     if payload_only:
         return _static(params, kind, x0, x, 1.0, 0.0, body=False)[None, :]
@@ -658,6 +853,31 @@ def static_deflection(
     negative deflection, as in Eq 99. Nodal values come from the Hermite stiffness of each member
     with consistent loads (exact for Euler-Bernoulli members); inside a member the clamped-clamped
     particular solution of the linear load is added, so the result is exact everywhere.
+
+    Parameters
+    ----------
+    params : BeamParams
+        The physical parameters.
+    kind : {"support", "mass"}
+        The model.
+    x0 : float
+        Support or block position, m.
+    x : array_like
+        Points on the beam, m.
+    accel : float, optional
+        ``g cos(theta) + a_B^t``, m/s^2.
+    theta_ddot : float, optional
+        Angular acceleration of the arm, rad/s^2.
+
+    Returns
+    -------
+    ndarray
+        The deflection at ``x``, m.
+
+    Raises
+    ------
+    ValueError
+        If a load is not finite, or x0 or x is off the beam.
     """
     for name, v in (("accel", accel), ("theta_ddot", theta_ddot)):
         if not np.isfinite(v):
@@ -730,7 +950,21 @@ def mass_inner_product(new: ModeSet, old: ModeSet) -> NDArray[np.float64]:
     (Gauss-Legendre on every interval between the breakpoints of both member chains), so it is exact
     for any two x0. P maps modal coordinates of ``old`` onto the M-orthogonal projection in
     ``new``'s basis (Eqs 90-93: the state at the end of a step is the initial condition of the next).
-    Returns shape (B, n_new, n_old); for single ModeSets P[0] is the matrix.
+
+    Parameters
+    ----------
+    new, old : ModeSet
+        The two mode sets.
+
+    Returns
+    -------
+    ndarray, shape (B, n_new, n_old)
+        For single ModeSets P[0] is the matrix.
+
+    Raises
+    ------
+    ValueError
+        If ``new`` and ``old`` do not hold the same number of x0 values.
     """
     params = new.params
     if new.chain.batch != old.chain.batch:

@@ -23,19 +23,31 @@ class BeamParams:
 
     All fields are SI. The paper's symbols are given in brackets.
 
-    Attributes:
-        length: beam length [l], m (> 0).
-        youngs_modulus: Young's modulus [E], Pa (> 0).
-        area_moment: second moment of area [I], m^4 (> 0).
-        mass_per_length: beam mass per unit length [m], kg/m (> 0).
-        tip_mass: payload carried at the free end [m_p], kg (>= 0).
-        block_mass_per_length: mass per unit length of the sliding block of model 2 [m_b], kg/m (>= 0).
-        block_length: length of the sliding block [delta], m (0 < delta < length).
-        gravity: gravitational acceleration [g], m/s^2 (>= 0).
-        damping_ratio: modal (internal, material) damping ratio applied to every mode, (0 <= zeta < 1).
+    Attributes
+    ----------
+    length : float
+        Beam length [l], m (> 0).
+    youngs_modulus : float
+        Young's modulus [E], Pa (> 0).
+    area_moment : float
+        Second moment of area [I], m^4 (> 0).
+    mass_per_length : float
+        Beam mass per unit length [m], kg/m (> 0).
+    tip_mass : float
+        Payload carried at the free end [m_p], kg (>= 0).
+    block_mass_per_length : float
+        Mass per unit length of the sliding block of model 2 [m_b], kg/m (>= 0).
+    block_length : float
+        Length of the sliding block [delta], m (0 < delta < length).
+    gravity : float
+        Gravitational acceleration [g], m/s^2 (>= 0).
+    damping_ratio : float
+        Modal (internal, material) damping ratio applied to every mode, (0 <= zeta < 1).
 
-    Raises:
-        ValueError: naming the field, if a value is not finite or out of its range.
+    Raises
+    ------
+    ValueError
+        Naming the field, if a value is not finite or out of its range.
     """
 
     length: float = 1.0
@@ -80,7 +92,20 @@ class BeamParams:
 
         l = 100 cm, E = 2.1e7 N/cm^2, I = 12.2656 cm^4, m = 0.03 kg/cm, m_b = 0.6 kg/cm,
         delta = 1.0 cm, m_p = 2.0 kg (Fig 5; Fig 6 uses ``tip_mass=3.0``).
-        Keyword arguments override single fields.
+
+        Parameters
+        ----------
+        **overrides : float
+            Keyword arguments override single fields.
+
+        Returns
+        -------
+        BeamParams
+
+        Raises
+        ------
+        ValueError
+            If an override names no field, or a value is out of its range.
         """
         cm = 1e-2
         values = dict(
@@ -101,7 +126,17 @@ class BeamParams:
         return cls(**values)
 
     def replace(self, **changes: float) -> BeamParams:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).
+
+        Parameters
+        ----------
+        **changes : float
+            The fields to change.
+
+        Returns
+        -------
+        BeamParams
+        """
         return dataclasses.replace(self, **changes)
 
     # ------------------------------------------------------------ derived values
@@ -125,18 +160,28 @@ class BeamParams:
 class PhysicsOptions:
     """Terms the paper drops; each is off by default, as in the paper's solution.
 
-    Attributes:
-        centrifugal: the ``mu y theta_dot^2`` term of Eq 16 (and on the payload). In mass-normalized
-            modes it lowers every omega_k^2 by theta_dot^2; theta_dot is taken at the step's middle.
-        coriolis: model 2: the block's Coriolis load ``-m_b 2 theta_dot x0_dot`` on the block.
-        moving_mass: model 2: the block's transverse acceleration is the material derivative
-            ``y_tt + 2 x0_dot y_xt + x0_ddot y_x + x0_dot^2 y_xx`` (couples the modes).
-        moving_mass_step: how the environments' tabulated stepper advances the moving-mass terms:
-            ``"exact"`` (a matrix exponential of the coupled modes per beam and substep: exact, slow)
-            or ``"perturbation"`` (the terms as a modal force ``-(x0_ddot G + x0_dot^2 H) q -
-            2 x0_dot G q_dot``, linear in time over the substep between its values at the start and
-            at a predicted end, on the fast path: second order in the substep, a few times faster).
-            :class:`~beam_env.physics.model.BeamModel` always steps exactly.
+    Attributes
+    ----------
+    centrifugal : bool
+        The ``mu y theta_dot^2`` term of Eq 16 (and on the payload). In mass-normalized modes it
+        lowers every omega_k^2 by theta_dot^2; theta_dot is taken at the step's middle.
+    coriolis : bool
+        Model 2: the block's Coriolis load ``-m_b 2 theta_dot x0_dot`` on the block.
+    moving_mass : bool
+        Model 2: the block's transverse acceleration is the material derivative
+        ``y_tt + 2 x0_dot y_xt + x0_ddot y_x + x0_dot^2 y_xx`` (couples the modes).
+    moving_mass_step : {"exact", "perturbation"}
+        How the environments' tabulated stepper advances the moving-mass terms: ``"exact"`` (a
+        matrix exponential of the coupled modes per beam and substep: exact, slow) or
+        ``"perturbation"`` (the terms as a modal force ``-(x0_ddot G + x0_dot^2 H) q -
+        2 x0_dot G q_dot``, linear in time over the substep between its values at the start and at a
+        predicted end, on the fast path: second order in the substep, a few times faster).
+        :class:`~beam_env.physics.model.BeamModel` always steps exactly.
+
+    Raises
+    ------
+    ValueError
+        If ``moving_mass_step`` is neither ``"exact"`` nor ``"perturbation"``.
     """
 
     centrifugal: bool = False
