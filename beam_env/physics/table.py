@@ -75,8 +75,22 @@ def cache_dir() -> Path:
 def megabytes_from_env(name: str, default_mb: float) -> float:
     """A bound in bytes from the environment variable ``name`` (megabytes; unset or empty: the default).
 
-    Raises:
-        ValueError: naming the variable, if it is not a number >= 0.
+    Parameters
+    ----------
+    name : str
+        The environment variable.
+    default_mb : float
+        The default, MB.
+
+    Returns
+    -------
+    float
+        The bound, bytes.
+
+    Raises
+    ------
+    ValueError
+        Naming the variable, if it is not a number >= 0.
     """
     text = os.environ.get(name)
     if text is None or text == "":
@@ -91,12 +105,24 @@ def megabytes_from_env(name: str, default_mb: float) -> float:
 
 
 def cache_max_bytes() -> float:
-    """The disk cache's bound in bytes, from ``$BEAM_ENV_CACHE_MAX_MB`` (ValueError naming it if bad)."""
+    """The disk cache's bound in bytes, from ``$BEAM_ENV_CACHE_MAX_MB``.
+
+    Raises
+    ------
+    ValueError
+        Naming the variable, if it is bad.
+    """
     return megabytes_from_env("BEAM_ENV_CACHE_MAX_MB", DEFAULT_CACHE_MAX_MB)
 
 
 def clear_cache() -> int:
-    """Delete every cached table (and leftover temporary file) in :func:`cache_dir`; the count."""
+    """Delete every cached table (and leftover temporary file) in :func:`cache_dir`.
+
+    Returns
+    -------
+    int
+        The count.
+    """
     n = 0
     for path in list(cache_dir().glob("table-*.npz")) + list(cache_dir().glob(".table-*.tmp*")):
         path.unlink(missing_ok=True)
@@ -155,17 +181,32 @@ def _write_atomically(path: Path, arrays: dict[str, NDArray]) -> None:
 class ModeTable:
     """Exact modal data of one model on a uniform x0 grid.
 
-    Attributes (G grid points, n modes, R render points):
-        params, kind, n_modes: the model.
-        x0: (G,) grid, m.
-        omega: (G, n) natural frequencies, rad/s.
-        tip: (G, n) mode values at x = l.
-        gamma: (G, n, 2) participations of accel and theta_ddot (``ModeSet.participation``).
-        residual: (G, 2) static-correction coefficients of the tip deflection per unit accel / theta_ddot.
-        block_gamma: (G, n) block participation (model 2; zeros for model 1).
-        p_up: (G-1, n, n) projection from grid point i onto i+1; p_down: from i+1 onto i.
-        render_x: (R,) points for drawing the beam; render_shapes: (G, R, n);
-        render_static: (G, R, 2) static-correction shapes at render_x per unit accel / theta_ddot.
+    G grid points, n modes, R render points.
+
+    Attributes
+    ----------
+    params, kind, n_modes : BeamParams, str, int
+        The model.
+    x0 : ndarray, shape (G,)
+        Grid, m.
+    omega : ndarray, shape (G, n)
+        Natural frequencies, rad/s.
+    tip : ndarray, shape (G, n)
+        Mode values at x = l.
+    gamma : ndarray, shape (G, n, 2)
+        Participations of accel and theta_ddot (``ModeSet.participation``).
+    residual : ndarray, shape (G, 2)
+        Static-correction coefficients of the tip deflection per unit accel / theta_ddot.
+    block_gamma : ndarray, shape (G, n)
+        Block participation (model 2; zeros for model 1).
+    p_up, p_down : ndarray, shape (G-1, n, n)
+        Projection from grid point i onto i+1; p_down: from i+1 onto i.
+    render_x : ndarray, shape (R,)
+        Points for drawing the beam.
+    render_shapes : ndarray, shape (G, R, n)
+        The mode shapes at render_x.
+    render_static : ndarray, shape (G, R, 2)
+        Static-correction shapes at render_x per unit accel / theta_ddot.
     """
 
     params: BeamParams
@@ -203,18 +244,46 @@ class ModeTable:
         return float(self.x0[1] - self.x0[0])
 
     def index(self, x0: float | NDArray[np.float64]) -> NDArray[np.int64] | int:
-        """Nearest grid index of x0 (clipped to the grid)."""
+        """Nearest grid index of x0 (clipped to the grid).
+
+        Parameters
+        ----------
+        x0 : float or ndarray
+            Support or block positions, m.
+
+        Returns
+        -------
+        int or ndarray of int
+            An int for a scalar ``x0``.
+        """
         i = np.rint((np.asarray(x0, dtype=float) - self.x0[0]) / self.spacing).astype(np.int64)
         i = np.clip(i, 0, self.x0.size - 1)
         return int(i) if i.ndim == 0 else i
 
     def block_matrices(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """(G, n, n) block coupling matrices of the moving-mass option (computed on demand)."""
+        """Block coupling matrices of the moving-mass option (computed on demand).
+
+        Returns
+        -------
+        G, H : ndarray, shape (G, n, n)
+            :meth:`~beam_env.physics.modes.ModeSet.block_matrices` at every grid point.
+        """
         sets = compute_modes(self.params, self.kind, self.x0, self.n_modes)
         return sets[0].block_matrices()
 
     def step_matrices(self, h: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """(G, n, 2, 2) and (G, n, 2, p + 1) exact step matrices for a step h (see :mod:`.modal_step`)."""
+        """Exact step matrices for a step h (see :mod:`.modal_step`).
+
+        Parameters
+        ----------
+        h : float
+            Step, s.
+
+        Returns
+        -------
+        phi : ndarray, shape (G, n, 2, 2)
+        g : ndarray, shape (G, n, 2, p + 1)
+        """
         return modal_step.oscillator_step(self.omega, self.params.damping_ratio, h)
 
     # ------------------------------------------------------------------ construction
@@ -230,8 +299,29 @@ class ModeTable:
     ) -> ModeTable:
         """Compute (or load from the disk cache) the table for x0 in ``x0_range`` (m, inclusive).
 
-        Raises:
-            ValueError: if the range is not inside the model's x0 limits, or n_grid < 2.
+        Parameters
+        ----------
+        params : BeamParams
+            The physical parameters.
+        kind : {"support", "mass"}
+            The model.
+        x0_range : (float, float)
+            The grid's ends, m (inclusive).
+        n_modes : int, optional
+            Number of modes.
+        n_grid : int, optional
+            Number of grid points.
+        use_cache : bool, optional
+            Read and write the disk cache (:func:`cache_dir`).
+
+        Returns
+        -------
+        ModeTable
+
+        Raises
+        ------
+        ValueError
+            If the range is not inside the model's x0 limits, or n_grid < 2.
         """
         lo, hi = (float(v) for v in x0_range)
         validate_x0(params, kind, np.array([lo, hi]), name="x0_range")
@@ -359,14 +449,35 @@ class ModeTable:
 def payload_projection(
     new: BeamParams, old: BeamParams, kind: str, x0: float, n_modes: int
 ) -> NDArray[np.float64]:
-    """(n, n) modal coordinates of ``old``'s modes at x0 in ``new``'s modes (a change of payload).
+    """Modal coordinates of ``old``'s modes at x0 in ``new``'s modes (a change of payload).
 
     ``P[k, j] = <phi_k^new, phi_j^old>`` in the mass inner product of ``new`` (payload included;
     :func:`~beam_env.physics.modes.mass_inner_product`, exact): ``q_new = P q_old`` is the
     M_new-orthogonal projection of the deflection (and, applied to qdot, of the velocity), so the
     beam keeps its shape and velocity as well as ``n`` modes can hold them when the payload mass
-    changes at once (a pick or a release). The two parameter sets may differ in ``tip_mass`` only.
-    Cached per (new, old, kind, x0, n): exact modes at one x0 cost milliseconds.
+    changes at once (a pick or a release). Cached per (new, old, kind, x0, n): exact modes at one x0
+    cost milliseconds.
+
+    Parameters
+    ----------
+    new, old : BeamParams
+        The two parameter sets; they may differ in ``tip_mass`` only.
+    kind : {"support", "mass"}
+        The model.
+    x0 : float
+        Support or block position, m.
+    n_modes : int
+        Number of modes n.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+        P (read-only).
+
+    Raises
+    ------
+    ValueError
+        If ``new`` and ``old`` differ in more than ``tip_mass``.
     """
     if dataclasses.replace(new, tip_mass=old.tip_mass) != old:
         raise ValueError("payload_projection: new and old may differ in tip_mass only")
@@ -399,11 +510,21 @@ class TabulatedStepper:
     modal states ``q``, ``qdot`` of shape (N, n); the same code serves one env (N = 1) and the
     vector envs, so both give identical numbers.
 
-    Args:
-        table: the tabulated modes.
-        h: substep, s (> 0). Loads are sampled at ``t + h * nodes`` inside each substep.
-        options: optional physics (:class:`~beam_env.physics.params.PhysicsOptions`). The centrifugal
-            and moving-mass options recompute the step matrices every substep (slower).
+    Parameters
+    ----------
+    table : ModeTable
+        The tabulated modes.
+    h : float
+        Substep, s (> 0). Loads are sampled at ``t + h * nodes`` inside each substep.
+    options : PhysicsOptions, optional
+        Optional physics (:class:`~beam_env.physics.params.PhysicsOptions`). The centrifugal and
+        moving-mass options recompute the step matrices every substep (slower).
+
+    Raises
+    ------
+    ValueError
+        If ``h`` is not a finite number > 0, or the Coriolis or moving-mass option is asked of
+        model 1.
     """
 
     MAX_JUMP = 8
@@ -478,9 +599,24 @@ class TabulatedStepper:
         """Project each state from grid point idx to target through every cell in between.
 
         The projections between neighbouring cells are applied in order (up to ``MAX_JUMP`` of them
-        as one precomputed product). ``energy`` (N,) is the states' :meth:`energy` before the move
-        if the caller has it (it is computed otherwise). Returns the projected q, qdot and the
-        energy change (N,), J.
+        as one precomputed product).
+
+        Parameters
+        ----------
+        idx, target : ndarray of int, shape (N,)
+            Grid points before and after the move.
+        q, qdot : ndarray, shape (N, n)
+            Modal states.
+        energy : ndarray, shape (N,), optional
+            The states' :meth:`energy` before the move if the caller has it (it is computed
+            otherwise).
+
+        Returns
+        -------
+        q, qdot : ndarray, shape (N, n)
+            The projected states.
+        energy_change : ndarray, shape (N,)
+            The energy change, J.
         """
         if len(idx) == 1:  # one beam: the same products, with plain integers for the bookkeeping
             i, j = int(idx[0]), int(target[0])
@@ -529,10 +665,28 @@ class TabulatedStepper:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Advance every beam by one substep h with its support or block at grid point idx.
 
-        Args:
-            accel_nodes, theta_ddot_nodes: (N, p + 1) loads at ``t + h * nodes``.
-            theta_dot_nodes: (N, p + 1), needed by the centrifugal and Coriolis options.
-            x0_dot, x0_ddot: (N,) actuator velocity and acceleration (Coriolis and moving-mass options).
+        Parameters
+        ----------
+        idx : ndarray of int, shape (N,)
+            Grid points.
+        q, qdot : ndarray, shape (N, n)
+            Modal states.
+        accel_nodes, theta_ddot_nodes : ndarray, shape (N, p + 1)
+            Loads at ``t + h * nodes``.
+        theta_dot_nodes : ndarray, shape (N, p + 1), optional
+            Needed by the centrifugal and Coriolis options.
+        x0_dot, x0_ddot : ndarray, shape (N,), optional
+            Actuator velocity and acceleration (Coriolis and moving-mass options).
+
+        Returns
+        -------
+        q, qdot : ndarray, shape (N, n)
+            The states after the substep.
+
+        Raises
+        ------
+        ValueError
+            If an option's inputs are missing, or the centrifugal term destabilizes a beam.
         """
         t = self.table
         opts = self.options
@@ -655,8 +809,21 @@ class TabulatedStepper:
     ) -> NDArray[np.float64]:
         """:meth:`advance` of one beam at grid point i (no centrifugal or moving-mass option).
 
-        Takes q, qdot (n,), the loads (p + 1,) and x0_dot (a float); returns ``[q, qdot]`` (2n,)
-        after the substep, the same numbers :meth:`advance` gives.
+        Parameters
+        ----------
+        i : int
+            Grid point.
+        q, qdot : ndarray, shape (n,)
+            Modal state.
+        accel_nodes, theta_ddot_nodes, theta_dot_nodes : ndarray, shape (p + 1,)
+            The loads.
+        x0_dot : float, optional
+            Actuator velocity.
+
+        Returns
+        -------
+        ndarray, shape (2n,)
+            ``[q, qdot]`` after the substep, the same numbers :meth:`advance` gives.
         """
         if self.options.coriolis:
             if theta_dot_nodes is None:
@@ -674,7 +841,21 @@ class TabulatedStepper:
         accel: NDArray[np.float64],
         theta_ddot: NDArray[np.float64],
     ) -> NDArray[np.float64]:
-        """(N,) tip deflection y(l), m, with the static (mode-acceleration) correction."""
+        """Tip deflection y(l), m, with the static (mode-acceleration) correction.
+
+        Parameters
+        ----------
+        idx : ndarray of int, shape (N,)
+            Grid points.
+        q : ndarray, shape (N, n)
+            Modal displacements.
+        accel, theta_ddot : ndarray, shape (N,)
+            The loads.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+        """
         res = self.table.residual[idx]
         return (self.table.tip[idx] * q).sum(axis=1) + res[:, 0] * accel + res[:, 1] * theta_ddot
 
@@ -685,14 +866,27 @@ class TabulatedStepper:
         theta_ddot: NDArray[np.float64],
         coriolis_load: NDArray[np.float64] | None = None,
     ) -> NDArray[np.float64]:
-        """(N,) quasi-static tip deflection y_qs, m: the beam at rest in equilibrium under the loads.
+        """Quasi-static tip deflection y_qs, m: the beam at rest in equilibrium under the loads.
 
-        ``accel`` (``g cos(theta) + a_B^t``) and ``theta_ddot`` enter through the exact static tip
-        deflection of the model at grid point idx (:func:`~beam_env.physics.modes.static_deflection`,
-        recovered from the table as the static correction plus the kept modes' static part);
-        ``coriolis_load`` (the block's ``2 theta_dot x0_dot``, m/s^2, model 2) through the kept
-        modes' static response, which is how the solver carries that load (it has no static
-        correction). ``tip_deflection - static_tip`` is the vibration about the equilibrium.
+        ``tip_deflection - static_tip`` is the vibration about the equilibrium.
+
+        Parameters
+        ----------
+        idx : ndarray of int, shape (N,)
+            Grid points.
+        accel, theta_ddot : ndarray, shape (N,)
+            ``accel`` (``g cos(theta) + a_B^t``) and ``theta_ddot`` enter through the exact static
+            tip deflection of the model at grid point idx
+            (:func:`~beam_env.physics.modes.static_deflection`, recovered from the table as the
+            static correction plus the kept modes' static part).
+        coriolis_load : ndarray, shape (N,), optional
+            The block's ``2 theta_dot x0_dot``, m/s^2, model 2: enters through the kept modes'
+            static response, which is how the solver carries that load (it has no static
+            correction).
+
+        Returns
+        -------
+        ndarray, shape (N,)
         """
         if idx.shape[0] == 1:  # one beam: slicing is cheaper than gathering (the same numbers)
             idx = slice(int(idx[0]), int(idx[0]) + 1)  # type: ignore[assignment]
@@ -703,7 +897,19 @@ class TabulatedStepper:
         return y
 
     def tip_velocity(self, idx: NDArray[np.int64], qdot: NDArray[np.float64]) -> NDArray[np.float64]:
-        """(N,) tip velocity of the kept modes, m/s (the static correction's rate is left out)."""
+        """Tip velocity of the kept modes, m/s (the static correction's rate is left out).
+
+        Parameters
+        ----------
+        idx : ndarray of int, shape (N,)
+            Grid points.
+        qdot : ndarray, shape (N, n)
+            Modal velocities.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+        """
         return (self.table.tip[idx] * qdot).sum(axis=1)
 
     def outputs(
@@ -714,10 +920,23 @@ class TabulatedStepper:
         accel: NDArray[np.float64],
         theta_ddot: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        """(tip deflection, tip velocity, energy), each (N,), with shared table reads.
+        """Tip deflection, tip velocity and energy, with shared table reads.
 
         The same expressions as :meth:`tip_deflection`, :meth:`tip_velocity` and :meth:`energy`,
         bit for bit; one beam reads its table rows by slicing, which is cheaper than gathering.
+
+        Parameters
+        ----------
+        idx : ndarray of int, shape (N,)
+            Grid points.
+        q, qdot : ndarray, shape (N, n)
+            Modal states.
+        accel, theta_ddot : ndarray, shape (N,)
+            The loads.
+
+        Returns
+        -------
+        tip, tip_velocity, energy : ndarray, shape (N,)
         """
         t = self.table
         if idx.shape[0] == 1:
@@ -732,7 +951,19 @@ class TabulatedStepper:
     def energy(
         self, idx: NDArray[np.int64], q: NDArray[np.float64], qdot: NDArray[np.float64]
     ) -> NDArray[np.float64]:
-        """(N,) modal energy ``sum (qdot^2 + omega^2 q^2) / 2``, J."""
+        """Modal energy ``sum (qdot^2 + omega^2 q^2) / 2``, J.
+
+        Parameters
+        ----------
+        idx : ndarray of int, shape (N,)
+            Grid points.
+        q, qdot : ndarray, shape (N, n)
+            Modal states.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+        """
         if len(idx) == 1:
             return _modal_energy(self.table.omega[int(idx[0]) : int(idx[0]) + 1], q, qdot)
         return _modal_energy(self.table.omega[idx], q, qdot)
@@ -744,7 +975,21 @@ class TabulatedStepper:
         accel: NDArray[np.float64],
         theta_ddot: NDArray[np.float64],
     ) -> NDArray[np.float64]:
-        """(N, R) deflection at ``table.render_x``, m, with the static correction."""
+        """Deflection at ``table.render_x``, m, with the static correction.
+
+        Parameters
+        ----------
+        idx : ndarray of int, shape (N,)
+            Grid points.
+        q : ndarray, shape (N, n)
+            Modal displacements.
+        accel, theta_ddot : ndarray, shape (N,)
+            The loads.
+
+        Returns
+        -------
+        ndarray, shape (N, R)
+        """
         t = self.table
         rs = t.render_static[idx]
         return (
@@ -756,9 +1001,21 @@ class TabulatedStepper:
     def initial_modal_state(
         self, idx: NDArray[np.int64], shape_fn=None, velocity_fn=None
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """(N, n) modal coordinates of an initial shape f1(x) and velocity f2(x) (mass projection).
+        """Modal coordinates of an initial shape f1(x) and velocity f2(x) (mass projection).
 
-        ``shape_fn="payload-static"`` is Eq 99 made admissible (see ``BeamModel.initial_state``).
+        Parameters
+        ----------
+        idx : ndarray of int, shape (N,)
+            Grid points.
+        shape_fn : callable or str, optional
+            f1(x); ``shape_fn="payload-static"`` is Eq 99 made admissible (see
+            ``BeamModel.initial_state``); None: rest.
+        velocity_fn : callable, optional
+            f2(x); None: rest.
+
+        Returns
+        -------
+        q, qdot : ndarray, shape (N, n)
         """
         from .model import BeamModel
 
@@ -793,11 +1050,20 @@ class StackedStepper(TabulatedStepper):
     and moving-mass options (whose step matrices are rebuilt per beam) are supported, and only
     :meth:`move`, :meth:`advance`, :meth:`outputs`, :meth:`static_tip` and :meth:`energy`.
 
-    Args:
-        steppers: two or more steppers with the same grid, number of modes, h and options.
+    Parameters
+    ----------
+    steppers : sequence of TabulatedStepper
+        Two or more steppers with the same grid, number of modes, h and options.
 
-    Attributes:
-        row_offset: (S,) first row of each stepper.
+    Attributes
+    ----------
+    row_offset : ndarray of int, shape (S,)
+        First row of each stepper.
+
+    Raises
+    ------
+    ValueError
+        If the steppers are fewer than two, differ, or use the centrifugal or moving-mass option.
     """
 
     def __init__(self, steppers: list[TabulatedStepper] | tuple[TabulatedStepper, ...]) -> None:  # noqa: D107
