@@ -591,22 +591,48 @@ def transformed_deflection(
 ):
     """The transform ``Y(x, s)`` (or its x-derivative of order ``derivative``) for a fixed x0.
 
-    Args:
-        params: the beam; ``damping_ratio`` is ignored (see the module docstring).
-        kind: ``"support"`` (model 1, pin at x0) or ``"mass"`` (model 2, block centred at x0).
-        x0: support / block position, m.
-        x: where to evaluate, ``0 <= x <= length``.
-        s: the Laplace variable, complex scalar (precision "mp": also an mpmath number) or, for
-            precision "double", an array of them.
-        f1_coeffs, f2_coeffs: initial deflection and velocity, ascending polynomial coefficients
-            ``(c0, c1, c2, c3)`` in x (SI), degree <= 3.
-        accel_transform: ``A(s)``, transform of ``g cos(theta) + a_B^t``; None for zero.
-        theta_ddot_transform: ``Th(s)``, transform of ``theta_ddot``; None for zero.
-        derivative: 0..3, the x-derivative of Y returned.
-        kelvin_voigt: stiffness-proportional damping coefficient eta, s (0: undamped, the default).
-        precision: ``"mp"`` (mpmath at ``dps`` digits, returns ``mpc``, or an object array for array s)
-            or ``"double"`` (numpy complex128, returns a complex array of s's shape, or a complex).
-        dps: decimal digits for precision "mp".
+    Parameters
+    ----------
+    params : BeamParams
+        The beam; ``damping_ratio`` is ignored (see the module docstring).
+    kind : {"support", "mass"}
+        ``"support"`` (model 1, pin at x0) or ``"mass"`` (model 2, block centred at x0).
+    x0 : float
+        Support / block position, m.
+    x : float
+        Where to evaluate, ``0 <= x <= length``.
+    s : complex, mpmath number or array_like
+        The Laplace variable, complex scalar (precision "mp": also an mpmath number) or, for
+        precision "double", an array of them.
+    f1_coeffs, f2_coeffs : sequence of float, optional
+        Initial deflection and velocity, ascending polynomial coefficients ``(c0, c1, c2, c3)`` in x
+        (SI), degree <= 3.
+    accel_transform : callable or None, optional
+        ``A(s)``, transform of ``g cos(theta) + a_B^t``; None for zero.
+    theta_ddot_transform : callable or None, optional
+        ``Th(s)``, transform of ``theta_ddot``; None for zero.
+    derivative : {0, 1, 2, 3}, optional
+        The x-derivative of Y returned.
+    kelvin_voigt : float, optional
+        Stiffness-proportional damping coefficient eta, s (0: undamped, the default).
+    precision : {"mp", "double"}, optional
+        ``"mp"`` (mpmath at ``dps`` digits) or ``"double"`` (numpy complex128).
+    dps : int, optional
+        Decimal digits for precision "mp".
+
+    Returns
+    -------
+    mpc, ndarray or complex
+        Precision "mp": ``mpc``, or an object array for array s; precision "double": a complex
+        array of s's shape, or a complex.
+
+    Raises
+    ------
+    TypeError
+        If ``params`` is not a :class:`BeamParams`.
+    ValueError
+        If ``kind``, ``x0``, ``x``, the initial-condition coefficients, ``derivative``,
+        ``kelvin_voigt`` or ``precision`` is out of its range.
     """
     layout = _layout(params, kind, x0)
     x = float(x)
@@ -654,21 +680,38 @@ def laplace_response(
 ) -> np.ndarray:
     """``y(x, t)`` (or an x-derivative) by numerical inversion of :func:`transformed_deflection`.
 
-    Args: as :func:`transformed_deflection`, plus
-        t: time(s) >= 0, s. At t = 0 the initial value ``f1^(derivative)(x)`` is returned (0 when
-            ``time_integral``).
-        method: ``"dehoog"`` (default), ``"talbot"`` or ``"cohen"`` (rules of :func:`mpmath.invertlaplace`;
-            see the module docstring for the choice and the reach of each).
-        dps: decimal digits of the mpmath inversion (precision "mp" only). The reach grows with it:
-            see :func:`inversion_reach` and :func:`max_reliable_time`.
-        precision: ``"mp"``, or ``"double"`` (transform in complex128, rule at 20 digits, 15 for
-            "cohen"; dps ignored).
-        degree: optional number of terms passed to the mpmath rule (overrides its dps-based choice).
-        time_integral: return ``int_0^t y dt`` instead (inverts ``Y(x, s) / s``); divide by t for the
-            time average over ``[0, t]``.
+    Parameters
+    ----------
+    params, kind, x0, x, f1_coeffs, f2_coeffs, accel_transform, theta_ddot_transform, derivative, kelvin_voigt
+        As :func:`transformed_deflection`.
+    t : float or array_like
+        Time(s) >= 0, s. At t = 0 the initial value ``f1^(derivative)(x)`` is returned (0 when
+        ``time_integral``).
+    method : {"dehoog", "talbot", "cohen"}, optional
+        ``"dehoog"`` (default), ``"talbot"`` or ``"cohen"`` (rules of :func:`mpmath.invertlaplace`;
+        see the module docstring for the choice and the reach of each).
+    dps : int, optional
+        Decimal digits of the mpmath inversion (precision "mp" only). The reach grows with it: see
+        :func:`inversion_reach` and :func:`max_reliable_time`.
+    precision : {"mp", "double"}, optional
+        ``"mp"``, or ``"double"`` (transform in complex128, rule at 20 digits, 15 for "cohen"; dps
+        ignored).
+    degree : int or None, optional
+        Number of terms passed to the mpmath rule (overrides its dps-based choice).
+    time_integral : bool, optional
+        Return ``int_0^t y dt`` instead (inverts ``Y(x, s) / s``); divide by t for the time average
+        over ``[0, t]``.
 
-    Returns:
-        float64 array of t's shape.
+    Returns
+    -------
+    ndarray of float64
+        The shape of t.
+
+    Raises
+    ------
+    ValueError
+        If ``method``, ``t``, ``dps`` or ``degree`` is out of its range, or an argument of
+        :func:`transformed_deflection` is.
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
@@ -798,7 +841,22 @@ def laplace_tip_response(
     kelvin_voigt: float = 0.0,
     time_integral: bool = False,
 ) -> np.ndarray:
-    """Tip deflection ``y(l, t)`` by numerical inversion; see :func:`laplace_response`."""
+    """Tip deflection ``y(l, t)`` by numerical inversion; see :func:`laplace_response`.
+
+    Parameters
+    ----------
+    params, kind, x0, t
+        As :func:`laplace_response`.
+    f1_coeffs, f2_coeffs, accel_transform, theta_ddot_transform
+        As :func:`laplace_response`.
+    method, dps, precision, degree, kelvin_voigt, time_integral
+        As :func:`laplace_response`.
+
+    Returns
+    -------
+    ndarray of float64
+        The shape of t.
+    """
     return laplace_response(
         params,
         kind,
@@ -819,12 +877,26 @@ def laplace_tip_response(
 
 
 def inversion_reach(method: str = "dehoog", dps: int = 30, precision: str = "mp") -> float:
-    """Largest ``omega * t`` at which the rule reproduces an undamped mode ``cos(omega t)`` to 1e-6 of its
-    amplitude (measured on ``s / (s^2 + omega^2)``, see the module docstring; a conservative fit).
+    """Largest ``omega * t`` at which the rule reproduces an undamped mode ``cos(omega t)``.
 
-    Modes with ``omega_n t`` above the reach are dropped by "dehoog" and "talbot" (the result lacks
-    them; it does not blow up); "cohen" amplifies modes between 1 and about 3 times its reach (up to
-    ~100 times their amplitude) before it drops them.
+    To 1e-6 of its amplitude (measured on ``s / (s^2 + omega^2)``, see the module docstring; a
+    conservative fit). Modes with ``omega_n t`` above the reach are dropped by "dehoog" and "talbot"
+    (the result lacks them; it does not blow up); "cohen" amplifies modes between 1 and about 3 times
+    its reach (up to ~100 times their amplitude) before it drops them.
+
+    Parameters
+    ----------
+    method, dps, precision
+        As :func:`laplace_response`.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        If ``method`` or ``precision`` is unknown.
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
@@ -839,8 +911,27 @@ def inversion_reach(method: str = "dehoog", dps: int = 30, precision: str = "mp"
 def max_reliable_time(
     omega_max: float, method: str = "dehoog", dps: int = 30, precision: str = "mp"
 ) -> float:
-    """``inversion_reach(...) / omega_max``: the horizon up to which every mode up to ``omega_max`` (the
-    highest frequency whose amplitude matters at your tolerance) is reproduced to 1e-6 of its amplitude."""
+    """``inversion_reach(...) / omega_max``: the horizon of the inversion.
+
+    The horizon up to which every mode up to ``omega_max`` is reproduced to 1e-6 of its amplitude.
+
+    Parameters
+    ----------
+    omega_max : float
+        The highest frequency whose amplitude matters at your tolerance, rad/s.
+    method, dps, precision
+        As :func:`inversion_reach`.
+
+    Returns
+    -------
+    float
+        Time, s.
+
+    Raises
+    ------
+    ValueError
+        If ``omega_max`` is not finite and > 0.
+    """
     if not (math.isfinite(omega_max) and omega_max > 0):
         raise ValueError(f"omega_max must be finite and > 0, got {omega_max!r}")
     return inversion_reach(method, dps, precision) / omega_max
@@ -858,11 +949,22 @@ def frequency_determinant(params: BeamParams, kind: str, x0: float, omega):
     function of omega > 0 that changes sign exactly at the (simple) natural frequencies; its magnitude
     has no physical meaning.
 
-    Args:
-        omega: rad/s, > 0; a scalar or an array.
+    Parameters
+    ----------
+    params, kind, x0
+        As :func:`transformed_deflection`.
+    omega : float or array_like
+        rad/s, > 0; a scalar or an array.
 
-    Returns:
-        float, or a float array of omega's shape.
+    Returns
+    -------
+    float or ndarray
+        A float, or a float array of omega's shape.
+
+    Raises
+    ------
+    ValueError
+        If an omega is not finite and > 0.
     """
     layout = _layout(params, kind, x0)
     w = np.asarray(omega, dtype=float)
@@ -939,9 +1041,30 @@ def frequency_determinant(params: BeamParams, kind: str, x0: float, omega):
 def frequency_roots(
     params: BeamParams, kind: str, x0: float, omega_max: float, *, samples: int = 2000
 ) -> np.ndarray:
-    """Natural frequencies (rad/s) below ``omega_max``: sign changes of :func:`frequency_determinant`
-    on a grid uniform in ``sqrt(omega)`` (``samples`` points), refined by Brent's method. Two
-    frequencies closer than the grid spacing may be missed."""
+    """Natural frequencies (rad/s) below ``omega_max``.
+
+    Sign changes of :func:`frequency_determinant` on a grid uniform in ``sqrt(omega)`` (``samples``
+    points), refined by Brent's method. Two frequencies closer than the grid spacing may be missed.
+
+    Parameters
+    ----------
+    params, kind, x0
+        As :func:`transformed_deflection`.
+    omega_max : float
+        Upper bound, rad/s.
+    samples : int, optional
+        Grid points.
+
+    Returns
+    -------
+    ndarray
+        The frequencies, rad/s, ascending.
+
+    Raises
+    ------
+    ValueError
+        If ``omega_max`` is not finite and > 0.
+    """
     from scipy.optimize import brentq
 
     if not (math.isfinite(omega_max) and omega_max > 0):
