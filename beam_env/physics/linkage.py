@@ -465,8 +465,21 @@ class InputMotion(Protocol):
 
 
 def input_motion(motion: InputMotion, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """``(angle, rate, accel)`` of an input motion at ``t``: its ``motion(t)`` if it has one (one
-    pass, the same numbers), else the three methods."""
+    """``(angle, rate, accel)`` of an input motion at ``t``.
+
+    Its ``motion(t)`` if it has one (one pass, the same numbers), else the three methods.
+
+    Parameters
+    ----------
+    motion : InputMotion
+        The motion.
+    t : array_like
+        Times, s.
+
+    Returns
+    -------
+    angle, rate, accel : ndarray
+    """
     both = getattr(motion, "motion", None)
     if both is not None:
         return both(t)
@@ -901,7 +914,23 @@ class ArmMotion:
         *,
         branch: Branch = 1,
     ) -> ArmMotion:
-        """Arm driven by ``linkage`` with crank motion ``theta1(t)`` and ``theta3(t)`` of ``O -> B``."""
+        """Arm driven by a four-bar linkage.
+
+        Parameters
+        ----------
+        linkage : FourBarLinkage
+            The linkage.
+        theta1_motion : InputMotion
+            Crank motion ``theta1(t)``.
+        theta3_motion : InputMotion
+            ``theta3(t)`` of ``O -> B``.
+        branch : {1, -1}, optional
+            Assembly mode (:meth:`FourBarLinkage.solve`).
+
+        Returns
+        -------
+        ArmMotion
+        """
         return cls(linkage=linkage, theta1_motion=theta1_motion, theta3_motion=theta3_motion, branch=branch)
 
     @classmethod
@@ -915,6 +944,17 @@ class ArmMotion:
         antiparallel to the crank, so ``theta = theta1 - pi`` (Eq 95) and ``a_B^t = 0`` (Eq 96).
         The defaults give ``theta = 0.25 pi t`` (Eq 95); Fig 7 is ``paper(0.1 * pi, 10.0)``,
         ``theta = 0.1 pi t``. The results do not depend on the chosen lengths or ``theta3``.
+
+        Parameters
+        ----------
+        theta1_rate : float, optional
+            ``rate``, rad/s.
+        theta1_phase : float, optional
+            ``phase``, s.
+
+        Returns
+        -------
+        ArmMotion
         """
         return cls.four_bar(
             FourBarLinkage(PAPER_L1, PAPER_L2, PAPER_L2, PAPER_L1),

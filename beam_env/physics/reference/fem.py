@@ -399,8 +399,19 @@ class BeamFEM:
     def shape_vector(self, x: float, deriv: int = 0, side: int = 1) -> np.ndarray:
         """Row ``N^(deriv)(x)`` on the free dofs, so that ``y^(deriv)(x) = shape_vector(x) @ d``.
 
-        ``side`` picks the element at a node (``+1``: the one to the right), which matters for
-        ``deriv >= 2`` only.
+        Parameters
+        ----------
+        x : float
+            Point on the beam (m).
+        deriv : {0, 1, 2, 3}, optional
+            Order of the derivative with respect to ``x``.
+        side : int, optional
+            Picks the element at a node (``+1``: the one to the right), which matters for
+            ``deriv >= 2`` only.
+
+        Returns
+        -------
+        ndarray, shape (n_dof,)
         """
         x = float(x)
         e = bisect.bisect_right(self._nodes_list, x) if side >= 0 else bisect.bisect_left(self._nodes_list, x)
@@ -430,7 +441,21 @@ class BeamFEM:
         return full[2:]
 
     def evaluate(self, d: np.ndarray, x: np.ndarray, deriv: int = 0) -> np.ndarray:
-        """The FEM field ``y^(deriv)(x)`` for nodal vector(s) ``d`` (shape ``(..., n_dof)``)."""
+        """The FEM field ``y^(deriv)(x)`` for nodal vector(s) ``d``.
+
+        Parameters
+        ----------
+        d : ndarray, shape (..., n_dof)
+            Nodal vector(s).
+        x : ndarray
+            Points on the beam (m).
+        deriv : {0, 1, 2, 3}, optional
+            Order of the derivative with respect to ``x``.
+
+        Returns
+        -------
+        ndarray, shape ``d.shape[:-1] + x.shape``
+        """
         x = np.asarray(x, dtype=float)
         d = np.asarray(d, dtype=float)
         e = self._element_of(x.ravel())
@@ -533,19 +558,39 @@ class BeamFEM:
 
     # ------------------------------------------------------------------ modal quantities
     def natural_frequencies(self, n: int | None = None) -> np.ndarray:
-        """The ``n`` lowest natural frequencies (rad/s, ascending) at ``self.x0``; all if ``None``.
+        """The ``n`` lowest natural frequencies (rad/s, ascending) at ``self.x0``.
 
         Generalized symmetric eigenproblem ``K phi = omega^2 M phi`` (on the null space of the pin
         constraint for ``kind="support"``).
+
+        Parameters
+        ----------
+        n : int or None, optional
+            Number of frequencies; all if ``None``.
+
+        Returns
+        -------
+        ndarray
         """
         omega = self._modes(self.x0)[0]
         return omega.copy() if n is None else omega[:n].copy()
 
     def mode_shapes(self, n: int, x: np.ndarray) -> np.ndarray:
-        """The ``n`` lowest mode shapes evaluated at ``x``, shape ``(n, len(x))``.
+        """The ``n`` lowest mode shapes evaluated at ``x``.
 
         Mass-normalized: ``int mu phi^2 dx + m_p phi(l)^2 = 1``. Sign: ``phi(l) > 0``, or where the
         tip is pinned, the largest nodal deflection positive.
+
+        Parameters
+        ----------
+        n : int
+            Number of modes.
+        x : ndarray
+            Points on the beam (m).
+
+        Returns
+        -------
+        ndarray, shape (n, len(x))
         """
         phi = self._modes(self.x0)[1][:, :n]
         return self.evaluate(phi.T, np.asarray(x, dtype=float))
@@ -556,11 +601,35 @@ class BeamFEM:
 
         Solves ``K d = accel * b_a + theta_ddot * b_alpha`` (with the pin as a Lagrange multiplier for
         ``kind="support"``). Positive ``accel`` gives a negative deflection.
+
+        Parameters
+        ----------
+        x : ndarray
+            Points on the beam (m).
+        accel : float
+            ``g cos(theta) + a_B^t`` (m/s^2).
+        theta_ddot : float, optional
+            Angular acceleration of the arm (rad/s^2).
+
+        Returns
+        -------
+        ndarray
+            ``y(x)`` (m).
         """
         return self.evaluate(self.static_vector(accel, theta_ddot), np.asarray(x, dtype=float))
 
     def static_vector(self, accel: float, theta_ddot: float = 0.0) -> np.ndarray:
-        """Nodal vector of :meth:`static_deflection`."""
+        """Nodal vector of :meth:`static_deflection`.
+
+        Parameters
+        ----------
+        accel, theta_ddot : float
+            As :meth:`static_deflection`.
+
+        Returns
+        -------
+        ndarray, shape (n_dof,)
+        """
         _, K, ba, bt = self.system()
         f = accel * ba + theta_ddot * bt
         if self.kind == "mass":
@@ -596,6 +665,26 @@ class BeamFEM:
           :meth:`simulate_moving` (whose time integrator does not resolve the highest FEM modes).
 
         Both reproduce an admissible FEM field exactly. Without a pin ``method`` is irrelevant.
+
+        Parameters
+        ----------
+        fn : callable or None
+            The initial shape ``fn(x)`` (m); None for zero.
+        x0 : float or None, optional
+            Support / block position (m); None: ``self.x0``.
+        method : {"mass", "energy"}, optional
+            The norm of the pin's correction (above).
+        constraint_value : float, optional
+            The value ``c`` the pin imposes, ``n(x0)^T d = c``.
+
+        Returns
+        -------
+        ndarray, shape (n_dof,)
+
+        Raises
+        ------
+        ValueError
+            If ``method`` is neither ``"mass"`` nor ``"energy"``.
         """
         if method not in ("mass", "energy"):
             raise ValueError(f"method must be 'mass' or 'energy', got {method!r}")
