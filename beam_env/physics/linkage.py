@@ -275,7 +275,18 @@ class FourBarLinkage:
         return _wrap_near(theta2, a3), _wrap_near(theta, ref)
 
     def theta(self, theta1: ArrayLike, theta3: ArrayLike, *, branch: Branch = 1) -> FloatArray:
-        """Beam angle ``theta(theta1, theta3)`` (Eqs 2-6); see :meth:`solve`."""
+        """Beam angle ``theta(theta1, theta3)`` (Eqs 2-6).
+
+        Parameters
+        ----------
+        theta1, theta3, branch
+            As :meth:`solve`.
+
+        Returns
+        -------
+        ndarray
+            ``theta`` of :meth:`solve`.
+        """
         return self.solve(theta1, theta3, branch=branch)[1]
 
     def theta_from_coupler(self, theta1: ArrayLike, theta2: ArrayLike, *, branch: Branch = 1) -> FloatArray:

@@ -73,7 +73,21 @@ class Excitation:
 
     @classmethod
     def constant(cls, accel: float = 9.81, theta_ddot: float = 0.0, theta_dot: float = 0.0) -> Excitation:
-        """Loads that do not change with time."""
+        """Loads that do not change with time.
+
+        Parameters
+        ----------
+        accel : float, optional
+            ``g cos(theta) + a_B^t``, m/s^2.
+        theta_ddot : float, optional
+            Angular acceleration of the arm, rad/s^2.
+        theta_dot : float, optional
+            Angular velocity, rad/s.
+
+        Returns
+        -------
+        Excitation
+        """
         return cls(_const(accel), _const(theta_ddot), _const(theta_dot))
 
     @classmethod
@@ -195,7 +209,19 @@ class BeamModel:
         return x0_limits(self.params, self.kind)
 
     def natural_frequencies(self, x0: float, n: int | None = None) -> NDArray[np.float64]:
-        """The n lowest natural frequencies at x0, rad/s, ascending, exact (Wittrick-Williams)."""
+        """The n lowest natural frequencies at x0, rad/s, ascending, exact (Wittrick-Williams).
+
+        Parameters
+        ----------
+        x0 : float
+            Support or block position, m.
+        n : int or None, optional
+            Number of frequencies; None: ``n_modes``.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+        """
         return natural_frequencies(self.params, self.kind, x0, self.n_modes if n is None else n)
 
     def static_deflection(
@@ -224,7 +250,17 @@ class BeamModel:
         return static_deflection(self.params, self.kind, x0, x, accel, theta_ddot)
 
     def modes(self, x0: float) -> ModeSet:
-        """Exact mass-normalized modes at x0 (cached)."""
+        """Exact mass-normalized modes at x0 (cached).
+
+        Parameters
+        ----------
+        x0 : float
+            Support or block position, m.
+
+        Returns
+        -------
+        ModeSet
+        """
         return self._modes(float(validate_x0(self.params, self.kind, x0))).modes
 
     def _compute_modes(self, x0: float) -> _ModeData:
@@ -306,19 +342,52 @@ class BeamModel:
         return np.einsum("q,qn->n", w[0] * values, phi[0]) + self.params.tip_mass * tip_value * ms.tip()[0]
 
     def energy(self, state: BeamState) -> float:
-        """Modal energy ``sum (qdot^2 + omega^2 q^2) / 2``, J (kinetic + strain of the kept modes)."""
+        """Modal energy ``sum (qdot^2 + omega^2 q^2) / 2``, J (kinetic + strain of the kept modes).
+
+        Parameters
+        ----------
+        state : BeamState
+
+        Returns
+        -------
+        float
+        """
         omega = self._modes(state.x0).omega
         return float(0.5 * np.sum(state.qdot**2 + (omega * state.q) ** 2))
 
     def tip_deflection(self, state: BeamState, excitation: Excitation) -> float:
-        """y(l) at the state's time, m, with the static (mode-acceleration) correction."""
+        """y(l) at the state's time, m, with the static (mode-acceleration) correction.
+
+        Parameters
+        ----------
+        state : BeamState
+        excitation : Excitation
+            The loads.
+
+        Returns
+        -------
+        float
+        """
         data = self._modes(state.x0)
         t = np.array([state.t])
         loads = np.array([excitation.accel(t)[0], excitation.theta_ddot(t)[0]])
         return float(data.tip @ state.q + data.residual @ loads)
 
     def deflection(self, state: BeamState, x: ArrayLike, excitation: Excitation) -> NDArray[np.float64]:
-        """y(x) at the state's time, m, with the static correction."""
+        """y(x) at the state's time, m, with the static correction.
+
+        Parameters
+        ----------
+        state : BeamState
+        x : array_like
+            Points along the beam, m.
+        excitation : Excitation
+            The loads.
+
+        Returns
+        -------
+        ndarray
+        """
         data = self._modes(state.x0)
         x = np.atleast_1d(np.asarray(x, dtype=float))
         t = np.array([state.t])

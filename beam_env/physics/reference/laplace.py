@@ -193,6 +193,18 @@ def paper_accel_transform(params: BeamParams, omega: float = 0.25 * math.pi) -> 
 
     With Eq 95's ``theta = 0.25 pi t`` this is ``g s / (s^2 + pi^2/16)``; Eqs 97-98 print
     ``s / (s^2 + pi^2)`` (an erratum: that is the transform of ``cos(pi t)``). ``theta_ddot = 0``.
+
+    Parameters
+    ----------
+    params : BeamParams
+        Gives ``g``.
+    omega : float, optional
+        ``theta_dot``, rad/s.
+
+    Returns
+    -------
+    callable
+        ``A(s)``.
     """
     return cosine_transform(params.gravity, omega)
 
