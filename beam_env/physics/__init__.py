@@ -7,6 +7,11 @@ Public API::
     bm = BeamModel(p, kind="support")    # model 1; kind="mass" is model 2
     bm.natural_frequencies(x0, n)        # rad/s, exact
     bm.static_deflection(x0, x, accel=9.81, theta_ddot=0.0)
+
+Modules: :mod:`.params` (parameters and :class:`PhysicsOptions`), :mod:`.modes`, :mod:`.modal_step`,
+:mod:`.model` (the exact solver), :mod:`.table` (the environments' fast path), :mod:`.linkage`. The
+reference solvers used by tests and benchmarks live in :mod:`beam_env.physics.reference` and are not
+imported here (docs/physics.md, "Layout").
 """
 
 from .model import BeamModel, BeamState, Excitation, StepInfo
