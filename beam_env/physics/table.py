@@ -29,9 +29,11 @@ import hashlib
 import json
 import os
 import warnings
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import Any, NoReturn
 
 import numpy as np
 from numpy.typing import NDArray
@@ -999,7 +1001,10 @@ class TabulatedStepper:
         )
 
     def initial_modal_state(
-        self, idx: NDArray[np.int64], shape_fn=None, velocity_fn=None
+        self,
+        idx: NDArray[np.int64],
+        shape_fn: Callable[[NDArray[np.float64]], NDArray[np.float64]] | str | None = None,
+        velocity_fn: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None = None,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Modal coordinates of an initial shape f1(x) and velocity f2(x) (mass projection).
 
@@ -1101,8 +1106,8 @@ class StackedStepper(TabulatedStepper):
         self._block_first = self._block_second = None
         self._mm_force, self._g = False, None
 
-    def deflection_curve(self, *args, **kwargs):  # noqa: D102
+    def deflection_curve(self, *args: Any, **kwargs: Any) -> NoReturn:  # noqa: D102
         raise NotImplementedError("use the stepper of the beam's own payload (StackedStepper.steppers)")
 
-    def initial_modal_state(self, *args, **kwargs):  # noqa: D102
+    def initial_modal_state(self, *args: Any, **kwargs: Any) -> NoReturn:  # noqa: D102
         raise NotImplementedError("use the stepper of the beam's own payload (StackedStepper.steppers)")

@@ -137,6 +137,7 @@ from dataclasses import dataclass
 
 import mpmath
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..params import BeamParams
 
@@ -590,7 +591,7 @@ def transformed_deflection(
     kind: str,
     x0: float,
     x: float,
-    s,
+    s: complex | mpmath.mpc | ArrayLike,
     *,
     f1_coeffs: Sequence[float] = (0.0,),
     f2_coeffs: Sequence[float] = (0.0,),
@@ -600,7 +601,7 @@ def transformed_deflection(
     kelvin_voigt: float = 0.0,
     precision: str = "mp",
     dps: int = 30,
-):
+) -> complex | mpmath.mpc | np.ndarray:
     """The transform ``Y(x, s)`` (or its x-derivative of order ``derivative``) for a fixed x0.
 
     Parameters
@@ -676,7 +677,7 @@ def laplace_response(
     kind: str,
     x0: float,
     x: float,
-    t,
+    t: ArrayLike,
     *,
     f1_coeffs: Sequence[float] = (0.0,),
     f2_coeffs: Sequence[float] = (0.0,),
@@ -840,7 +841,7 @@ def laplace_tip_response(
     params: BeamParams,
     kind: str,
     x0: float,
-    t,
+    t: ArrayLike,
     *,
     f1_coeffs: Sequence[float] = (0.0,),
     f2_coeffs: Sequence[float] = (0.0,),
@@ -949,7 +950,7 @@ def max_reliable_time(
     return inversion_reach(method, dps, precision) / omega_max
 
 
-def frequency_determinant(params: BeamParams, kind: str, x0: float, omega):
+def frequency_determinant(params: BeamParams, kind: str, x0: float, omega: ArrayLike) -> float | np.ndarray:
     """Determinant of the homogeneous system at ``s = j omega`` (real; zero at the natural frequencies).
 
     At ``s = j omega`` (undamped), ``lambda = mu omega^2 / EI = beta^4 > 0``. The determinant is that of
