@@ -3,19 +3,6 @@
 The finite-element reference model now lives in ``beam_env/physics/reference/fem.py``.
 """
 
+from .reference.fem import *  # noqa: F403
 from .reference.fem import KINDS as KINDS  # public, not in __all__
-from .reference.fem import (
-    BeamFEM,
-    FixedSimulation,
-    MovingSimulation,
-    build_mesh,
-    hermite_shape_functions,
-)
-
-__all__ = [
-    "BeamFEM",
-    "FixedSimulation",
-    "MovingSimulation",
-    "build_mesh",
-    "hermite_shape_functions",
-]
+from .reference.fem import __all__ as __all__

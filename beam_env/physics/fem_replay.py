@@ -3,7 +3,6 @@
 The FEM replay of environment trajectories now lives in ``beam_env/physics/reference/fem_replay.py``.
 """
 
-from .reference.fem_replay import X0_DDOT_TREATMENTS, FemReplay, replay_on_fem
+from .reference.fem_replay import *  # noqa: F403
+from .reference.fem_replay import __all__ as __all__
 from .reference.fem_replay import _engine as _engine  # private, but imported by old benchmarks and tests
-
-__all__ = ["FemReplay", "X0_DDOT_TREATMENTS", "replay_on_fem"]
