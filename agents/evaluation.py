@@ -6,7 +6,9 @@
   seed, then ``policy.reset(env)``, then ``predict`` each step), with the time histories of x0 and the
   tip deflection;
 * :func:`mean_ci`: a mean with the half-width of its 95 % Student-t interval;
-* :func:`paired_difference`: the mean of per-seed differences of returns with its interval.
+* :func:`paired_difference`: the mean of per-seed differences of returns with its interval;
+* :func:`relative_gains`: per-seed relative gains ``(R - R_ref) / |R_ref|``, their mean with its
+  interval and the seeds won.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["mean_ci", "paired_difference", "run_episode"]
+__all__ = ["mean_ci", "paired_difference", "relative_gains", "run_episode"]
 
 
 def run_episode(env: Any, policy: Any, seed: int) -> dict[str, Any]:
@@ -79,4 +81,43 @@ def paired_difference(returns: ArrayLike, reference: ArrayLike) -> dict[str, Any
         "mean": mean,
         "ci95": [mean - half, mean + half],
         "relative": mean / abs(ref_mean) if ref_mean != 0 else float("nan"),
+    }
+
+
+def relative_gains(returns: ArrayLike, reference: ArrayLike) -> dict[str, Any]:
+    """Per-seed relative gains ``(returns - reference) / |reference|``, as the benchmark studies report them.
+
+    Parameters
+    ----------
+    returns, reference
+        The returns of two policies on the same seeds, in the same order.
+
+    Returns
+    -------
+    dict
+        ``{"n", "mean", "ci95": [low, high], "wins", "per_seed"}``: the number of seeds, the mean gain
+        with its 95 % Student-t interval (:func:`mean_ci`), the seeds where ``returns`` is the larger
+        and the gain of each seed (a list). A reference return of 0 gives an infinite gain.
+
+    Raises
+    ------
+    ValueError
+        ``returns`` and ``reference`` differ in length, or are empty.
+    """
+    r = np.asarray(returns, dtype=float)
+    ref = np.asarray(reference, dtype=float)
+    if r.shape != ref.shape:
+        raise ValueError(
+            f"relative_gains: returns and reference must be per-seed values of the same seeds, got shapes "
+            f"{r.shape} and {ref.shape}"
+        )
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = (r - ref) / np.abs(ref)
+    mean, half = mean_ci(g)
+    return {
+        "n": int(r.size),
+        "mean": mean,
+        "ci95": [mean - half, mean + half],
+        "wins": int((r > ref).sum()),
+        "per_seed": g.tolist(),
     }

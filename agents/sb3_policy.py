@@ -41,7 +41,6 @@ sees.
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 from typing import Any
 
@@ -50,6 +49,7 @@ import yaml
 from numpy.typing import NDArray
 
 from .base import Policy
+from .run_directory import RunDirectory, RunFileError
 from .safe_files import (
     ModelFileError,
     SpaceMismatchError,
@@ -211,18 +211,17 @@ def detect_algo(path: str | Path, data: dict[str, Any] | None = None) -> str:
 
 def _run_config(model_path: Path) -> dict[str, Any] | None:
     """train.py's config.yml of the run the model belongs to (its folder or the one above), if any."""
-    for folder in (model_path.parent, model_path.parent.parent):
-        cfg = folder / "config.yml"
-        if cfg.is_file():
-            try:
-                data = yaml.safe_load(cfg.read_text())
-            except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-                raise ModelFileError(
-                    f"{cfg}: damaged run config ({type(exc).__name__}); expected the config.yml train.py "
-                    f"writes (it says how the agent was trained)"
-                ) from exc
-            return data if isinstance(data, dict) and "algo" in data else None
-    return None
+    run = RunDirectory.of_model(model_path)
+    if run is None:
+        return None
+    try:
+        data = run.read_config()
+    except RunFileError as exc:
+        raise ModelFileError(
+            f"{exc.path}: damaged run config ({exc.reason}); expected the config.yml train.py writes "
+            f"(it says how the agent was trained)"
+        ) from exc
+    return data if isinstance(data, dict) and "algo" in data else None
 
 
 class _ZooConfigLoader(yaml.SafeLoader):
@@ -274,11 +273,8 @@ def zoo_hyperparams(model_path: Path) -> dict[str, Any] | None:
 def stats_candidates(model_path: Path, env_id: str | None = None) -> list[Path]:
     """Where the VecNormalize statistics of a model zip may be, in the order they are looked for
     (for each name the JSON first, then a pickle, which is read only with ``trust_pickle``)."""
-    folder, stem = model_path.parent, model_path.stem
-    names = [f"{stem}_vecnormalize"]
-    m = re.fullmatch(r"(.*)_(\d+)_steps", stem)
-    if m:  # train.py's (and SB3 CheckpointCallback's) checkpoint naming
-        names.append(f"{m.group(1)}_vecnormalize_{m.group(2)}_steps")
+    folder = model_path.parent
+    names = RunDirectory.stats_stems(model_path)  # train.py's layout (and the shipped agents')
     if env_id is not None:  # rl_baselines3_zoo: <log>/<EnvName>/vecnormalize.pkl
         names.append(f"{env_id.replace('/', '-')}/vecnormalize")
     names.append("vecnormalize")
@@ -444,9 +440,9 @@ def shipped_config(model_path: Path) -> dict[str, Any]:
 
 def _resolve_path(path: Path) -> Path:
     if path.is_dir():
-        for candidate in ("best_model.zip", "model.zip"):
-            if (path / candidate).is_file():
-                return path / candidate
+        model = RunDirectory(path).final_model()
+        if model is not None:
+            return model
         zips = sorted(path.glob("*.zip"))  # an rl_baselines3_zoo run: <EnvName>.zip, best_model.zip
         if len(zips) == 1:
             return zips[0]

@@ -49,21 +49,16 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import beam_env  # noqa: E402, F401 - registers the ids
-from agents.sb3_policy import PRETRAINED_DIR, SHIPPED, env_name  # noqa: E402
+from agents.sb3_policy import PRETRAINED_DIR, SHIPPED, action_repeat_of, env_name  # noqa: E402
+from agents.training.hyperparams import (  # noqa: E402
+    algo_kwargs,
+    normalize_kwargs,
+    read_hyperparams,
+    wrap_action_repeat,
+)
+from agents.training.run_config import DEFAULT_ENV  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "train_speed.json"
-
-
-def _train_module():
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("train_script", ROOT / "train.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-train = _train_module()
 
 
 def env_speed(env_id: str, seconds: float) -> float:
@@ -93,7 +88,7 @@ def configured_env_ids() -> list[str]:
 def scaled_hyperparams(algo: str, env_id: str, n_envs: int | None) -> dict:
     """The config of ``algo`` for ``env_id``; with ``n_envs``, that many envs (PPO: n_steps scaled so
     that a rollout keeps the config's n_steps x n_envs steps)."""
-    hp = train.read_hyperparams(ROOT / "configs" / f"{algo}.yml", env_id)
+    hp = read_hyperparams(ROOT / "configs" / f"{algo}.yml", env_id)
     if n_envs is not None:
         if algo == "ppo":
             hp["n_steps"] = max(1, int(hp["n_steps"]) * int(hp.get("n_envs", 1)) // n_envs)
@@ -115,7 +110,7 @@ def make_model(algo: str, env_id: str, vec: str = "dummy", n_envs: int | None = 
             n_envs=int(hp.get("n_envs", 1)),
             seed=0,
             env_kwargs=hp.get("env_kwargs") or {},
-            repeat=train.decision_repeat(hp),
+            repeat=action_repeat_of(hp),
         )
     else:
         venv = make_vec_env(
@@ -124,15 +119,13 @@ def make_model(algo: str, env_id: str, vec: str = "dummy", n_envs: int | None = 
             seed=0,
             env_kwargs=hp.get("env_kwargs") or {},
             vec_env_cls=SubprocVecEnv if vec == "subproc" else None,
-            wrapper_class=lambda env: train.wrap_decisions(env, hp),
+            wrapper_class=lambda env: wrap_action_repeat(env, hp),
         )
-    nkw = train.normalize_kwargs(hp)
+    nkw = normalize_kwargs(hp)
     if nkw is not None:
         venv = VecNormalize(venv, **nkw)
     cls = {"ppo": PPO, "sac": SAC}[algo]
-    return cls(
-        hp.get("policy", "MlpPolicy"), venv, seed=0, device="cpu", verbose=0, **train.algo_kwargs(hp)
-    ), hp
+    return cls(hp.get("policy", "MlpPolicy"), venv, seed=0, device="cpu", verbose=0, **algo_kwargs(hp)), hp
 
 
 def _rollout_timer():
@@ -177,7 +170,7 @@ def ppo_speed(env_id: str, rollouts: int, vec: str = "dummy", n_envs: int | None
     model.learn(rollouts * per_rollout, reset_num_timesteps=False, callback=timer)
     wall = time.perf_counter() - t0
     model.get_env().close()
-    repeat = train.decision_repeat(hp)
+    repeat = action_repeat_of(hp)
     return {
         "steps": rollouts * per_rollout,
         "wall_s": wall,
@@ -202,7 +195,7 @@ def sac_speed(env_id: str, steps: int, vec: str = "dummy", n_envs: int | None = 
     done = int(model.num_timesteps)
     model.get_env().close()
     gradient_steps = int(hp.get("gradient_steps", 1))
-    repeat = train.decision_repeat(hp)
+    repeat = action_repeat_of(hp)
     return {
         "steps": steps,
         "wall_s": wall,
@@ -329,9 +322,9 @@ def main() -> int:
             flush=True,
         )
     # why DummyVecEnv: the same PPO run with SubprocVecEnv (on the default env)
-    results["ppo_subproc_vec_env"] = ppo_speed(train.DEFAULT_ENV, rollouts, vec="subproc")
+    results["ppo_subproc_vec_env"] = ppo_speed(DEFAULT_ENV, rollouts, vec="subproc")
     subproc = results["ppo_subproc_vec_env"]["env_steps_per_s"]
-    print(f"PPO with SubprocVecEnv on {train.DEFAULT_ENV}: {subproc:,.0f} env steps/s")
+    print(f"PPO with SubprocVecEnv on {DEFAULT_ENV}: {subproc:,.0f} env steps/s")
     results["vec_env_comparison"] = {}
     for env_id in configured_env_ids():
         print(f"{env_id}: DummyVecEnv -> native vector env", flush=True)

@@ -47,7 +47,7 @@ import gymnasium as gym  # noqa: E402
 
 import beam_env  # noqa: E402
 from agents import BestFixedPolicy, CEMOracle, FixedPolicy, StepwiseOptimizer  # noqa: E402
-from agents.evaluation import mean_ci, run_episode  # noqa: E402
+from agents.evaluation import relative_gains, run_episode  # noqa: E402
 from agents.oracle import VIBRATION_BUDGET  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "vibration_tier"
@@ -318,12 +318,6 @@ def phase_fem(env_id: str, command: str, fem_kwargs: dict, prefix: str = "") -> 
 
 
 # ---------------------------------------------------------------------- statistics
-def t_interval(values: np.ndarray) -> tuple[float, float, float]:
-    """(mean, low, high) of the 95 % Student-t interval (agents.evaluation.mean_ci)."""
-    m, half = mean_ci(values)
-    return m, m - half, m + half
-
-
 def median_interval(values: np.ndarray, n_boot: int = 10000, seed: int = 0) -> tuple[float, float, float]:
     v = np.asarray(values, dtype=float)
     rng = np.random.default_rng(seed)
@@ -335,17 +329,16 @@ def gains(returns: dict[str, dict[str, float]], a: str, b: str) -> dict:
     seeds = sorted(returns, key=int)
     ra = np.array([returns[s][a] for s in seeds])
     rb = np.array([returns[s][b] for s in seeds])
-    g = (ra - rb) / np.abs(rb)
-    mean, lo, hi = t_interval(g)
-    med, mlo, mhi = median_interval(g)
+    g = relative_gains(ra, rb)
+    med, mlo, mhi = median_interval(np.array(g["per_seed"]))
     return {
-        "n": len(seeds),
-        "mean": mean,
-        "ci95": [lo, hi],
+        "n": g["n"],
+        "mean": g["mean"],
+        "ci95": g["ci95"],
         "median": med,
         "median_ci95": [mlo, mhi],
-        "wins": int((ra > rb).sum()),
-        "per_seed": dict(zip(seeds, g.tolist(), strict=True)),
+        "wins": g["wins"],
+        "per_seed": dict(zip(seeds, g["per_seed"], strict=True)),
     }
 
 

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from scipy import stats
 
 import evaluate
-from agents.evaluation import mean_ci, paired_difference
+from agents.evaluation import mean_ci, paired_difference, relative_gains
 
 
 @settings(max_examples=50, deadline=None)
@@ -35,3 +35,13 @@ def test_paired_difference_and_the_scripts_share_one_copy():
     assert d["relative"] == pytest.approx((4.0 / 3.0) / 1.0)
     assert np.isnan(paired_difference([1.0], [0.0])["relative"])
     assert evaluate.mean_ci is mean_ci and evaluate.paired_difference is paired_difference
+
+
+def test_relative_gains_are_per_seed():
+    g = relative_gains([2.0, -1.0, 3.0], [1.0, -2.0, 4.0])
+    per_seed = [1.0, 0.5, -0.25]
+    assert g["per_seed"] == pytest.approx(per_seed) and g["n"] == 3 and g["wins"] == 2
+    mean, half = mean_ci(per_seed)
+    assert g["mean"] == pytest.approx(mean) and g["ci95"] == pytest.approx([mean - half, mean + half])
+    with pytest.raises(ValueError, match="same seeds"):
+        relative_gains([1.0, 2.0], [1.0])

@@ -6,7 +6,6 @@ shrunk so that a few hundred steps exercise every part (updates, evaluations, ch
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import os
 import signal
@@ -20,17 +19,16 @@ import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+import train  # noqa: E402 - the script: its command line, end to end
+from agents.run_directory import RunDirectory  # noqa: E402
+from agents.sb3_policy import action_repeat_of  # noqa: E402
+from agents.training.comparison import episode_returns  # noqa: E402
+from agents.training.hyperparams import read_hyperparams  # noqa: E402
+from agents.training.seeds import EVAL_SEED_BASE, VALIDATION_SEED_BASE  # noqa: E402
+
 ENV_ID = "beam_env/SlidingMassBeam-v0"
-
-
-def _load_train():
-    spec = importlib.util.spec_from_file_location("train_script", ROOT / "train.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-train = _load_train()
 
 
 def small_config(tmp_path: Path, algo: str, **overrides) -> Path:
@@ -83,11 +81,21 @@ def test_ppo_smoke_run_directory(ppo_run: Path) -> None:
     assert cfg["algo"] == "ppo" and cfg["env_id"] == ENV_ID and cfg["n_timesteps"] == 384
     assert cfg["hyperparams"]["n_steps"] == 64
     # hyperparams.yml is a zoo-layout config that train.py accepts again
-    assert train.read_hyperparams(ppo_run / "hyperparams.yml", ENV_ID)["n_envs"] == 2
+    assert read_hyperparams(ppo_run / "hyperparams.yml", ENV_ID)["n_envs"] == 2
     comparison = json.loads((ppo_run / "comparison.json").read_text())
-    assert comparison["seeds"] == [train.VALIDATION_SEED_BASE]
+    assert comparison["seeds"] == [VALIDATION_SEED_BASE]
     assert set(comparison["policies"]) == {"agent", "baseline"}
     assert "mean" in comparison["difference"]
+    # the agent against the per-episode best constant position too, with per-seed relative gains
+    assert len(comparison["best_fixed"]["returns"]) == 1 and comparison["best_fixed"]["name"] == "best-fixed"
+    assert set(comparison["relative_gains"]) == {"baseline", "best-fixed"}
+    agent_return = comparison["policies"]["agent"]["returns"][0]
+    for other, gain in comparison["relative_gains"].items():
+        r = (comparison["best_fixed"] if other == "best-fixed" else comparison["policies"]["baseline"])[
+            "returns"
+        ][0]
+        assert gain["n"] == 1 and gain["per_seed"] == [pytest.approx((agent_return - r) / abs(r))]
+        assert gain["wins"] == int(agent_return > r)
     assert not list(ppo_run.rglob(".*.tmp-*")), "temporary files left behind"
 
 
@@ -120,7 +128,7 @@ def test_ppo_run_decides_as_configured_on_the_plain_env(ppo_run: Path) -> None:
     from agents.sb3_policy import load_sb3_policy
 
     cfg = yaml.safe_load((ppo_run / "config.yml").read_text())
-    repeat = train.decision_repeat(cfg["hyperparams"])
+    repeat = action_repeat_of(cfg["hyperparams"])
     assert repeat == 10  # configs/ppo.yml: the agent decides every 10 steps
     with open(ppo_run / "monitor" / "0.monitor.csv") as handle:
         next(handle)  # Monitor's JSON header line
@@ -128,7 +136,7 @@ def test_ppo_run_decides_as_configured_on_the_plain_env(ppo_run: Path) -> None:
     assert lengths and set(lengths) == {400}  # whole episodes of 400 env steps (2 s)
     policy = load_sb3_policy(ppo_run / "model.zip", ENV_ID)  # the model evaluated at the last step
     assert policy.action_repeat == repeat
-    replayed = train.run_episodes(policy, ENV_ID, {}, [train.EVAL_SEED_BASE, train.EVAL_SEED_BASE + 1])
+    replayed = episode_returns(policy, ENV_ID, {}, [EVAL_SEED_BASE, EVAL_SEED_BASE + 1])
     # a zip copied away from its run keeps its rate: train.py saves it in the model's data
     copied = ppo_run.parent / "copied"
     copied.mkdir(exist_ok=True)
@@ -263,48 +271,6 @@ def test_interrupt_then_resume_loses_no_steps(tmp_path: Path) -> None:
     assert run_train("--resume", out, "--timesteps", target) == 0
 
 
-def test_training_seeds_wrapper_ignores_vecenv_seeds() -> None:
-    import gymnasium as gym
-
-    make = train._training_seeds_wrapper()
-    a = make(gym.make(ENV_ID), first_seed=train.train_seed(3, 1))
-    b = gym.make(ENV_ID)
-    obs_a, _ = a.reset(seed=7)  # SB3 would pass the model seed; the training seed wins
-    obs_b, _ = b.reset(seed=train.train_seed(3, 1))
-    np.testing.assert_array_equal(obs_a, obs_b)
-    state = a.rng_state()
-    a2 = make(gym.make(ENV_ID), first_seed=0)
-    a2.set_rng_state(state)
-    np.testing.assert_array_equal(a.reset(seed=11)[0], a2.reset(seed=99)[0])  # the same continued stream
-
-
-def test_seed_ranges_are_disjoint() -> None:
-    plan = train.seed_plan(seed=0, n_envs=train.MAX_SEED_BLOCK, eval_episodes=train.MAX_SEED_BLOCK,
-                           validation_episodes=train.MAX_SEED_BLOCK)  # fmt: skip
-    ranges = [tuple(train.RESERVED_SEEDS), tuple(plan["evaluation"]), tuple(plan["validation"]),
-              tuple(plan["training_first_resets"])]  # fmt: skip
-    ranges.sort()
-    for (_, hi), (lo, _) in zip(ranges, ranges[1:], strict=False):
-        assert hi < lo, ranges
-    # different run seeds use disjoint blocks of training seeds
-    assert train.train_seed(1, 0) > train.train_seed(0, train.MAX_SEED_BLOCK - 1)
-    assert train.RESERVED_SEEDS[0] <= 100 and 119 <= train.RESERVED_SEEDS[1]  # evaluate.py's held-out seeds
-
-
-def test_atomic_write_keeps_the_old_file_on_failure(tmp_path: Path) -> None:
-    path = tmp_path / "model.zip"
-    train.atomic_write(path, lambda h: h.write(b"good"))
-
-    def crash(handle) -> None:
-        handle.write(b"half")
-        raise RuntimeError("disk full")
-
-    with pytest.raises(RuntimeError):
-        train.atomic_write(path, crash)
-    assert path.read_bytes() == b"good"
-    assert [p.name for p in tmp_path.iterdir()] == ["model.zip"]
-
-
 def test_corrupt_or_missing_model_gives_a_clear_error(ppo_run: Path, tmp_path: Path) -> None:
     from agents.sb3_policy import ModelFileError, load_sb3_policy
 
@@ -389,23 +355,6 @@ def test_out_must_be_new(ppo_run: Path, capsys) -> None:
     assert "exists and is not empty" in capsys.readouterr().err
 
 
-def test_zoo_expressions_are_parsed_safely() -> None:
-    from torch import nn
-
-    assert train._zoo_eval("dict(net_arch=[64, 64], activation_fn=nn.Tanh)", "x") == {
-        "net_arch": [64, 64],
-        "activation_fn": nn.Tanh,
-    }
-    assert train.normalize_kwargs({"normalize": "dict(norm_obs=True, norm_reward=False)", "gamma": 0.9}) == {
-        "norm_obs": True,
-        "norm_reward": False,
-        "gamma": 0.9,
-    }
-    assert train.normalize_kwargs({"normalize": False}) is None
-    with pytest.raises(train.UsageError, match="not allowed"):
-        train._zoo_eval("__import__('os').system('true')", "policy_kwargs")
-
-
 def test_ship_copies_the_best_model_with_provenance(ppo_run: Path, tmp_path: Path, monkeypatch) -> None:
     import agents.sb3_policy as sb3_policy
 
@@ -455,7 +404,7 @@ def test_a_run_killed_before_its_first_checkpoint_restarts_on_resume(ppo_run: Pa
     run = tmp_path / "run"
     run.mkdir()
     shutil.copy(ppo_run / "config.yml", run / "config.yml")
-    (run / "state.json").write_text(json.dumps(train.new_state()))
+    (run / "state.json").write_text(json.dumps(RunDirectory.new_state()))
     (run / "monitor").mkdir()
     (run / "monitor" / "0.monitor.csv").write_text("junk of the killed run\n")
     assert run_train("--resume", run, "--timesteps", 128) == 0
@@ -476,6 +425,7 @@ def test_resume_completes_an_interrupted_final_comparison(ppo_run: Path, tmp_pat
     redone, first = (json.loads((r / "comparison.json").read_text()) for r in (run, ppo_run))
     for label in ("agent", "baseline"):
         assert redone["policies"][label]["returns"] == first["policies"][label]["returns"]
+    assert redone["best_fixed"]["returns"] == first["best_fixed"]["returns"]
     assert (run / "learning_curve.png").is_file()
 
 
