@@ -7,6 +7,7 @@
   tip deflection;
 * :func:`mean_ci`: a mean with the half-width of its 95 % Student-t interval;
 * :func:`paired_difference`: the mean of per-seed differences of returns with its interval;
+* :func:`summarize`: the returns and tip deflections of a policy's episodes, as evaluate.py reports them;
 * :func:`relative_gains`: per-seed relative gains ``(R - R_ref) / |R_ref|``, their mean with its
   interval and the seeds won.
 """
@@ -19,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["mean_ci", "paired_difference", "relative_gains", "run_episode"]
+__all__ = ["mean_ci", "paired_difference", "relative_gains", "run_episode", "summarize"]
 
 
 def run_episode(env: Any, policy: Any, seed: int) -> dict[str, Any]:
@@ -120,4 +121,35 @@ def relative_gains(returns: ArrayLike, reference: ArrayLike) -> dict[str, Any]:
         "ci95": [mean - half, mean + half],
         "wins": int((r > ref).sum()),
         "per_seed": g.tolist(),
+    }
+
+
+def summarize(episodes: list[dict[str, Any]]) -> dict[str, Any]:
+    """The statistics evaluate.py reports for one policy's episodes (:func:`run_episode`'s records).
+
+    Parameters
+    ----------
+    episodes
+        One record per seed, at least one.
+
+    Returns
+    -------
+    dict
+        ``returns``, ``mean_return`` with ``ci95_return`` ([low, high], :func:`mean_ci`), ``rms_tip``
+        and ``max_tip`` over all the outputs after each step (m), and per seed ``rms_tip_per_seed``,
+        ``max_tip_per_seed`` and ``x0_final_per_seed``.
+    """
+    returns = np.array([e["return"] for e in episodes])
+    tips = [e["tip"][1:] for e in episodes]  # the outputs after each step (as the rewards)
+    mean, half = mean_ci(returns)
+    all_tips = np.concatenate(tips)
+    return {
+        "returns": returns.tolist(),
+        "mean_return": mean,
+        "rms_tip": float(np.sqrt(np.mean(all_tips**2))),
+        "max_tip": float(np.max(np.abs(all_tips))),
+        "ci95_return": [mean - half, mean + half],
+        "rms_tip_per_seed": [float(np.sqrt(np.mean(t**2))) for t in tips],
+        "max_tip_per_seed": [float(np.max(np.abs(t))) for t in tips],
+        "x0_final_per_seed": [float(e["x0"][-1]) for e in episodes],
     }

@@ -54,9 +54,9 @@ from agents import (  # noqa: E402
     StepwiseOptimizer,
 )
 from agents.base import clip_action  # noqa: E402
+from agents.evaluation import mean_ci, paired_difference, run_episode, summarize  # noqa: E402
 from beam_env.envs.scenarios import SCENARIOS, get_scenario, register_scenario  # noqa: E402
 from beam_env.physics import BeamParams, PhysicsOptions  # noqa: E402
-from evaluate import mean_ci, paired_difference, run_episode, summarize  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results"
 SUPPORT = "beam_env/MovableSupportBeam-v0"
@@ -477,7 +477,7 @@ def main(argv: list[str] | None = None) -> int:
         res = gradient_stalls(command)
         (OUT / "headroom" / "gradient_stalls.json").write_text(json.dumps(res, indent=2) + "\n")
     if args.only:
-        from evaluate import parse_seeds
+        from agents.evaluation_args import parse_seeds
 
         seeds = parse_seeds(args.seeds) if args.seeds else None
         for name in args.only.split(","):

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from scipy import stats
 
 import evaluate
-from agents.evaluation import mean_ci, paired_difference, relative_gains
+from agents.evaluation import mean_ci, paired_difference, relative_gains, summarize
 
 
 @settings(max_examples=50, deadline=None)
@@ -34,7 +34,8 @@ def test_paired_difference_and_the_scripts_share_one_copy():
     assert d["mean"] == pytest.approx(4.0 / 3.0)
     assert d["relative"] == pytest.approx((4.0 / 3.0) / 1.0)
     assert np.isnan(paired_difference([1.0], [0.0])["relative"])
-    assert evaluate.mean_ci is mean_ci and evaluate.paired_difference is paired_difference
+    assert evaluate.paired_difference is paired_difference and evaluate.summarize is summarize
+    assert not hasattr(evaluate, "mean_ci")  # evaluate.py has no statistics of its own (summarize has them)
 
 
 def test_relative_gains_are_per_seed():

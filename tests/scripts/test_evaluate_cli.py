@@ -12,7 +12,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-import evaluate  # noqa: E402
+import evaluate  # noqa: E402 - the script: its command line, end to end
+from agents.evaluation_args import parse_seeds  # noqa: E402
+from agents.evaluation_envs import env_kwargs  # noqa: E402
 
 TINY = ["--scenario", "paper-fig5", "--env-kwargs", '{"n_grid": 101, "horizon": 0.05}']
 """The paper's Fig 5 case (one payload), a coarse x0 grid and 10 steps: a run takes a second."""
@@ -29,13 +31,13 @@ TINY = ["--scenario", "paper-fig5", "--env-kwargs", '{"n_grid": 101, "horizon": 
     ],
 )
 def test_seed_ranges_are_inclusive(text, seeds):
-    assert evaluate.parse_seeds(text) == seeds
+    assert parse_seeds(text) == seeds
 
 
 @pytest.mark.parametrize("text", ["5-3", "a", "1,,2", "1-b", "-1", "1,1"])
 def test_bad_seeds_are_errors(text):
     with pytest.raises(ValueError):
-        evaluate.parse_seeds(text)
+        parse_seeds(text)
 
 
 def _error(argv, capsys) -> str:
@@ -111,7 +113,7 @@ def test_env_and_scenario_keywords_from_json():
     from beam_env.envs.scenarios import Scenario
     from beam_env.physics import BeamParams, PhysicsOptions
 
-    kw = evaluate.env_kwargs(
+    kw = env_kwargs(
         '{"actuator_speed": 2.0, "options": {"coriolis": true}, "params": {"tip_mass": 1.0}}',
         "random-maneuver",
         '{"payloads": [0, 0.5, 1], "n_moves": 2}',
@@ -121,11 +123,11 @@ def test_env_and_scenario_keywords_from_json():
     assert kw["params"] == BeamParams.paper(tip_mass=1.0)
     sc = kw["scenario"]
     assert isinstance(sc, Scenario) and sc.payloads == (0.0, 0.5, 1.0) and sc.n_moves == 2
-    assert evaluate.env_kwargs(None, "paper-fig5", None) == {"scenario": "paper-fig5"}
+    assert env_kwargs(None, "paper-fig5", None) == {"scenario": "paper-fig5"}
     with pytest.raises(ValueError, match="--scenario"):
-        evaluate.env_kwargs('{"scenario": "paper-fig5"}', None, None)
+        env_kwargs('{"scenario": "paper-fig5"}', None, None)
     with pytest.raises(TypeError):
-        evaluate.env_kwargs(None, None, '{"no_such_knob": 1}')
+        env_kwargs(None, None, '{"no_such_knob": 1}')
 
 
 def _agent_run(folder: Path, env_kwargs: dict) -> Path:
