@@ -32,10 +32,10 @@ VecNormalize, missing statistics are an error rather than a silently wrong agent
 
 An agent trained through :class:`beam_env.envs.wrappers.ActionRepeat` (the config's zoo-style
 ``env_wrapper`` entry) decides every ``repeat`` steps: :class:`SB3Policy` holds each of its actions
-for that many steps of the plain env (:func:`action_repeat_of` reads it from the run's ``config.yml``,
-the shipped agent's provenance JSON or an rl_zoo3 run's ``<EnvName>/config.yml``; a zip on its own
-carries it as :data:`REPEAT_ATTRIBUTE`), so it is evaluated on exactly the env every other policy
-sees.
+for that many steps of the plain env (:func:`agents.action_repeat.action_repeat_of` reads it from
+the run's ``config.yml``, the shipped agent's provenance JSON or an rl_zoo3 run's
+``<EnvName>/config.yml``; a zip on its own carries it as :data:`REPEAT_ATTRIBUTE`), so it is
+evaluated on exactly the env every other policy sees.
 """
 
 from __future__ import annotations
@@ -48,6 +48,7 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
+from .action_repeat import action_repeat_of, check_action_repeat
 from .base import Policy
 from .run_directory import RunDirectory, RunFileError
 from .safe_files import (
@@ -72,12 +73,9 @@ __all__ = [
     "SpaceMismatchError",
     "UnsafeFileError",
     "WrongEnvError",
-    "ACTION_REPEAT_PATHS",
     "REPEAT_ATTRIBUTE",
     "SB3Policy",
-    "action_repeat_of",
     "detect_algo",
-    "env_wrapper_specs",
     "load_sb3_policy",
     "path_loader",
     "shipped_config",
@@ -118,35 +116,6 @@ def shipped_files(name: str, env_id: str) -> tuple[Path, Path]:
     return PRETRAINED_DIR / f"{stem}.zip", PRETRAINED_DIR / f"{stem}_vecnormalize.json"
 
 
-def env_wrapper_specs(hyperparams: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
-    """The zoo-style ``env_wrapper`` entry of ``hyperparams`` as ``(class path, kwargs)`` pairs, in order.
-
-    Accepted forms (rl-baselines3-zoo's): a dotted class path, a one-key mapping
-    ``{class path: kwargs}``, or a list of those. Absent or None: ``[]``.
-
-    Raises:
-        ValueError: any other form (the message shows the entry and what was expected).
-    """
-    spec = hyperparams.get("env_wrapper")
-    if spec is None:
-        return []
-    out = []
-    for item in spec if isinstance(spec, list) else [spec]:
-        if isinstance(item, str):
-            out.append((item, {}))
-            continue
-        if isinstance(item, dict) and len(item) == 1:
-            ((path, kwargs),) = item.items()
-            if isinstance(path, str) and (kwargs is None or isinstance(kwargs, dict)):
-                out.append((path, dict(kwargs or {})))
-                continue
-        raise ValueError(
-            f"env_wrapper: expected a class path such as 'beam_env.envs.wrappers.ActionRepeat', a mapping "
-            f"{{class path: {{keyword: value}}}} or a list of those, got {item!r}"
-        )
-    return out
-
-
 REPEAT_ATTRIBUTE = "beam_env_action_repeat"
 """The model attribute train.py sets to the run's action repeat (saved in the zip's data, so a zip
 copied away from its run still decides at its rate)."""
@@ -154,37 +123,6 @@ copied away from its run still decides at its rate)."""
 ENV_ATTRIBUTE = "beam_env_env_id"
 """The model attribute train.py sets to the run's env id (saved in the zip's data, so a zip copied
 away from its run still says which env it was made for)."""
-
-ACTION_REPEAT_PATHS = ("beam_env.envs.wrappers.ActionRepeat", "beam_env.envs.ActionRepeat")
-"""The class paths an ``env_wrapper`` entry may name (matched as text: nothing is imported)."""
-
-
-def action_repeat_of(hyperparams: dict[str, Any]) -> int:
-    """How many env steps each decision of an agent trained with ``hyperparams`` holds its action.
-
-    1 without an ``env_wrapper``; the product of the ``repeat`` of its
-    :class:`~beam_env.envs.wrappers.ActionRepeat` entries otherwise.
-
-    Raises:
-        ValueError: an entry that is not ActionRepeat (an agent trained through another wrapper
-            could not be evaluated on the plain env the other policies see), or bad keywords.
-    """
-    from beam_env.envs.wrappers import ActionRepeat
-
-    repeat = 1
-    for path, kwargs in env_wrapper_specs(hyperparams):
-        if path not in ACTION_REPEAT_PATHS:
-            raise ValueError(
-                f"env_wrapper: {path!r} is not supported; the only wrapper an agent may be trained through "
-                f"is beam_env.envs.wrappers.ActionRepeat (its policy replays it on the plain env)"
-            )
-        if set(kwargs) - {"repeat"}:
-            raise ValueError(f"env_wrapper: ActionRepeat takes only 'repeat', got {sorted(kwargs)}")
-        try:
-            repeat *= ActionRepeat.check_repeat(kwargs.get("repeat", ActionRepeat.DEFAULT_REPEAT))
-        except ValueError as exc:
-            raise ValueError(f"env_wrapper: ActionRepeat: {exc}") from exc
-    return repeat
 
 
 def _algorithms() -> dict[str, type]:
@@ -308,9 +246,9 @@ class SB3Policy(Policy):
         path: the model file, for reports.
         config: the run's resolved config (train.py's config.yml, or a shipped agent's provenance
             JSON), if known.
-        action_repeat: env steps each decision holds its action (default: :func:`action_repeat_of`
-            of the config's hyperparameters; else the model's :data:`REPEAT_ATTRIBUTE`, which
-            train.py saves in the zip; else 1).
+        action_repeat: env steps each decision holds its action (default:
+            :func:`~agents.action_repeat.action_repeat_of` of the config's hyperparameters; else the
+            model's :data:`REPEAT_ATTRIBUTE`, which train.py saves in the zip; else 1).
 
     Raises:
         ValueError: ``action_repeat`` is not an integer >= 1, or the config's ``env_wrapper``
@@ -340,11 +278,11 @@ class SB3Policy(Policy):
         self.path = path
         self.config = config
         if action_repeat is not None:
-            self.action_repeat = _check_action_repeat(action_repeat)
+            self.action_repeat = check_action_repeat(action_repeat)
         elif config and isinstance(config.get("hyperparams"), dict):
             self.action_repeat = action_repeat_of(config["hyperparams"])
         else:
-            self.action_repeat = _check_action_repeat(getattr(model, REPEAT_ATTRIBUTE, 1))
+            self.action_repeat = check_action_repeat(getattr(model, REPEAT_ATTRIBUTE, 1))
         self.env_id: str | None = None  # the env it was made for (set by load_sb3_policy)
         self._held: NDArray[np.float32] | None = None  # (rows, action dims): the held actions
         self._age = np.zeros(0, dtype=np.int64)  # steps each row's action has been held
@@ -401,17 +339,6 @@ class SB3Policy(Policy):
 
     def __repr__(self) -> str:
         return f"SB3Policy(name={self.name!r}, path={str(self.path)!r}, action_repeat={self.action_repeat})"
-
-
-def _check_action_repeat(value: Any) -> int:
-    from beam_env.envs.wrappers import ActionRepeat
-
-    try:
-        return ActionRepeat.check_repeat(value)
-    except ValueError:
-        raise ValueError(
-            f"action_repeat must be an integer >= 1 (env steps per decision), got {value!r}"
-        ) from None
 
 
 def shipped_config(model_path: Path) -> dict[str, Any]:
@@ -584,7 +511,7 @@ def load_sb3_policy(
         ValueError: an unknown shipped name, or a shipped name without an env id.
     """
     if action_repeat is not None:
-        _check_action_repeat(action_repeat)  # a bad argument is the caller's error, not the file's
+        check_action_repeat(action_repeat)  # a bad argument is the caller's error, not the file's
     key = str(name_or_path)
     if key in SHIPPED:
         if env_id is None:

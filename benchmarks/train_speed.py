@@ -49,7 +49,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import beam_env  # noqa: E402, F401 - registers the ids
-from agents.sb3_policy import PRETRAINED_DIR, SHIPPED, action_repeat_of, env_name  # noqa: E402
+from agents.action_repeat import action_repeat_of  # noqa: E402
+from agents.sb3_policy import PRETRAINED_DIR, SHIPPED, env_name  # noqa: E402
 from agents.training.hyperparams import (  # noqa: E402
     algo_kwargs,
     normalize_kwargs,

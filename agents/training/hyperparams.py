@@ -4,7 +4,7 @@ Top-level keys are env ids; each holds the zoo keys of that env: ``n_timesteps``
 ``policy``, ``normalize`` (bool, a dict or a zoo string such as
 ``"dict(norm_obs=True, norm_reward=False)"``), ``env_kwargs``, ``policy_kwargs`` (a dict or a zoo
 string), schedules ``"lin_<value>"``, ``env_wrapper`` (zoo syntax; only
-``beam_env.envs.wrappers.ActionRepeat``, see :func:`agents.sb3_policy.action_repeat_of`); every
+``beam_env.envs.wrappers.ActionRepeat``, see :func:`agents.action_repeat.action_repeat_of`); every
 other key goes to the algorithm's constructor. The same file works with
 ``python -m rl_zoo3.train -conf FILE``.
 """
@@ -19,7 +19,7 @@ from typing import Any
 
 import yaml
 
-from agents.sb3_policy import action_repeat_of
+from agents.action_repeat import action_repeat_of
 
 from .errors import UsageError
 
@@ -218,7 +218,7 @@ def check_hyperparams(hp: dict[str, Any]) -> int:
     Returns
     -------
     int
-        The action repeat: env steps per agent step (:func:`agents.sb3_policy.action_repeat_of`).
+        The action repeat: env steps per agent step (:func:`agents.action_repeat.action_repeat_of`).
 
     Raises
     ------

@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from agents.action_repeat import action_repeat_of
 from agents.run_directory import RunDirectory, RunFileError
-from agents.sb3_policy import action_repeat_of
 
 from .errors import UsageError
 from .hyperparams import check_hyperparams, read_hyperparams

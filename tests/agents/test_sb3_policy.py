@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 import yaml
 
-from agents.sb3_policy import ModelFileError, SB3Policy, action_repeat_of, env_wrapper_specs, load_sb3_policy
+from agents.action_repeat import action_repeat_of, env_wrapper_specs
+from agents.sb3_policy import ModelFileError, SB3Policy, load_sb3_policy
 from beam_env.envs import ActionRepeat
 
 ENV_ID = "beam_env/SlidingMassBeam-v0"

@@ -22,8 +22,8 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 import train  # noqa: E402 - the script: its command line, end to end
+from agents.action_repeat import action_repeat_of  # noqa: E402
 from agents.run_directory import RunDirectory  # noqa: E402
-from agents.sb3_policy import action_repeat_of  # noqa: E402
 from agents.training.comparison import episode_returns  # noqa: E402
 from agents.training.hyperparams import read_hyperparams  # noqa: E402
 from agents.training.seeds import EVAL_SEED_BASE, VALIDATION_SEED_BASE  # noqa: E402
