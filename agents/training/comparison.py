@@ -165,7 +165,7 @@ def print_comparison(results: dict[str, Any]) -> None:
     if "best_fixed" not in results:
         return
     p = results["best_fixed"]
-    print(f"  {'best-fixed':<9} {p['name']:<32} mean return {p['mean_return']:10.3f} +/- {p['ci95']:.3f}")
+    print(f"  best-fixed {p['name']:<31} mean return {p['mean_return']:10.3f} +/- {p['ci95']:.3f}")
     print("  per-seed relative gain of the agent, (R_agent - R_other) / |R_other|, mean [95% t interval]:")
     for other, g in results["relative_gains"].items():
         print(
