@@ -121,7 +121,7 @@ def new_run(args: argparse.Namespace) -> tuple[RunDirectory, RunConfig]:
         algo=args.algo, env_id=args.env, config_file=args.config, timesteps=args.timesteps,
         n_envs=args.n_envs, seed=args.seed, eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
         save_freq=args.save_freq, compare_episodes=args.compare_episodes, device=args.device,
-        command=command_line(),
+        command=command_line(), config_dir=ROOT / "configs",
     )  # fmt: skip
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     path = (args.out or ROOT / "runs" / f"{cfg.algo}-{env_name(cfg.env_id)}-s{cfg.seed}-{stamp}").resolve()

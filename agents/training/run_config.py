@@ -162,6 +162,7 @@ class RunConfig:
         compare_episodes: int | None = None,
         device: str = "cpu",
         command: str = "",
+        config_dir: Path = CONFIG_DIR,
     ) -> RunConfig:
         """The settings of a new run; each None is the default (``train.py --help`` lists them).
 
@@ -172,7 +173,7 @@ class RunConfig:
         env_id
             A registered env id (default :data:`DEFAULT_ENV`).
         config_file
-            The zoo hyperparameter file (default ``configs/{algo}.yml``).
+            The zoo hyperparameter file (default ``{config_dir}/{algo}.yml``).
         timesteps, n_envs
             Override the file's ``n_timesteps`` and ``n_envs`` (default 1).
         seed
@@ -188,6 +189,8 @@ class RunConfig:
             The torch device.
         command
             The command line, recorded.
+        config_dir
+            Where the default hyperparameter files are (default: the repository's ``configs/``).
 
         Raises
         ------
@@ -204,7 +207,7 @@ class RunConfig:
         if env_id not in gym.registry:
             ids = sorted(k for k in gym.registry if k.startswith("beam_env/"))
             raise UsageError(f"--env {env_id}: unknown env id; the beam_env ids are {ids}")
-        config_file = config_file or CONFIG_DIR / f"{algo}.yml"
+        config_file = config_file or Path(config_dir) / f"{algo}.yml"
         hp = read_hyperparams(config_file, env_id)
         if timesteps is not None:
             hp["n_timesteps"] = int(timesteps)

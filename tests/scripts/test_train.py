@@ -1,4 +1,6 @@
-"""train.py end to end: PPO and SAC smoke runs, Ctrl-C and --resume, corrupt files, seeds, the CLI's errors.
+"""train.py end to end: PPO and SAC smoke runs, Ctrl-C and --resume, corrupt files, the CLI's errors.
+
+The library behind it is tested on its own in tests/agents/test_run_directory.py and test_training_*.py.
 
 The runs use the shipped configs (configs/ppo.yml, configs/sac.yml) with the rollout and warm-up
 shrunk so that a few hundred steps exercise every part (updates, evaluations, checkpoints).
