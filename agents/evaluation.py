@@ -26,7 +26,19 @@ __all__ = ["mean_ci", "paired_difference", "relative_gains", "run_episode", "sum
 def run_episode(env: Any, policy: Any, seed: int) -> dict[str, Any]:
     """One episode from ``env.reset(seed=seed)``; the policy acts deterministically.
 
-    Returns:
+    Parameters
+    ----------
+    env
+        A beam_env env (its ``info`` has ``x0``, ``x0_command``, ``tip_deflection``, ``tip_static``
+        and ``tip_mass``).
+    policy
+        A policy of the project's protocol: ``reset(env)`` after the env's reset, then ``predict``.
+    seed
+        The episode's seed.
+
+    Returns
+    -------
+    dict
         ``{"return", "time", "x0", "x0_command", "tip", "tip_static", "tip_mass"}``: the sum of the
         rewards; the time histories, (T + 1,) each with the reset (s, m), of x0, its command, the
         tip deflection and the quasi-static tip deflection (``info["tip_static"]``; the vibration
@@ -56,8 +68,10 @@ def mean_ci(values: ArrayLike) -> tuple[float, float]:
     A single value has no interval: its half-width is reported as 0 (a JSON-safe number; the
     number of values is always reported beside it).
 
-    Raises:
-        ValueError: if ``values`` is empty.
+    Raises
+    ------
+    ValueError
+        ``values`` is empty.
     """
     from scipy import stats
 
@@ -71,9 +85,13 @@ def mean_ci(values: ArrayLike) -> tuple[float, float]:
 
 
 def paired_difference(returns: ArrayLike, reference: ArrayLike) -> dict[str, Any]:
-    """Per-seed ``returns - reference``: ``{"mean", "ci95": [low, high], "relative"}``.
+    """The mean of the per-seed differences ``returns - reference``, with its interval.
 
-    ``relative`` is the mean difference over ``|mean(reference)|`` (NaN when that is 0).
+    Returns
+    -------
+    dict
+        ``{"mean", "ci95": [low, high], "relative"}``; ``relative`` is the mean difference over
+        ``|mean(reference)|`` (NaN when that is 0).
     """
     d = np.asarray(returns, dtype=float) - np.asarray(reference, dtype=float)
     mean, half = mean_ci(d)
