@@ -23,11 +23,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
-    from .base import BeamBatch, BeamEnv
+    from .config import BeamConfig
+    from .engine import BeamBatch
 
-__all__ = ["BeamRenderer", "FRAME_SIZE", "exaggeration_factor"]
+__all__ = ["BeamRenderer", "FRAME_SIZE", "TRACE_LENGTH", "exaggeration_factor", "headless"]
 
 FRAME_SIZE = (600, 600)  # (W, H), pixels
+
+TRACE_LENGTH = 100
+"""Control steps of the tip trace drawn by the renderer."""
 
 _BG = (250, 250, 247)
 _LINK = (90, 90, 100)
@@ -49,6 +53,17 @@ def exaggeration_factor(y_ref: float, length: float) -> float:
     return power
 
 
+def headless() -> bool:
+    """Whether no display is reachable (Linux without X11 or Wayland).
+
+    Returns
+    -------
+    bool
+        True on POSIX systems where neither ``DISPLAY`` nor ``WAYLAND_DISPLAY`` is set.
+    """
+    return os.name == "posix" and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
 def _pygame() -> Any:
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     try:
@@ -59,20 +74,29 @@ def _pygame() -> Any:
 
 
 class BeamRenderer:
-    """Draws frames of one beam of a :class:`~beam_env.envs.base.BeamBatch`."""
+    """Draws frames of one beam of a :class:`~beam_env.envs.engine.BeamBatch`.
 
-    def __init__(self, env: BeamEnv | Any, human: bool = False) -> None:
-        from .base import headless
+    Parameters
+    ----------
+    cfg : BeamConfig
+        The settings of the env whose beams are drawn (model, beam, ``dt``, ``y_ref``).
+    fps : int, optional
+        Frames per second of the ``human`` window.
+    title : str, optional
+        Caption of the ``human`` window.
+    human : bool, optional
+        Show the frames in a window (else only return them as arrays).
+    """
 
+    def __init__(self, cfg: BeamConfig, fps: int = 50, title: str = "beam_env", human: bool = False) -> None:
         self.pygame = pg = _pygame()
-        cfg = env.config
         self.kind = cfg.kind
         self.length = cfg.params.length
         self.block_length = cfg.params.block_length
         self.gravity_free = cfg.params.gravity == 0.0
         self.exaggeration = exaggeration_factor(cfg.y_ref, self.length)
         self.dt = cfg.dt
-        self.fps = env.metadata.get("render_fps", 50)
+        self.fps = fps
         self.width, self.height = FRAME_SIZE
         self.surface = pg.Surface(FRAME_SIZE)
         self.human = human
@@ -83,7 +107,7 @@ class BeamRenderer:
                 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
             pg.display.init()
             self.window = pg.display.set_mode(FRAME_SIZE)
-            pg.display.set_caption(f"beam_env: {type(env).__name__}")
+            pg.display.set_caption(title)
             self.clock = pg.time.Clock()
         pg.font.init()
         self.font = pg.font.Font(None, 22)

@@ -35,17 +35,11 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
-from .base import (
-    TRACE_LENGTH,
-    BeamBatch,
-    BeamConfig,
-    ConfigProperties,
-    _check_action,
-    _count,
-    check_rng_state,
-    check_trace,
-)
+from .base import ConfigProperties, _check_action, check_rng_state, check_trace
+from .config import BeamConfig, _count
+from .engine import BeamBatch
 from .movable_support import MovableSupportBeamEnv, MovableSupportVibrationEnv
+from .rendering import TRACE_LENGTH
 from .sliding_mass import SlidingMassBeamEnv, SlidingMassVibrationEnv
 
 __all__ = [
@@ -183,7 +177,9 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
         from .rendering import BeamRenderer
 
         if self._renderer is None:
-            self._renderer = BeamRenderer(self, human=False)
+            self._renderer = BeamRenderer(
+                self.config, fps=self.metadata["render_fps"], title=f"beam_env: {type(self).__name__}"
+            )
         assert self._traces is not None
         return tuple(self._renderer.draw(self._batch, i, self._traces[i]) for i in range(self.num_envs))  # type: ignore[misc]
 

@@ -1,0 +1,257 @@
+"""The settings of an environment: :class:`BeamConfig`, the one list of its keywords, and their checks.
+
+Also what the settings choose between and what the env reports: :data:`OBJECTIVES` (what the reward
+scores) and :data:`OBS_NAMES` (the observation's entries).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium import spaces
+
+from beam_env.physics import BeamParams, PhysicsOptions
+from beam_env.physics.modes import x0_limits
+
+from .scenarios import DEFAULT_SCENARIO, Scenario, get_scenario, reference_deflection
+
+__all__ = ["OBJECTIVES", "OBS_BOUND", "OBS_NAMES", "BeamConfig"]
+
+OBJECTIVES = ("tip", "beam", "vibration")
+"""What the reward scores (the ``objective`` keyword); a step's reward is minus its value at the step's end:
+
+* ``"tip"``: ``(y_tip / y_ref)^2``, the paper's tip objective (Eq 67 with Eq 68's integrand);
+* ``"beam"``: ``(1 / l) int_0^l (y(x) / y_ref)^2 dx``, the whole-beam objective (Eq 69) as the mean
+  square over the beam, so it is O(1) per step like the tip's (the trapezoid rule on the 41 render
+  points, with the static correction);
+* ``"vibration"``: ``(y_vib / y_ref)^2`` with ``y_vib = y_tip - y_qs``, the tip's deviation from its
+  quasi-static equilibrium ``y_qs``: the static tip deflection of the same beam (the episode's
+  payload, the support or block at the grid point the solver has it) under the loads at the step's
+  end (``g cos(theta) + a_B^t``, ``x theta_ddot`` and, with the Coriolis option, the block's
+  ``2 theta_dot x0_dot``). The predictable sag is left out; what is scored is the vibration about it.
+"""
+
+OBS_BOUND = 1.0e4
+"""Finite bound of the observation entries that have no natural bound (they are clipped there)."""
+
+OBS_NAMES = (
+    "tip_deflection",
+    "tip_velocity",
+    "x0",
+    "x0_dot",
+    "cos_theta",
+    "sin_theta",
+    "theta_dot",
+    "theta_ddot",
+    "time_left",
+)
+_BOUNDED = (2, 3, 4, 5, 8)  # entries with natural bounds
+_TIME_LEFT = 8
+
+
+def _number(name: str, value: Any, *, positive: bool = True, finite: bool = True) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    v = float(value)
+    if (
+        math.isnan(v)
+        or (finite and not math.isfinite(v))
+        or (positive and not v > 0)
+        or (not positive and v < 0)
+    ):
+        raise ValueError(
+            f"{name} must be a {'finite ' if finite else ''}number "
+            f"{'> 0' if positive else '>= 0'}, got {value!r}"
+        )
+    return v
+
+
+def _count(name: str, value: Any, minimum: int) -> int:
+    """An integer keyword (an integral float is accepted) >= minimum; ValueError naming it otherwise."""
+    ok = isinstance(value, (int, np.integer)) or (
+        isinstance(value, (float, np.floating)) and float(value).is_integer()
+    )
+    if isinstance(value, (bool, np.bool_)) or not ok or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class BeamConfig:
+    """The settings of an environment: the one list of its keywords (everything but the render mode).
+
+    The single env, the vector env and the planners' clones all take these fields as keywords
+    (``gym.make(env_id, **fields)``); the env classes' docstrings describe each one. Construction
+    validates every field (``ValueError`` naming it) and resolves the defaults (``None``: the
+    scenario's or the model's value), so a config holds what the engine uses, and a config made
+    again from its own fields is equal to it.
+
+    Attributes (after construction):
+        kind: ``"support"`` (model 1) or ``"mass"`` (model 2); set by the env class.
+        scenario: the :class:`~beam_env.envs.scenarios.Scenario` (given by name or instance).
+        params: the beam (:class:`~beam_env.physics.BeamParams`; default the paper's, Eq 94).
+        dt: control step, s. n_substeps: substeps per step of the actuator path.
+        x0_bounds: (low, high) of the support or block, m (default: ``default_x0_bounds`` times l).
+        actuator_speed, actuator_accel: the actuator's limits, m/s and m/s^2 (default the scenario's).
+        horizon: episode length, s (default the scenario's; a whole number of steps).
+        effort_weight: weight of the actuator-effort penalty. observe_modes: append the modal state.
+        y_ref: reference deflection of the reward and the observation, m (default
+            :func:`~beam_env.envs.scenarios.reference_deflection` of the largest payload).
+        n_modes, n_grid: modes kept and x0 grid points of the mode table.
+        options: :class:`~beam_env.physics.PhysicsOptions` (default the scenario's, less the
+            block-only terms for the support model).
+        objective: what the reward scores, one of :data:`OBJECTIVES`.
+        default_x0_bounds: the env class's default bounds as fractions of l (used when
+            ``x0_bounds`` is None); set by the env class.
+    """
+
+    kind: str
+    scenario: str | Scenario = DEFAULT_SCENARIO
+    params: BeamParams | None = None
+    dt: float = 0.005
+    n_substeps: int = 1
+    x0_bounds: tuple[float, float] | None = None
+    actuator_speed: float | None = None
+    actuator_accel: float | None = None
+    horizon: float | None = None
+    effort_weight: float = 0.0
+    observe_modes: bool = False
+    y_ref: float | None = None
+    n_modes: int = 8
+    n_grid: int = 1001
+    options: PhysicsOptions | None = None
+    objective: str = "tip"
+    default_x0_bounds: tuple[float, float] = (0.1, 0.95)
+
+    ENV_KEYWORDS: ClassVar[tuple[str, ...]]
+    """The fields a user sets (the env's keywords): all but ``kind`` and ``default_x0_bounds``, which
+    come from the env class (set from the fields below the class)."""
+
+    def __post_init__(self) -> None:
+        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731 - frozen
+        kind = self.kind
+        if kind not in ("support", "mass"):
+            raise ValueError(f"kind must be 'support' or 'mass', got {kind!r}")
+        sc = get_scenario(self.scenario)
+        put("scenario", sc)
+        params = BeamParams.paper() if self.params is None else self.params
+        if not isinstance(params, BeamParams):
+            raise ValueError(f"params must be a BeamParams, got {type(params).__name__}")
+        put("params", params)
+        dt = _number("dt", self.dt)
+        put("dt", dt)
+        put("n_substeps", _count("n_substeps", self.n_substeps, 1))
+        length = params.length
+        x0_bounds = self.x0_bounds
+        if x0_bounds is None:
+            default_bounds = self.default_x0_bounds
+            x0_bounds = (default_bounds[0] * length, default_bounds[1] * length)
+        try:
+            lo, hi = (float(v) for v in x0_bounds)
+        except (TypeError, ValueError):
+            raise ValueError(f"x0_bounds must be a pair (low, high) in metres, got {x0_bounds!r}") from None
+        lim_lo, lim_hi = x0_limits(params, kind)
+        # strictly inside for both models: the block must also keep off the beam's ends (one member
+        # structure over the whole grid, see ModeTable.build)
+        inside = lim_lo < lo and hi < lim_hi
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi and inside):
+            what = "the support" if kind == "support" else "the block's centre (its ends inside the beam)"
+            raise ValueError(
+                f"x0_bounds must satisfy {lim_lo!r} < low < high < {lim_hi!r} (m) for kind={kind!r} "
+                f"({what}), got {x0_bounds!r}"
+            )
+        put("x0_bounds", (lo, hi))
+        speed = self.actuator_speed
+        put("actuator_speed", sc.actuator_speed if speed is None else _number("actuator_speed", speed))
+        accel = self.actuator_accel
+        put(
+            "actuator_accel",
+            sc.actuator_accel if accel is None else _number("actuator_accel", accel, finite=False),
+        )
+        horizon = sc.horizon if self.horizon is None else _number("horizon", self.horizon)
+        n_steps = int(round(horizon / dt))
+        if n_steps < 1 or abs(n_steps * dt - horizon) > 1e-9 * max(horizon, 1.0):
+            raise ValueError(f"horizon={horizon!r} must be a whole number (>= 1) of steps dt={dt!r}")
+        put("horizon", horizon)
+        put("effort_weight", _number("effort_weight", self.effort_weight, positive=False))
+        if not isinstance(self.observe_modes, (bool, np.bool_)):
+            raise ValueError(f"observe_modes must be a bool, got {self.observe_modes!r}")
+        put("observe_modes", bool(self.observe_modes))
+        put("n_modes", _count("n_modes", self.n_modes, 1))
+        put("n_grid", _count("n_grid", self.n_grid, 2))
+        options = self.options
+        if options is None:
+            options = sc.options
+            if kind == "support" and (options.coriolis or options.moving_mass):
+                # a scenario's block-only terms do not apply to the support model: dropped
+                options = dataclasses.replace(options, coriolis=False, moving_mass=False)
+        if not isinstance(options, PhysicsOptions):
+            raise ValueError(f"options must be a PhysicsOptions, got {options!r}")
+        if kind == "support" and (options.coriolis or options.moving_mass):
+            raise ValueError("options coriolis and moving_mass apply to the sliding-mass model only")
+        put("options", options)
+        if not isinstance(self.objective, str) or self.objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
+        y_ref = self.y_ref
+        if y_ref is None:
+            y_ref = reference_deflection(params, sc.reference_payload_mass(params))
+        put("y_ref", _number("y_ref", y_ref))
+        put("default_x0_bounds", tuple(float(v) for v in self.default_x0_bounds))
+
+    @classmethod
+    def for_env(cls, env_class: type, **kwargs: Any) -> BeamConfig:
+        """The config of an env class (its kind and defaults) from the user's keywords.
+
+        ``scenario`` and ``objective`` given as None take the class's defaults; an unknown keyword
+        is a ValueError listing the valid ones.
+        """
+        unknown = sorted(set(kwargs) - set(cls.ENV_KEYWORDS))
+        if unknown:
+            raise ValueError(
+                f"unknown keyword(s) {unknown} for {env_class.__name__}; valid: {list(cls.ENV_KEYWORDS)} "
+                "and render_mode"
+            )
+        if kwargs.get("scenario") is None:
+            kwargs["scenario"] = env_class.default_scenario
+        if kwargs.get("objective") is None:
+            kwargs["objective"] = env_class.default_objective
+        for name, value in env_class.default_settings.items():
+            kwargs.setdefault(name, value)
+        return cls(kind=env_class.kind, default_x0_bounds=env_class.default_x0_bounds, **kwargs)
+
+    def keywords(self) -> dict[str, Any]:
+        """The env keywords that make this config again (``type(env)(**config.keywords())``)."""
+        return {name: getattr(self, name) for name in self.ENV_KEYWORDS}
+
+    @property
+    def n_steps(self) -> int:
+        """Control steps per episode, ``horizon / dt``."""
+        return int(round(self.horizon / self.dt))  # type: ignore[operator]
+
+    @property
+    def h(self) -> float:
+        """Substep, s."""
+        return self.dt / self.n_substeps
+
+    @property
+    def obs_size(self) -> int:
+        return len(OBS_NAMES) + (2 * self.n_modes if self.observe_modes else 0)
+
+    def observation_space(self) -> spaces.Box:
+        high = np.full(self.obs_size, OBS_BOUND, dtype=np.float32)
+        high[list(_BOUNDED)] = 1.0
+        low = -high
+        low[_TIME_LEFT] = 0.0
+        return spaces.Box(low, high, dtype=np.float32)
+
+    def action_space(self) -> spaces.Box:
+        return spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+
+
+BeamConfig.ENV_KEYWORDS = tuple(
+    f.name for f in dataclasses.fields(BeamConfig) if f.name not in ("kind", "default_x0_bounds")
+)
