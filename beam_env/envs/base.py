@@ -148,7 +148,8 @@ class BeamEnv(ConfigProperties, gym.Env):
                 raise ValueError(f"the action must be finite, got {action!r}")
         else:
             a = float(_check_action(action, (1,))[0])
-        b._step_one(b.command_one(a))
+        one = b.scalar
+        one.step(one.command(a))  # type: ignore[union-attr]
         truncated = bool(b.steps[0] >= self.config.n_steps)
         if truncated:
             self._needs_reset = True

@@ -115,7 +115,6 @@ class BeamBatch:
         self.steppers = [_stepper(*k, c.h, c.options) for k in self._keys]
         # mixed payloads step as one gather on the steppers stacked (not with the options whose
         # matrices are rebuilt per beam, nor for one beam, which has its own path)
-        self._one_fast = not (c.options.centrifugal or c.options.moving_mass)  # advance_one applies
         self._stack: StackedStepper | None = None
         if n > 1 and len(self.steppers) > 1 and not (c.options.centrifugal or c.options.moving_mass):
             self._stack = _stacked(tuple(self.steppers))
@@ -169,10 +168,6 @@ class BeamBatch:
         self._obs_offset = np.array(offset)
         self._obs_high = np.asarray(c.observation_space().high, dtype=np.float64)
         self._inv_y_ref = 1.0 / c.y_ref
-        # the same four as Python lists, for the single env's observation
-        self._obs_terms = tuple(
-            a.tolist() for a in (self._obs_scale, self._obs_offset, self._obs_low, self._obs_high)
-        )
         # ---- state (everything get_state copies)
         self.q = np.zeros((n, nm))
         self.qdot = np.zeros((n, nm))
@@ -212,6 +207,9 @@ class BeamBatch:
         self.effort = np.zeros(n)
         self._groups: list[tuple[int, NDArray[np.int64]]] = []
         self._all = np.arange(n)
+        self.scalar: ScalarPath | None = ScalarPath(self) if n == 1 else None
+        """A batch of one's fast path (None for N > 1): :meth:`step`, :meth:`reward`,
+        :meth:`observation` and the outputs on Python floats (:class:`ScalarPath`)."""
 
     _STATE_ARRAYS: ClassVar[tuple[str, ...]] = (
         "q",
@@ -386,16 +384,19 @@ class BeamBatch:
 
     # ------------------------------------------------------------------ step
     def command(self, action: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Map actions in [-1, 1] (clipped) onto x0 commands in metres."""
-        if self.n == 1:  # Python floats: the same operations as the array path
-            a = min(max(float(action[0]), -1.0), 1.0)
-            return np.array([self._lo + 0.5 * (a + 1.0) * self._range])
-        a = np.minimum(np.maximum(action, -1.0), 1.0)
-        return self._lo + 0.5 * (a + 1.0) * self._range
+        """Map actions onto x0 commands.
 
-    def command_one(self, action: float) -> float:
-        """:meth:`command` of one action on Python floats (the same operations)."""
-        a = min(max(action, -1.0), 1.0)
+        Parameters
+        ----------
+        action : ndarray, shape (N,)
+            Actions, clipped into [-1, 1] (computed in float64).
+
+        Returns
+        -------
+        ndarray, shape (N,)
+            The x0 commands, m: [-1, 1] mapped linearly onto ``x0_bounds``.
+        """
+        a = np.minimum(np.maximum(np.asarray(action, dtype=np.float64), -1.0), 1.0)
         return self._lo + 0.5 * (a + 1.0) * self._range
 
     def grid_index(self, x0: NDArray[np.float64]) -> NDArray[np.int64]:
@@ -404,6 +405,29 @@ class BeamBatch:
         return ((x0 - self._grid0) * self._inv_spacing + 0.5).astype(np.int64)
 
     def _actuate(self, x: NDArray, v: NDArray, cmd: NDArray, h: float) -> tuple[NDArray, NDArray]:
+        """One substep of the actuator toward the commands.
+
+        With an acceleration limit, the speed toward the command is the largest from which the
+        trapezoidal position update can still stop at the command with deceleration
+        ``actuator_accel`` (``w^2 + a h w <= 2 a |e| - a h u``), limited to ``actuator_speed``; the
+        velocity changes by at most ``a h`` per substep, and the actuator lands on the command
+        without overshoot. Without one (``actuator_accel`` infinite) it moves at most
+        ``actuator_speed * h`` toward the command.
+
+        Parameters
+        ----------
+        x, v : ndarray, shape (N,)
+            Position (m) and velocity (m/s) at the substep's start.
+        cmd : ndarray, shape (N,)
+            The x0 commands, m.
+        h : float
+            The substep, s.
+
+        Returns
+        -------
+        x_new, v_new : ndarray, shape (N,)
+            Position and velocity at the substep's end (kept inside ``x0_bounds``).
+        """
         c = self.cfg
         e = cmd - x
         if self._speed_only:
@@ -428,63 +452,14 @@ class BeamBatch:
             v_new = np.where(out, 0.0, v_new)
         return x_new, v_new
 
-    def _actuate_accel_scalar(self, x: float, v: float, cmd: float, h: float) -> tuple[float, float]:
-        """:meth:`_actuate` with an acceleration limit on Python floats (the same operations).
-
-        The speed toward the command is the largest from which the trapezoidal position update
-        can still stop at the command with deceleration ``actuator_accel``
-        (``w^2 + a h w <= 2 a |e| - a h u``), limited to ``actuator_speed``; the velocity changes by
-        at most ``a h`` per substep, and the actuator lands on the command without overshoot.
-        """
-        c = self.cfg
-        amax, vmax = c.actuator_accel, c.actuator_speed
-        ah = amax * h
-        e = cmd - x
-        sgn = float((e > 0.0) - (e < 0.0)) if e != 0.0 else -float((v > 0.0) - (v < 0.0))
-        u = sgn * v
-        disc = ah * ah + 8.0 * amax * abs(e) - 4.0 * ah * u
-        w_des = min(vmax, 0.5 * (math.sqrt(max(disc, 0.0)) - ah)) if disc > 0.0 else 0.0
-        w = u + min(max(w_des - u, -ah), ah)
-        v_new = sgn * w
-        x_new = x + 0.5 * (v + v_new) * h
-        if abs(v) <= ah and abs(cmd - x_new) <= ah * h:
-            x_new, v_new = cmd, 0.0
-        if x_new < self._lo or x_new > self._hi:
-            x_new, v_new = min(max(x_new, self._lo), self._hi), 0.0
-        return x_new, v_new
-
     def _actuator_path(self, command: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, Any, Any]:
         """The actuator over one control step: its position and velocity at the end, the grid index
         of its position at every substep's midpoint (ns, N), and its velocity and acceleration in
         every substep (ns, N) where the options need them (else None).
 
-        One beam takes a path on Python floats: the same IEEE operations in the same order as the
-        array path, so both give the same numbers (the vector-vs-single test checks it).
         """
         c = self.cfg
         ns, h, inv_h = c.n_substeps, c.h, self._inv_h
-        if self.n == 1:
-            x, v, cmd = float(self.x0[0]), float(self.x0_dot[0]), float(command[0])
-            xs, vs, tg = [x], [v], []
-            for _ in range(ns):
-                e = cmd - x
-                if self._speed_only:
-                    reach = self._reach
-                    x_new = cmd if abs(e) <= reach else x + min(max(e, -reach), reach)
-                    v_new = (x_new - x) * inv_h
-                else:
-                    x_new, v_new = self._actuate_accel_scalar(x, v, cmd, h)
-                tg.append(int((0.5 * (x + x_new) - self._grid0) * self._inv_spacing + 0.5))
-                x, v = x_new, v_new
-                xs.append(x)
-                vs.append(v)
-            targets = np.array(tg, dtype=np.int64)[:, None]
-            x0_dot_sub = x0_ddot_sub = None
-            if self._need_x0_dot:
-                x0_dot_sub = np.array([(xs[j + 1] - xs[j]) * inv_h for j in range(ns)])[:, None]
-            if self._need_x0_ddot:
-                x0_ddot_sub = np.array([(vs[j + 1] - vs[j]) * inv_h for j in range(ns)])[:, None]
-            return np.array([x]), np.array([v]), targets, x0_dot_sub, x0_ddot_sub
         x, v = self.x0, self.x0_dot
         xs_a, vs_a = [x], [v]
         for _ in range(ns):
@@ -510,13 +485,13 @@ class BeamBatch:
             active = None
         if active is not None and not active.any():
             return  # every beam is resetting this step (the vector env's autoreset)
-        if self.n == 1 and active is None:
-            self._step_one(float(command[0]))
+        if self.scalar is not None and active is None:
+            self.scalar.step(float(command[0]))
             return
         self._payload_events(active)
         steps = self.steps
         s0 = int(steps[0])
-        uniform = active is None and (self.n == 1 or bool((steps == s0).all()))  # all at one step
+        uniform = active is None and bool((steps == s0).all())  # all at one step
         if uniform:
             k = s0 % cs
             if k == 0 and s0 and (self.chunk != s0 // cs).any():
@@ -555,7 +530,7 @@ class BeamBatch:
             proj = None
             for j in range(ns):
                 tgt = tg[j]
-                if (idx[0] != tgt[0]) if self.n == 1 else (idx != tgt).any():
+                if (idx != tgt).any():
                     # before the first substep the energy is the one the last step reported
                     e0 = None if j else (self.energy if whole else self.energy[sel])
                     q, qdot, de = st.move(idx, tgt, q, qdot, e0)
@@ -612,74 +587,7 @@ class BeamBatch:
             self.x0 = np.where(active, x, self.x0)
             self.x0_dot = np.where(active, v, self.x0_dot)
             self.steps = steps + active
-        if not (math.isfinite(self.energy[0]) if self.n == 1 else np.isfinite(self.energy).all()):
-            raise RuntimeError("the beam state became non-finite; this is a bug (please report it)")
-
-    def _step_one(self, command: float) -> None:
-        """:meth:`step` for a batch of one beam (the single env's hot path).
-
-        The same operations as the array path, on Python floats where they are scalars, so it
-        gives the same numbers (the vector-vs-single test checks it) in fewer numpy calls.
-        """
-        c = self.cfg
-        ns, h, inv_h, nm, cs = c.n_substeps, c.h, self._inv_h, c.n_modes, self.chunk_steps
-        s0 = int(self.steps[0])
-        if s0 == self.next_event.item(0):
-            self._payload_events(None)
-        k = s0 % cs
-        if k == 0 and s0 and self.chunk[0] != s0 // cs:
-            self._fill_chunk(0, s0 // cs)
-        g = int(self.group[0])
-        st = self.steppers[g]
-        x_start = x = float(self.x0[0])
-        v = float(self.x0_dot[0])
-        q, qdot, idx = self.q, self.qdot, self.idx
-        i_now = int(idx[0])
-        proj = 0.0
-        xd_last = 0.0
-        for j in range(ns):
-            if self._speed_only:
-                e = command - x
-                reach = self._reach
-                x_new = command if abs(e) <= reach else x + min(max(e, -reach), reach)
-                v_new = (x_new - x) * inv_h
-            else:
-                x_new, v_new = self._actuate_accel_scalar(x, v, command, h)
-            target = int((0.5 * (x + x_new) - self._grid0) * self._inv_spacing + 0.5)
-            if target != i_now:
-                tgt = np.array([target])
-                # before the first substep the energy is the one the last step reported
-                q, qdot, de = st.move(idx, tgt, q, qdot, self.energy if j == 0 else None)
-                proj = proj + float(de[0])
-                idx, i_now = tgt, target
-            m = k * ns + j
-            acc, thdd = self.accel_nodes[:, m], self.theta_ddot_nodes[:, m]
-            thd = self.theta_dot_nodes[:, m] if self._need_theta_dot else None  # type: ignore[index]
-            xd_last = (x_new - x) * inv_h
-            if self._one_fast:
-                thd0 = None if thd is None else thd[0]
-                z = st.advance_one(i_now, q[0], qdot[0], acc[0], thdd[0], thd0, xd_last)
-                q, qdot = z[None, :nm], z[None, nm:]
-            else:
-                xd = np.array([(x_new - x) * inv_h]) if self._need_x0_dot else None
-                xdd = np.array([(v_new - v) * inv_h]) if self._need_x0_ddot else None
-                q, qdot = st.advance(idx, q, qdot, acc, thdd, thd, x0_dot=xd, x0_ddot=xdd)
-            x, v = x_new, v_new
-        self.q, self.qdot, self.idx = q, qdot, idx
-        self.projection_energy[0] = proj
-        self.accel[0] = acc[0, -1]
-        self.theta_ddot[0] = thdd[0, -1]
-        if self._coriolis:
-            self.coriolis_load[0] = 2.0 * thd[0, -1] * xd_last  # type: ignore[index]
-        self._outputs(st, None, idx, q, qdot)
-        self.arm[0] = self.end_arm[0, k]
-        d = (x - x_start) * self._inv_range
-        self.effort[0] = d * d
-        self.x0[0] = x
-        self.x0_dot[0] = v
-        self.x0_command[0] = command
-        self.steps[0] = s0 + 1
-        if not math.isfinite(self.energy[0]):
+        if not np.isfinite(self.energy).all():
             raise RuntimeError("the beam state became non-finite; this is a bug (please report it)")
 
     def _outputs(
@@ -690,14 +598,6 @@ class BeamBatch:
         cor = self.coriolis_load if self._coriolis else None
         if sel is None:  # every beam
             self.tip, self.tip_velocity, self.energy = st.outputs(idx, q, qdot, self.accel, self.theta_ddot)
-            if self.n == 1:  # Python floats: the same operations as TabulatedStepper.static_tip
-                i = int(idx[0])
-                coef = st._static_tip
-                y = coef.item(i, 0) * self.accel.item(0) + coef.item(i, 1) * self.theta_ddot.item(0)
-                if cor is not None:
-                    y = y + st._static_coriolis.item(i) * cor.item(0)
-                self.tip_static = np.array([y])
-                return
             self.tip_static = st.static_tip(idx, self.accel, self.theta_ddot, cor)
             return
         self.tip[sel], self.tip_velocity[sel], self.energy[sel] = st.outputs(
@@ -710,16 +610,9 @@ class BeamBatch:
     # ------------------------------------------------------------------ outputs
     def reward(self) -> NDArray[np.float64]:
         """(N,) ``-F - effort_weight * (delta x0 / range)^2`` with F the objective (:data:`OBJECTIVES`)."""
+        if self.scalar is not None and self._objective != "beam":
+            return self.scalar.reward()
         w = self.cfg.effort_weight
-        if self.n == 1 and self._objective != "beam":  # Python floats: the same operations as below
-            y = float(self.tip[0])
-            if self._objective == "vibration":
-                y = y - float(self.tip_static[0])
-            t = y * self._inv_y_ref
-            r = -(t * t)
-            if w:
-                r = r - w * float(self.effort[0])
-            return np.array([r])
         r = -self.objective_value()
         if w:
             r = r - w * self.effort
@@ -747,22 +640,8 @@ class BeamBatch:
     def observation(self) -> NDArray[np.float32]:
         """(N, d) float32 observations (see the env docstrings for the table)."""
         c = self.cfg
-        if self.n == 1 and not c.observe_modes:
-            # Python floats, the same IEEE operations in the same order as the array path below
-            arm = self.arm
-            raw = (
-                self.tip.item(0),
-                self.tip_velocity.item(0),
-                self.x0.item(0),
-                self.x0_dot.item(0),
-                arm.item(0, 2),
-                arm.item(0, 3),
-                arm.item(0, 1),
-                self.theta_ddot.item(0),
-                float(self.steps.item(0)),
-            )
-            terms = zip(raw, *self._obs_terms, strict=True)
-            return np.array([[max(min(r * a + b, hi), lo) for r, a, b, lo, hi in terms]], dtype=np.float32)
+        if self.scalar is not None and not c.observe_modes:
+            return self.scalar.observation()
         obs = self._raw_observation()
         obs *= self._obs_scale
         obs += self._obs_offset
@@ -948,3 +827,166 @@ class BeamBatch:
                 setattr(self, name, value)
         self.episodes = list(state["episodes"])
         self._regroup()
+
+
+# ---------------------------------------------------------------------- a batch of one
+class ScalarPath:
+    """The fast path of a batch of one beam: its step, reward and observation on Python floats.
+
+    The one place where the engine's arithmetic is written twice. Each method makes the same IEEE
+    operations in the same order as the array path of :class:`BeamBatch` (the method named in its
+    docstring), with Python floats where the array path has arrays of one element, and calls the
+    stepper as the array path does (:meth:`~beam_env.physics.table.TabulatedStepper.advance_one`
+    where the options allow it), so both give the same numbers, bit for bit, in fewer numpy calls.
+    ``tests/envs/test_scalar_path.py`` holds it against the array path on random inputs; a change to
+    the physics is made in :class:`BeamBatch` and, where it touches one of these methods, here.
+
+    Parameters
+    ----------
+    batch : BeamBatch
+        The batch of one whose state the methods read and write.
+    """
+
+    def __init__(self, batch: BeamBatch) -> None:
+        c = batch.cfg
+        self.b = batch
+        self._advance_one = not (c.options.centrifugal or c.options.moving_mass)  # advance_one applies
+        # the observation's scale, offset and bounds as Python lists
+        self._obs_terms = tuple(
+            a.tolist() for a in (batch._obs_scale, batch._obs_offset, batch._obs_low, batch._obs_high)
+        )
+
+    def command(self, action: float) -> float:
+        """:meth:`BeamBatch.command` of one finite action: the x0 command, m."""
+        b = self.b
+        a = min(max(action, -1.0), 1.0)
+        return b._lo + 0.5 * (a + 1.0) * b._range
+
+    def actuate(self, x: float, v: float, cmd: float) -> tuple[float, float]:
+        """:meth:`BeamBatch._actuate` of one beam over one substep: position (m), velocity (m/s)."""
+        b = self.b
+        e = cmd - x
+        if b._speed_only:
+            reach = b._reach
+            x_new = cmd if abs(e) <= reach else x + min(max(e, -reach), reach)
+            return x_new, (x_new - x) * b._inv_h
+        c = b.cfg
+        h = c.h
+        amax, vmax = c.actuator_accel, c.actuator_speed
+        ah = amax * h
+        sgn = float((e > 0.0) - (e < 0.0)) if e != 0.0 else -float((v > 0.0) - (v < 0.0))
+        u = sgn * v
+        disc = ah * ah + 8.0 * amax * abs(e) - 4.0 * ah * u
+        w_des = min(vmax, 0.5 * (math.sqrt(max(disc, 0.0)) - ah)) if disc > 0.0 else 0.0
+        w = u + min(max(w_des - u, -ah), ah)
+        v_new = sgn * w
+        x_new = x + 0.5 * (v + v_new) * h
+        if abs(v) <= ah and abs(cmd - x_new) <= ah * h:
+            x_new, v_new = cmd, 0.0
+        if x_new < b._lo or x_new > b._hi:
+            x_new, v_new = min(max(x_new, b._lo), b._hi), 0.0
+        return x_new, v_new
+
+    def step(self, command: float) -> None:
+        """:meth:`BeamBatch.step` of the beam toward the x0 command (m, inside ``x0_bounds``).
+
+        The single env's hot path.
+        """
+        b = self.b
+        c = b.cfg
+        ns, inv_h, nm, cs = c.n_substeps, b._inv_h, c.n_modes, b.chunk_steps
+        s0 = int(b.steps[0])
+        if s0 == b.next_event.item(0):
+            b._payload_events(None)
+        k = s0 % cs
+        if k == 0 and s0 and b.chunk[0] != s0 // cs:
+            b._fill_chunk(0, s0 // cs)
+        g = int(b.group[0])
+        st = b.steppers[g]
+        x_start = x = float(b.x0[0])
+        v = float(b.x0_dot[0])
+        q, qdot, idx = b.q, b.qdot, b.idx
+        i_now = int(idx[0])
+        proj = 0.0
+        xd_last = 0.0
+        for j in range(ns):
+            x_new, v_new = self.actuate(x, v, command)
+            target = int((0.5 * (x + x_new) - b._grid0) * b._inv_spacing + 0.5)
+            if target != i_now:
+                tgt = np.array([target])
+                # before the first substep the energy is the one the last step reported
+                q, qdot, de = st.move(idx, tgt, q, qdot, b.energy if j == 0 else None)
+                proj = proj + float(de[0])
+                idx, i_now = tgt, target
+            m = k * ns + j
+            acc, thdd = b.accel_nodes[:, m], b.theta_ddot_nodes[:, m]
+            thd = b.theta_dot_nodes[:, m] if b._need_theta_dot else None  # type: ignore[index]
+            xd_last = (x_new - x) * inv_h
+            if self._advance_one:
+                thd0 = None if thd is None else thd[0]
+                z = st.advance_one(i_now, q[0], qdot[0], acc[0], thdd[0], thd0, xd_last)
+                q, qdot = z[None, :nm], z[None, nm:]
+            else:
+                xd = np.array([(x_new - x) * inv_h]) if b._need_x0_dot else None
+                xdd = np.array([(v_new - v) * inv_h]) if b._need_x0_ddot else None
+                q, qdot = st.advance(idx, q, qdot, acc, thdd, thd, x0_dot=xd, x0_ddot=xdd)
+            x, v = x_new, v_new
+        b.q, b.qdot, b.idx = q, qdot, idx
+        b.projection_energy[0] = proj
+        b.accel[0] = acc[0, -1]
+        b.theta_ddot[0] = thdd[0, -1]
+        if b._coriolis:
+            b.coriolis_load[0] = 2.0 * thd[0, -1] * xd_last  # type: ignore[index]
+        self.outputs(st, idx, q, qdot)
+        b.arm[0] = b.end_arm[0, k]
+        d = (x - x_start) * b._inv_range
+        b.effort[0] = d * d
+        b.x0[0] = x
+        b.x0_dot[0] = v
+        b.x0_command[0] = command
+        b.steps[0] = s0 + 1
+        if not math.isfinite(b.energy[0]):
+            raise RuntimeError("the beam state became non-finite; this is a bug (please report it)")
+
+    def outputs(self, st: TabulatedStepper, idx: NDArray[np.int64], q: NDArray, qdot: NDArray) -> None:
+        """:meth:`BeamBatch._outputs` of the beam (``sel=None``), the quasi-static tip on Python
+        floats (the operations of :meth:`~beam_env.physics.table.TabulatedStepper.static_tip`)."""
+        b = self.b
+        b.tip, b.tip_velocity, b.energy = st.outputs(idx, q, qdot, b.accel, b.theta_ddot)
+        i = int(idx[0])
+        coef = st._static_tip
+        y = coef.item(i, 0) * b.accel.item(0) + coef.item(i, 1) * b.theta_ddot.item(0)
+        if b._coriolis:
+            y = y + st._static_coriolis.item(i) * b.coriolis_load.item(0)
+        b.tip_static = np.array([y])
+
+    def reward(self) -> NDArray[np.float64]:
+        """:meth:`BeamBatch.reward` for the objectives ``"tip"`` and ``"vibration"``, shape (1,)."""
+        b = self.b
+        w = b.cfg.effort_weight
+        y = float(b.tip[0])
+        if b._objective == "vibration":
+            y = y - float(b.tip_static[0])
+        t = y * b._inv_y_ref
+        r = -(t * t)
+        if w:
+            r = r - w * float(b.effort[0])
+        return np.array([r])
+
+    def observation(self) -> NDArray[np.float32]:
+        """:meth:`BeamBatch.observation` without the modal state, shape (1, 9)."""
+        b = self.b
+        arm = b.arm
+        raw = (
+            b.tip.item(0),
+            b.tip_velocity.item(0),
+            b.x0.item(0),
+            b.x0_dot.item(0),
+            arm.item(0, 2),
+            arm.item(0, 3),
+            arm.item(0, 1),
+            b.theta_ddot.item(0),
+            float(b.steps.item(0)),
+        )
+        terms = zip(raw, *self._obs_terms, strict=True)
+        return np.array([[max(min(r * a + o, hi), lo) for r, a, o, lo, hi in terms]], dtype=np.float32)
