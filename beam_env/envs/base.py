@@ -181,8 +181,14 @@ class BeamEnv(ConfigProperties, gym.Env):
 
     # ------------------------------------------------------------------ state
     def get_state(self) -> dict[str, Any]:
-        """Everything needed to continue bit for bit: a deep copy (modal state, actuator, time,
-        the episode draw and its loads, the rng state and the render trace)."""
+        """Everything needed to continue bit for bit.
+
+        Returns
+        -------
+        dict
+            A deep copy: the batch's state (modal state, actuator, time, the episode draw and its
+            loads), the rng state and the render trace.
+        """
         return {
             "batch": self._batch.get_state(),
             "needs_reset": self._needs_reset,
@@ -194,8 +200,15 @@ class BeamEnv(ConfigProperties, gym.Env):
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a state returned by :meth:`get_state` of an environment made with the same keywords.
 
-        Raises:
-            ValueError: naming the field of a state that does not fit this env (nothing is changed).
+        Parameters
+        ----------
+        state : dict
+            What :meth:`get_state` returned (it is copied in, not referenced).
+
+        Raises
+        ------
+        ValueError
+            Naming the field of a state that does not fit this env (nothing is changed).
         """
         if not isinstance(state, dict) or state.get("env") != type(self).__name__:
             raise ValueError(f"set_state needs a state from {type(self).__name__}.get_state()")
@@ -218,7 +231,27 @@ class BeamEnv(ConfigProperties, gym.Env):
 
 
 def check_rng_state(value: Any, like: np.random.BitGenerator, field: str) -> dict[str, Any]:
-    """A bit generator state for ``like``'s kind (ValueError naming ``field`` otherwise)."""
+    """Check a bit generator state.
+
+    Parameters
+    ----------
+    value : Any
+        The state to check (``bit_generator.state``).
+    like : numpy.random.BitGenerator
+        A generator of the kind the state must be for.
+    field : str
+        The field's name in the messages.
+
+    Returns
+    -------
+    dict
+        ``value``.
+
+    Raises
+    ------
+    ValueError
+        Naming ``field``, if ``value`` is not a state of ``like``'s kind.
+    """
     scratch = type(like)()
     try:
         scratch.state = value
@@ -230,7 +263,25 @@ def check_rng_state(value: Any, like: np.random.BitGenerator, field: str) -> dic
 
 
 def check_trace(value: Any, field: str) -> list[tuple[float, float]]:
-    """A render trace: at most TRACE_LENGTH (time, tip) pairs of numbers (ValueError naming ``field``)."""
+    """Check a render trace.
+
+    Parameters
+    ----------
+    value : Any
+        The trace: (time, tip deflection) pairs.
+    field : str
+        The field's name in the messages.
+
+    Returns
+    -------
+    list of tuple of float
+        The pairs as floats.
+
+    Raises
+    ------
+    ValueError
+        Naming ``field``, if ``value`` is not at most ``TRACE_LENGTH`` pairs of numbers.
+    """
     try:
         trace = [(float(t), float(y)) for t, y in value]
     except (TypeError, ValueError):
@@ -243,6 +294,14 @@ def check_trace(value: Any, field: str) -> list[tuple[float, float]]:
 
 
 def _check_action(action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
+    """Check actions: a finite real array of ``shape``, returned as float64.
+
+    Raises
+    ------
+    ValueError
+        If the action is not numeric (strings, bools and objects are refused), has another shape
+        or is not finite.
+    """
     if type(action) is np.ndarray and action.shape == shape and action.dtype.kind == "f":
         if np.isfinite(action).all():
             return action.astype(np.float64)

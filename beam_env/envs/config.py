@@ -54,6 +54,13 @@ _TIME_LEFT = 8
 
 
 def _number(name: str, value: Any, *, positive: bool = True, finite: bool = True) -> float:
+    """A real-number keyword as a float: > 0 (``positive``) or >= 0, finite unless ``finite=False``.
+
+    Raises
+    ------
+    ValueError
+        Naming the keyword, if the value is not such a number.
+    """
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ValueError(f"{name} must be a real number, got {value!r}")
     v = float(value)
@@ -71,7 +78,13 @@ def _number(name: str, value: Any, *, positive: bool = True, finite: bool = True
 
 
 def _count(name: str, value: Any, minimum: int) -> int:
-    """An integer keyword (an integral float is accepted) >= minimum; ValueError naming it otherwise."""
+    """An integer keyword (an integral float is accepted) >= ``minimum``, as an int.
+
+    Raises
+    ------
+    ValueError
+        Naming the keyword, if the value is not such an integer.
+    """
     ok = isinstance(value, (int, np.integer)) or (
         isinstance(value, (float, np.floating)) and float(value).is_integer()
     )
@@ -90,23 +103,43 @@ class BeamConfig:
     scenario's or the model's value), so a config holds what the engine uses, and a config made
     again from its own fields is equal to it.
 
-    Attributes (after construction):
-        kind: ``"support"`` (model 1) or ``"mass"`` (model 2); set by the env class.
-        scenario: the :class:`~beam_env.envs.scenarios.Scenario` (given by name or instance).
-        params: the beam (:class:`~beam_env.physics.BeamParams`; default the paper's, Eq 94).
-        dt: control step, s. n_substeps: substeps per step of the actuator path.
-        x0_bounds: (low, high) of the support or block, m (default: ``default_x0_bounds`` times l).
-        actuator_speed, actuator_accel: the actuator's limits, m/s and m/s^2 (default the scenario's).
-        horizon: episode length, s (default the scenario's; a whole number of steps).
-        effort_weight: weight of the actuator-effort penalty. observe_modes: append the modal state.
-        y_ref: reference deflection of the reward and the observation, m (default
-            :func:`~beam_env.envs.scenarios.reference_deflection` of the largest payload).
-        n_modes, n_grid: modes kept and x0 grid points of the mode table.
-        options: :class:`~beam_env.physics.PhysicsOptions` (default the scenario's, less the
-            block-only terms for the support model).
-        objective: what the reward scores, one of :data:`OBJECTIVES`.
-        default_x0_bounds: the env class's default bounds as fractions of l (used when
-            ``x0_bounds`` is None); set by the env class.
+    Attributes
+    ----------
+    kind : str
+        ``"support"`` (model 1) or ``"mass"`` (model 2); set by the env class.
+    scenario : Scenario
+        The :class:`~beam_env.envs.scenarios.Scenario` (given by name or instance).
+    params : BeamParams
+        The beam (:class:`~beam_env.physics.BeamParams`; default the paper's, Eq 94).
+    dt : float
+        Control step, s.
+    n_substeps : int
+        Substeps per step of the actuator path.
+    x0_bounds : tuple[float, float]
+        (low, high) of the support or block, m (default: ``default_x0_bounds`` times l).
+    actuator_speed, actuator_accel : float
+        The actuator's limits, m/s and m/s^2 (default the scenario's).
+    horizon : float
+        Episode length, s (default the scenario's; a whole number of steps).
+    effort_weight : float
+        Weight of the actuator-effort penalty.
+    observe_modes : bool
+        Append the modal state to the observation.
+    y_ref : float
+        Reference deflection of the reward and the observation, m (default
+        :func:`~beam_env.envs.scenarios.reference_deflection` of the largest payload).
+    n_modes, n_grid : int
+        Modes kept and x0 grid points of the mode table.
+    options : PhysicsOptions
+        :class:`~beam_env.physics.PhysicsOptions` (default the scenario's, less the block-only
+        terms for the support model).
+    objective : str
+        What the reward scores, one of :data:`OBJECTIVES`.
+    default_x0_bounds : tuple[float, float]
+        The env class's default bounds as fractions of l (used when ``x0_bounds`` is None); set by
+        the env class.
+
+    All fields hold their resolved values after construction (None replaced by the default).
     """
 
     kind: str
@@ -206,8 +239,24 @@ class BeamConfig:
     def for_env(cls, env_class: type, **kwargs: Any) -> BeamConfig:
         """The config of an env class (its kind and defaults) from the user's keywords.
 
-        ``scenario`` and ``objective`` given as None take the class's defaults; an unknown keyword
-        is a ValueError listing the valid ones.
+        Parameters
+        ----------
+        env_class : type
+            A :class:`~beam_env.envs.base.BeamEnv` subclass (its ``kind``, ``default_scenario``,
+            ``default_objective``, ``default_settings`` and ``default_x0_bounds`` are used).
+        **kwargs
+            The env's keywords (:attr:`ENV_KEYWORDS`); ``scenario`` and ``objective`` given as None
+            take the class's defaults.
+
+        Returns
+        -------
+        BeamConfig
+
+        Raises
+        ------
+        ValueError
+            For an unknown keyword (the message lists the valid ones) or an invalid value (naming
+            the field).
         """
         unknown = sorted(set(kwargs) - set(cls.ENV_KEYWORDS))
         if unknown:
@@ -239,9 +288,11 @@ class BeamConfig:
 
     @property
     def obs_size(self) -> int:
+        """Length of the observation: the entries of :data:`OBS_NAMES`, and the modal state."""
         return len(OBS_NAMES) + (2 * self.n_modes if self.observe_modes else 0)
 
     def observation_space(self) -> spaces.Box:
+        """The env's observation space (bounded entries in [-1, 1], the others in +-:data:`OBS_BOUND`)."""
         high = np.full(self.obs_size, OBS_BOUND, dtype=np.float32)
         high[list(_BOUNDED)] = 1.0
         low = -high
@@ -249,6 +300,7 @@ class BeamConfig:
         return spaces.Box(low, high, dtype=np.float32)
 
     def action_space(self) -> spaces.Box:
+        """The env's action space: one entry in [-1, 1], mapped linearly onto ``x0_bounds``."""
         return spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
 
 

@@ -4,13 +4,14 @@
 time, the episode draw and its precomputed loads) for N beams and steps them with
 :class:`beam_env.physics.table.TabulatedStepper`. The single environment (:class:`~.base.BeamEnv`)
 is a batch of one; the vector environments (:mod:`.vector`) are batches of N. Both make the same
-stepper calls on arrays (N = 1 or N); a batch of one keeps its bookkeeping (actuator, grid index,
-reward, observation) on Python floats with the same IEEE operations in the same order, which is
-faster and gives the same numbers, so "the vector env equals N single envs" holds bit for bit
-(``tests/envs/test_determinism.py`` checks it).
+stepper calls on arrays (N = 1 or N). The array path of :class:`BeamBatch` is the one definition
+of a step; a batch of one hands its step, reward and observation to :class:`ScalarPath` (the end of
+this module), which keeps the bookkeeping (actuator, grid index, outputs, reward, observation) on
+Python floats with the same IEEE operations in the same order: faster, and the same numbers
+(``tests/envs/test_scalar_path.py`` holds the two together), so "the vector env equals N single
+envs" holds bit for bit (``tests/envs/test_determinism.py``).
 
 One control step of length ``dt`` (see :class:`~.base.BeamEnv` for the reasons behind the defaults):
-
 
 1. the action is mapped onto the commanded x0 (clipped into ``x0_bounds``);
 2. the actuator moves toward it with at most ``actuator_speed`` (and ``actuator_accel``), giving its
@@ -57,8 +58,26 @@ NO_EVENT = np.iinfo(np.int64).max  # BeamBatch.next_event of a beam whose payloa
 def build_table(
     params: BeamParams, kind: str, x0_bounds: tuple[float, float], n_modes: int, n_grid: int
 ) -> ModeTable:
-    """The mode table of one model and payload (cached in-process, bounded in bytes: :mod:`.memo`;
-    ModeTable caches on disk)."""
+    """The mode table of one model and payload.
+
+    Cached in-process (bounded in bytes, :mod:`.memo`); :class:`~beam_env.physics.table.ModeTable`
+    also caches on disk.
+
+    Parameters
+    ----------
+    params : BeamParams
+        The beam, with the payload in ``tip_mass``.
+    kind : str
+        ``"support"`` or ``"mass"``.
+    x0_bounds : tuple of float
+        The range of the grid, m.
+    n_modes, n_grid : int
+        Modes kept and grid points.
+
+    Returns
+    -------
+    ModeTable
+    """
     return ModeTable.build(params, kind, x0_range=x0_bounds, n_modes=n_modes, n_grid=n_grid)
 
 
@@ -102,6 +121,17 @@ class BeamBatch:
     stepped together on the steppers stacked (:class:`~beam_env.physics.table.StackedStepper`), or
     group by group with the centrifugal and moving-mass options. All per-beam quantities are arrays
     with leading axis N.
+
+    The array path below is the one definition of a step. A batch of one also has a fast path on
+    Python floats (:attr:`scalar`, :class:`ScalarPath`) that :meth:`step`, :meth:`reward` and
+    :meth:`observation` hand over to; it gives the same numbers, bit for bit.
+
+    Parameters
+    ----------
+    config : BeamConfig
+        The settings (model, beam, scenario, solver, reward).
+    n : int
+        The number of beams.
     """
 
     def __init__(self, config: BeamConfig, n: int) -> None:
@@ -282,13 +312,30 @@ class BeamBatch:
 
     # ------------------------------------------------------------------ reset
     def draw_x0(self, rng: np.random.Generator, episode: Episode) -> float:
+        """The start of the support or block, m: the scenario's ``x0_init``, or drawn from ``rng``."""
         sc = self.cfg.scenario
         if sc.x0_init is not None:
             return float(np.clip(sc.x0_init * self.cfg.params.length, self._lo, self._hi))
         return float(rng.uniform(self._lo, self._hi))
 
     def check_x0(self, x0: Any) -> float:
-        """A reset option x0 (m) as a float; ValueError if it is not a number inside x0_bounds."""
+        """Check a reset option x0.
+
+        Parameters
+        ----------
+        x0 : Any
+            The start of the support or block, m.
+
+        Returns
+        -------
+        float
+            ``x0`` as a float.
+
+        Raises
+        ------
+        ValueError
+            If ``x0`` is not a number inside ``x0_bounds``.
+        """
         numeric = isinstance(x0, (int, float, np.integer, np.floating)) or (
             isinstance(x0, np.ndarray) and x0.ndim == 0 and x0.dtype.kind in "iuf"
         )
@@ -303,7 +350,18 @@ class BeamBatch:
         return v
 
     def reset_beam(self, i: int, rng: np.random.Generator, x0: float | None) -> None:
-        """Draw a new episode for beam i from rng and set its initial state (x0 checked already)."""
+        """Draw a new episode for a beam and set its initial state.
+
+        Parameters
+        ----------
+        i : int
+            The beam.
+        rng : numpy.random.Generator
+            The generator the episode (and x0, if None) is drawn from.
+        x0 : float or None
+            The start of the support or block, m (checked already, :meth:`check_x0`), or None to
+            draw it (:meth:`draw_x0`).
+        """
         c = self.cfg
         ep = c.scenario.draw(rng, c.params)
         if x0 is None:
@@ -345,6 +403,7 @@ class BeamBatch:
         self._outputs(self.steppers[g], sel, self.idx[sel], self.q[sel], self.qdot[sel])
 
     def finish_reset(self) -> None:
+        """Regroup the beams by payload after the resets of a step."""
         self._regroup()
 
     # ------------------------------------------------------------------ pick and release
@@ -400,7 +459,18 @@ class BeamBatch:
         return self._lo + 0.5 * (a + 1.0) * self._range
 
     def grid_index(self, x0: NDArray[np.float64]) -> NDArray[np.int64]:
-        """Nearest grid point of positions inside x0_bounds (ties round up)."""
+        """Nearest grid point of positions inside ``x0_bounds`` (ties round up).
+
+        Parameters
+        ----------
+        x0 : ndarray
+            Positions, m.
+
+        Returns
+        -------
+        ndarray of int64
+            Indices into the mode table's grid, the shape of ``x0``.
+        """
         # x0 stays inside x0_bounds, the table's range, so the index needs no clipping
         return ((x0 - self._grid0) * self._inv_spacing + 0.5).astype(np.int64)
 
@@ -476,9 +546,19 @@ class BeamBatch:
         return x, v, targets, x0_dot_sub, x0_ddot_sub
 
     def step(self, command: NDArray[np.float64], active: NDArray[np.bool_] | None = None) -> None:
-        """Advance the beams one control step toward the x0 commands (m, inside x0_bounds).
+        """Advance the beams one control step toward the x0 commands.
 
-        ``active`` (N,) bool selects the beams to step (None: all); the others are left as they are.
+        Parameters
+        ----------
+        command : ndarray, shape (N,)
+            The x0 commands, m, inside ``x0_bounds`` (:meth:`command`).
+        active : ndarray of bool, shape (N,), optional
+            The beams to step (None: all); the others are left as they are.
+
+        Raises
+        ------
+        RuntimeError
+            If the state became non-finite (a bug).
         """
         ns, cs = self.cfg.n_substeps, self.chunk_steps
         if active is not None and active.all():
@@ -609,7 +689,14 @@ class BeamBatch:
 
     # ------------------------------------------------------------------ outputs
     def reward(self) -> NDArray[np.float64]:
-        """(N,) ``-F - effort_weight * (delta x0 / range)^2`` with F the objective (:data:`OBJECTIVES`)."""
+        """The reward of the step just taken.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+            ``-F - effort_weight * (delta x0 / range)^2`` with F the objective
+            (:data:`~beam_env.envs.config.OBJECTIVES`) at the step's end.
+        """
         if self.scalar is not None and self._objective != "beam":
             return self.scalar.reward()
         w = self.cfg.effort_weight
@@ -619,7 +706,13 @@ class BeamBatch:
         return r
 
     def objective_value(self) -> NDArray[np.float64]:
-        """(N,) the objective F at the current time, without the effort term (:data:`OBJECTIVES`)."""
+        """The objective F at the current time, without the effort term.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+            F (:data:`~beam_env.envs.config.OBJECTIVES`).
+        """
         if self._objective == "beam":
             return self.beam_integral() * (self._inv_y_ref * self._inv_y_ref / self.cfg.params.length)
         y = self.tip - self.tip_static if self._objective == "vibration" else self.tip
@@ -627,7 +720,13 @@ class BeamBatch:
         return t * t
 
     def beam_integral(self) -> NDArray[np.float64]:
-        """(N,) Eq 69's integrand ``int_0^l y(x)^2 dx``, m^3 (trapezoid rule on the render points)."""
+        """Eq 69's integrand at the current time.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+            ``int_0^l y(x)^2 dx``, m^3 (the trapezoid rule on the render points).
+        """
         out = np.empty(self.n)
         x = self.table.render_x
         for g in np.unique(self.group):
@@ -638,7 +737,14 @@ class BeamBatch:
         return out
 
     def observation(self) -> NDArray[np.float32]:
-        """(N, d) float32 observations (see the env docstrings for the table)."""
+        """The observations at the current time.
+
+        Returns
+        -------
+        ndarray of float32, shape (N, d)
+            The scaled and clipped entries of :data:`~beam_env.envs.config.OBS_NAMES` (and the
+            modal state with ``observe_modes``); the env docstrings have the table.
+        """
         c = self.cfg
         if self.scalar is not None and not c.observe_modes:
             return self.scalar.observation()
@@ -667,13 +773,21 @@ class BeamBatch:
         return obs
 
     def times(self) -> NDArray[np.float64]:
+        """The beams' times, s, shape (N,)."""
         return self.steps * self.cfg.dt
 
     def truncated(self) -> NDArray[np.bool_]:
+        """Whether each beam's episode has reached its horizon, shape (N,)."""
         return self.steps >= self.cfg.n_steps
 
     def info_arrays(self) -> dict[str, NDArray]:
-        """Per-beam info, arrays of shape (N,)."""
+        """The info of every beam.
+
+        Returns
+        -------
+        dict of str to ndarray
+            The keys of :meth:`info`, arrays of shape (N,).
+        """
         return {
             "time": self.times(),
             "tip_deflection": self.tip.copy(),
@@ -692,7 +806,19 @@ class BeamBatch:
         }
 
     def info(self, i: int) -> dict[str, float]:
-        """Info of beam i as Python floats."""
+        """The info of one beam.
+
+        Parameters
+        ----------
+        i : int
+            The beam.
+
+        Returns
+        -------
+        dict of str to float
+            Time, tip deflection, velocity, quasi-static and vibration, x0, its command and rate,
+            the arm's angle, rate and acceleration, energies and the payload.
+        """
         arm = self.arm
         return {
             "time": self.steps.item(i) * self.cfg.dt,
@@ -712,7 +838,13 @@ class BeamBatch:
         }
 
     def deflection_curve(self, i: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """(x, y) of beam i at the current time at the table's render points, m."""
+        """The deflected shape of beam ``i`` at the current time.
+
+        Returns
+        -------
+        x, y : ndarray
+            The table's render points along the beam and the deflection there, m.
+        """
         st = self.steppers[int(self.group[i])]
         sel = np.array([i])
         y = st.deflection_curve(self.idx[sel], self.q[sel], self.accel[sel], self.theta_ddot[sel])[0]
@@ -720,8 +852,14 @@ class BeamBatch:
 
     # ------------------------------------------------------------------ state
     def get_state(self) -> dict[str, Any]:
-        """A copy of every per-beam array (a batch of one shares its read-only load arrays), the
-        episodes and the config the state belongs to."""
+        """The batch's state.
+
+        Returns
+        -------
+        dict
+            A copy of every per-beam array (a batch of one shares its read-only load arrays), the
+            episodes and the config the state belongs to.
+        """
         state: dict[str, Any] = {}
         for name in self._STATE_ARRAYS:
             value = getattr(self, name)
@@ -733,11 +871,23 @@ class BeamBatch:
         return state
 
     def check_state(self, state: Any, where: str = "state") -> None:
-        """ValueError naming the field of ``state`` that does not fit this batch (nothing is changed).
+        """Check that a state fits this batch (nothing is changed).
 
         Checks that every field is there with the shape, kind and range of this batch's, that the
         episodes are this env's draws, and that the state was taken from an env of this config
         (``state["config"]``: the same keywords, so the same grid, bounds and scenario).
+
+        Parameters
+        ----------
+        state : Any
+            A state from :meth:`get_state`.
+        where : str, optional
+            The state's name in the messages.
+
+        Raises
+        ------
+        ValueError
+            Naming the field of ``state`` that does not fit.
         """
         if not isinstance(state, dict):
             raise ValueError(f"{where} must be the dict get_state() returns, got {type(state).__name__}")
@@ -813,7 +963,13 @@ class BeamBatch:
                 checked.add(id(ep))
 
     def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a state from :meth:`get_state` (ValueError naming the field, see :meth:`check_state`)."""
+        """Restore a state from :meth:`get_state`.
+
+        Raises
+        ------
+        ValueError
+            Naming the field that does not fit (:meth:`check_state`).
+        """
         self.check_state(state)
         self._restore(state)
 
@@ -851,6 +1007,10 @@ class ScalarPath:
         c = batch.cfg
         self.b = batch
         self._advance_one = not (c.options.centrifugal or c.options.moving_mass)  # advance_one applies
+        # the batch's constants the hot loop reads (set once in BeamBatch.__init__)
+        self._speed_only, self._reach, self._inv_h = batch._speed_only, batch._reach, batch._inv_h
+        self._lo, self._hi, self._range = batch._lo, batch._hi, batch._range
+        self._grid0, self._inv_spacing = batch._grid0, batch._inv_spacing
         # the observation's scale, offset and bounds as Python lists
         self._obs_terms = tuple(
             a.tolist() for a in (batch._obs_scale, batch._obs_offset, batch._obs_low, batch._obs_high)
@@ -858,19 +1018,17 @@ class ScalarPath:
 
     def command(self, action: float) -> float:
         """:meth:`BeamBatch.command` of one finite action: the x0 command, m."""
-        b = self.b
         a = min(max(action, -1.0), 1.0)
-        return b._lo + 0.5 * (a + 1.0) * b._range
+        return self._lo + 0.5 * (a + 1.0) * self._range
 
     def actuate(self, x: float, v: float, cmd: float) -> tuple[float, float]:
         """:meth:`BeamBatch._actuate` of one beam over one substep: position (m), velocity (m/s)."""
-        b = self.b
         e = cmd - x
-        if b._speed_only:
-            reach = b._reach
+        if self._speed_only:
+            reach = self._reach
             x_new = cmd if abs(e) <= reach else x + min(max(e, -reach), reach)
-            return x_new, (x_new - x) * b._inv_h
-        c = b.cfg
+            return x_new, (x_new - x) * self._inv_h
+        c = self.b.cfg
         h = c.h
         amax, vmax = c.actuator_accel, c.actuator_speed
         ah = amax * h
@@ -883,8 +1041,8 @@ class ScalarPath:
         x_new = x + 0.5 * (v + v_new) * h
         if abs(v) <= ah and abs(cmd - x_new) <= ah * h:
             x_new, v_new = cmd, 0.0
-        if x_new < b._lo or x_new > b._hi:
-            x_new, v_new = min(max(x_new, b._lo), b._hi), 0.0
+        if x_new < self._lo or x_new > self._hi:
+            x_new, v_new = min(max(x_new, self._lo), self._hi), 0.0
         return x_new, v_new
 
     def step(self, command: float) -> None:
@@ -894,7 +1052,8 @@ class ScalarPath:
         """
         b = self.b
         c = b.cfg
-        ns, inv_h, nm, cs = c.n_substeps, b._inv_h, c.n_modes, b.chunk_steps
+        ns, inv_h, nm, cs = c.n_substeps, self._inv_h, c.n_modes, b.chunk_steps
+        grid0, inv_spacing, actuate = self._grid0, self._inv_spacing, self.actuate
         s0 = int(b.steps[0])
         if s0 == b.next_event.item(0):
             b._payload_events(None)
@@ -910,8 +1069,8 @@ class ScalarPath:
         proj = 0.0
         xd_last = 0.0
         for j in range(ns):
-            x_new, v_new = self.actuate(x, v, command)
-            target = int((0.5 * (x + x_new) - b._grid0) * b._inv_spacing + 0.5)
+            x_new, v_new = actuate(x, v, command)
+            target = int((0.5 * (x + x_new) - grid0) * inv_spacing + 0.5)
             if target != i_now:
                 tgt = np.array([target])
                 # before the first substep the energy is the one the last step reported

@@ -78,7 +78,7 @@ class MovableSupportBeamEnv(BeamEnv):
     ``-y_ref**2 * dt * return``. That is ``objective="tip"``, the default; ``objective="beam"`` scores
     Eq 69 as the mean square over the beam, ``(1/l) int (y / y_ref)^2 dx``, and
     ``objective="vibration"`` the tip's deviation from its quasi-static equilibrium,
-    ``((y_tip - y_qs) / y_ref)^2`` (:data:`beam_env.envs.base.OBJECTIVES`; the vibration tier's ids
+    ``((y_tip - y_qs) / y_ref)^2`` (:data:`beam_env.envs.config.OBJECTIVES`; the vibration tier's ids
     use it). ``effort_weight`` applies to every objective.
 
     ## Starting state
@@ -173,7 +173,7 @@ class MovableSupportVibrationEnv(MovableSupportBeamEnv):
     * ``objective="vibration"``: ``reward = -(y_vib / y_ref)**2 - effort_weight * (...)`` with
       ``y_vib = y_tip - y_qs`` the tip's deviation from its quasi-static equilibrium ``y_qs``, the
       exact static tip deflection of the same beam (payload, support where the solver has it) under
-      the loads at the step's end (:data:`beam_env.envs.base.OBJECTIVES`). ``info["tip_static"]`` is
+      the loads at the step's end (:data:`beam_env.envs.config.OBJECTIVES`). ``info["tip_static"]`` is
       ``y_qs`` and ``info["tip_vibration"]`` is ``y_vib`` (m).
     * ``scenario="fast-indexing"``: two fast indexing moves per 1.5 s episode (5-20 deg in
       0.15-0.3 s, quintic; up to 8.9 g at the tip), payloads 0-1 kg, from static equilibrium

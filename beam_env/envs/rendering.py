@@ -44,7 +44,20 @@ _TEXT = (30, 30, 30)
 
 
 def exaggeration_factor(y_ref: float, length: float) -> float:
-    """A round factor (1, 2 or 5 times a power of ten) that draws y_ref as about a tenth of l."""
+    """The deflection's exaggeration in the frames.
+
+    Parameters
+    ----------
+    y_ref : float
+        The reference deflection, m.
+    length : float
+        The beam's length, m.
+
+    Returns
+    -------
+    float
+        A round factor (1, 2 or 5 times a power of ten) that draws y_ref as about a tenth of l.
+    """
     raw = 0.1 * length / y_ref
     power = 10.0 ** math.floor(math.log10(raw))
     for m in (5.0, 2.0, 1.0):
@@ -140,6 +153,22 @@ class BeamRenderer:
     def draw(
         self, batch: BeamBatch, i: int, trace: Iterable[tuple[float, float]]
     ) -> NDArray[np.uint8] | None:
+        """Draw one beam of a batch at its current time.
+
+        Parameters
+        ----------
+        batch : BeamBatch
+            The beams (of the config the renderer was made with).
+        i : int
+            The beam to draw.
+        trace : iterable of (float, float)
+            The tip's recent (time, deflection) pairs, drawn as its trace.
+
+        Returns
+        -------
+        ndarray of uint8, shape (H, W, 3), or None
+            The frame, or None in ``human`` mode (the frame is shown in the window).
+        """
         pg = self.pygame
         ep = batch.episodes[i]
         if ep is None:
@@ -223,6 +252,7 @@ class BeamRenderer:
         return np.transpose(pg.surfarray.array3d(s), (1, 0, 2)).copy()
 
     def close(self) -> None:
+        """Close the window, if any."""
         if self.window is not None:
             self.pygame.display.quit()
             self.window = None

@@ -14,8 +14,12 @@ At every reset the scenario draws an :class:`Episode` (payload, arm motion, star
 environment's ``np_random``; the draw is a pure function of the generator state, and the single and
 vector environments make it with the same code, so equal seeds give equal episodes.
 
-Built-in scenarios (``DEFAULT_SCENARIO = "random-maneuver"``; issue 4's headroom study may pick
-another default later):
+The defaults are settled: ``SlidingMassBeam-v0`` runs ``"pick-and-place"`` (chosen by the headroom
+study, ``benchmarks/results/headroom.md``), the vibration tier (``*Vibration-v0``) runs
+``"fast-indexing"`` (:data:`VIBRATION_SCENARIO`), and ``MovableSupportBeam-v0`` (like any env class
+that names none) runs :data:`DEFAULT_SCENARIO`, ``"random-maneuver"``. The paper's scenarios and the
+random move (the built-ins derived from them, ``pick-and-place`` to ``pick-and-release``, are
+documented where they are registered, below):
 
 ==================  ===========================================================================
 name                what it is
@@ -98,47 +102,68 @@ def _range(name: str, value: Any, *, positive: bool = False, allow_equal: bool =
 class Scenario:
     """The knobs of a scenario (SI units, angles in rad). Validated on construction.
 
-    Attributes:
-        name: the name it is registered under.
-        description: one line for listings.
-        maneuver: ``"paper"`` (``theta1 = theta1_rate (t + theta1_phase)`` through the paper's
-            parallelogram, Eqs 94-96) or ``"point-to-point"`` (random rest-to-rest moves of theta1).
-        horizon: episode length, s; the episode is truncated there.
-        theta1_rate, theta1_phase: the paper maneuver, rad/s and s.
-        start_angle_range: point-to-point: range of the arm angle theta at t = 0, rad (uniform).
-        amplitude_range: range of |theta_stop - theta_start| per move, rad (uniform); the direction
-            is + or - with probability 1/2.
-        duration_range: range of each move's duration, s (uniform).
-        dwell_range: range of the rest before each move, s (uniform).
-        n_moves: moves per episode, one after the other (each after its own dwell).
-        profiles: the profiles a move draws from (uniform), names of
-            :data:`beam_env.physics.linkage.PROFILES`.
-        time_quantum: dwells and durations are rounded to multiples of it (s; None: not rounded), so
-            that moves start and stop on control-step boundaries when dt divides it (the default
-            dt = 5 ms does). A move's ends are the loads' only kinks (the jerk jumps there); inside
-            a substep the solver samples the loads with a polynomial, which is exact on smooth loads
-            but not across a kink.
-        payloads: the discrete set of payload masses m_p a reset draws from (uniform), kg; they
-            replace ``params.tip_mass``. ``None`` keeps ``params.tip_mass``. Every payload needs its
-            own mode table (built once, cached on disk and in-process), so keep the set small.
-        initial_shape: ``"payload-static"`` (Eq 99 made admissible: the static shape under the
-            payload's weight alone, with the support or block in place, at rest),
-            ``"static-equilibrium"`` (at rest under the full load at t = 0: no vibration before the
-            maneuver starts) or ``"rest"`` (undeformed, at rest).
-        x0_init: start of the support or block as a fraction of the beam length (clipped into the
-            env's ``x0_bounds``), or ``None`` to draw it uniformly in ``x0_bounds``.
-        actuator_speed: the actuator's maximum speed, m/s (> 0).
-        actuator_accel: its maximum acceleration, m/s^2 (> 0; ``math.inf``: no limit).
-        options: optional physics the paper drops (:class:`beam_env.physics.PhysicsOptions`).
-        reference_payload: the payload y_ref is computed with (``None``: the largest of
-            ``payloads``, or ``params.tip_mass``); see :func:`reference_deflection`.
-        pick_and_release: a pick-and-place cycle as load steps (needs ``n_moves = 2`` and 0 among
-            ``payloads``): the arm starts empty (payload 0), picks the part (the drawn payload, one
-            of the non-zero ``payloads``) at the end of the first move and releases it at the end
-            of the second. At each event the payload mass changes at once and the beam keeps its
-            displacement and velocity (the state is projected onto the new payload's modes in its
-            mass inner product, see ``BeamBatch``); the new payload's weight and inertia load the
-            beam from then on, a load step that excites vibration.
+    Attributes
+    ----------
+    name : str
+        The name it is registered under.
+    description : str
+        One line for listings.
+    maneuver : str
+        ``"paper"`` (``theta1 = theta1_rate (t + theta1_phase)`` through the paper's
+        parallelogram, Eqs 94-96) or ``"point-to-point"`` (random rest-to-rest moves of theta1).
+    horizon : float
+        Episode length, s; the episode is truncated there.
+    theta1_rate, theta1_phase : float
+        The paper maneuver, rad/s and s.
+    start_angle_range : tuple[float, float]
+        Point-to-point: range of the arm angle theta at t = 0, rad (uniform).
+    amplitude_range : tuple[float, float]
+        Range of |theta_stop - theta_start| per move, rad (uniform); the direction is + or -
+        with probability 1/2.
+    duration_range : tuple[float, float]
+        Range of each move's duration, s (uniform).
+    dwell_range : tuple[float, float]
+        Range of the rest before each move, s (uniform).
+    n_moves : int
+        Moves per episode, one after the other (each after its own dwell).
+    profiles : tuple[str, ...]
+        The profiles a move draws from (uniform), names of
+        :data:`beam_env.physics.linkage.PROFILES`.
+    time_quantum : float | None
+        Dwells and durations are rounded to multiples of it (s; None: not rounded), so that
+        moves start and stop on control-step boundaries when dt divides it (the default dt = 5
+        ms does). A move's ends are the loads' only kinks (the jerk jumps there); inside a
+        substep the solver samples the loads with a polynomial, which is exact on smooth loads
+        but not across a kink.
+    payloads : tuple[float, ...] | None
+        The discrete set of payload masses m_p a reset draws from (uniform), kg; they replace
+        ``params.tip_mass``. ``None`` keeps ``params.tip_mass``. Every payload needs its own
+        mode table (built once, cached on disk and in-process), so keep the set small.
+    initial_shape : str
+        ``"payload-static"`` (Eq 99 made admissible: the static shape under the payload's weight
+        alone, with the support or block in place, at rest), ``"static-equilibrium"`` (at rest
+        under the full load at t = 0: no vibration before the maneuver starts) or ``"rest"``
+        (undeformed, at rest).
+    x0_init : float | None
+        Start of the support or block as a fraction of the beam length (clipped into the env's
+        ``x0_bounds``), or ``None`` to draw it uniformly in ``x0_bounds``.
+    actuator_speed : float
+        The actuator's maximum speed, m/s (> 0).
+    actuator_accel : float
+        Its maximum acceleration, m/s^2 (> 0; ``math.inf``: no limit).
+    options : PhysicsOptions
+        Optional physics the paper drops (:class:`beam_env.physics.PhysicsOptions`).
+    reference_payload : float | None
+        The payload y_ref is computed with (``None``: the largest of ``payloads``, or
+        ``params.tip_mass``); see :func:`reference_deflection`.
+    pick_and_release : bool
+        A pick-and-place cycle as load steps (needs ``n_moves = 2`` and 0 among ``payloads``):
+        the arm starts empty (payload 0), picks the part (the drawn payload, one of the non-zero
+        ``payloads``) at the end of the first move and releases it at the end of the second. At
+        each event the payload mass changes at once and the beam keeps its displacement and
+        velocity (the state is projected onto the new payload's modes in its mass inner product,
+        see ``BeamBatch``); the new payload's weight and inertia load the beam from then on, a
+        load step that excites vibration.
     """
 
     name: str
@@ -243,20 +268,55 @@ class Scenario:
 
     # ------------------------------------------------------------------ derived
     def payload_set(self, params: BeamParams) -> tuple[float, ...]:
-        """The payload masses this scenario draws from with these params, kg."""
+        """The payload masses this scenario draws from.
+
+        Parameters
+        ----------
+        params : BeamParams
+            The beam; its ``tip_mass`` is the only payload when ``payloads`` is None.
+
+        Returns
+        -------
+        tuple of float
+            The payload masses, kg.
+        """
         return (params.tip_mass,) if self.payloads is None else self.payloads
 
     def reference_payload_mass(self, params: BeamParams) -> float:
-        """The payload y_ref is computed with, kg."""
+        """The payload y_ref is computed with.
+
+        Parameters
+        ----------
+        params : BeamParams
+            The beam (see :meth:`payload_set`).
+
+        Returns
+        -------
+        float
+            ``reference_payload``, or else the largest payload, kg.
+        """
         if self.reference_payload is not None:
             return float(self.reference_payload)
         return max(self.payload_set(params))
 
     # ------------------------------------------------------------------ the draw
     def draw(self, rng: np.random.Generator, params: BeamParams) -> Episode:
-        """Draw an episode from ``rng`` (the draw order is fixed: payload, then the moves).
+        """Draw an episode (the draw order is fixed: payload, then the moves).
 
-        The starting x0 is not drawn here (it depends on the env's bounds); see ``Episode.x0``.
+        The starting x0 is not drawn here (it depends on the env's bounds; the engine draws it
+        after this, :meth:`beam_env.envs.engine.BeamBatch.draw_x0`).
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The env's generator; the draw is a pure function of its state.
+        params : BeamParams
+            The beam (its ``tip_mass`` is the payload when ``payloads`` is None).
+
+        Returns
+        -------
+        Episode
+            The payload, the arm motion and, with ``pick_and_release``, the payload events.
         """
         payloads = self.payload_set(params)
         if self.pick_and_release:  # the part: one of the non-zero payloads
@@ -305,15 +365,21 @@ class Scenario:
 class Episode:
     """One draw of a scenario (immutable; shared freely between states).
 
-    Attributes:
-        payload_index: index into the scenario's payload set.
-        tip_mass: the payload m_p, kg.
-        arm: the arm motion (:class:`beam_env.physics.linkage.ArmMotion`).
-        moves: the point-to-point moves of theta1 (empty for the paper maneuver).
-        start_index: the payload carried at t = 0 (None: ``payload_index``; 0 kg with
-            ``pick_and_release``).
-        payload_events: ``(time, payload index)`` pairs, s: the payload changes then (pick and
-            release); empty for a constant payload.
+    Attributes
+    ----------
+    payload_index : int
+        Index into the scenario's payload set.
+    tip_mass : float
+        The payload m_p, kg.
+    arm : ArmMotion
+        The arm motion (:class:`beam_env.physics.linkage.ArmMotion`).
+    moves : tuple[PointToPointMotion, ...]
+        The point-to-point moves of theta1 (empty for the paper maneuver).
+    start_index : int | None
+        The payload carried at t = 0 (None: ``payload_index``; 0 kg with ``pick_and_release``).
+    payload_events : tuple[tuple[float, int], ...]
+        ``(time, payload index)`` pairs, s: the payload changes then (pick and release); empty
+        for a constant payload.
     """
 
     payload_index: int
@@ -377,11 +443,24 @@ class MoveSequence:
 
 
 def reference_deflection(params: BeamParams, tip_mass: float) -> float:
-    """y_ref, m: the static tip deflection of the plain cantilever (no support, no block) under its
-    own weight and the payload, in standard gravity:
-    ``g (m l^4 / (8 EI) + m_p l^3 / (3 EI))``, g = 9.81 m/s^2 whatever ``params.gravity`` is.
+    """The reference deflection y_ref of the reward and the observation.
 
-    For the paper's beam with m_p = 2 kg it is 0.397 mm; with 3 kg 0.524 mm.
+    The static tip deflection of the plain cantilever (no support, no block) under its own weight
+    and the payload, in standard gravity: ``g (m l^4 / (8 EI) + m_p l^3 / (3 EI))``, g = 9.81 m/s^2
+    whatever ``params.gravity`` is. For the paper's beam with m_p = 2 kg it is 0.397 mm; with 3 kg
+    0.524 mm.
+
+    Parameters
+    ----------
+    params : BeamParams
+        The beam (its ``tip_mass`` is ignored).
+    tip_mass : float
+        The payload m_p, kg.
+
+    Returns
+    -------
+    float
+        y_ref, m.
     """
     ei, length = params.flexural_rigidity, params.length
     return STANDARD_GRAVITY * (
@@ -395,7 +474,26 @@ DEFAULT_SCENARIO = "random-maneuver"
 
 
 def register_scenario(scenario: Scenario, *, overwrite: bool = False) -> Scenario:
-    """Add a scenario under its name; raises ValueError if the name is taken (unless overwrite)."""
+    """Add a scenario to :data:`SCENARIOS` under its name.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to publish.
+    overwrite : bool, optional
+        Replace a different scenario registered under the same name.
+
+    Returns
+    -------
+    Scenario
+        ``scenario`` itself.
+
+    Raises
+    ------
+    ValueError
+        If ``scenario`` is not a Scenario, or the name is taken by another scenario (and not
+        ``overwrite``).
+    """
     if not isinstance(scenario, Scenario):
         raise ValueError(f"register_scenario needs a Scenario, got {type(scenario).__name__}")
     if scenario.name in SCENARIOS and not overwrite and SCENARIOS[scenario.name] != scenario:
@@ -405,7 +503,22 @@ def register_scenario(scenario: Scenario, *, overwrite: bool = False) -> Scenari
 
 
 def get_scenario(scenario: str | Scenario) -> Scenario:
-    """The scenario of that name (or the instance itself); ValueError listing the names if unknown."""
+    """The scenario of a name.
+
+    Parameters
+    ----------
+    scenario : str or Scenario
+        A registered name, or a Scenario (returned as it is).
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ValueError
+        If the name is not registered (the message lists the registered names).
+    """
     if isinstance(scenario, Scenario):
         return scenario
     if not isinstance(scenario, str) or scenario not in SCENARIOS:

@@ -80,7 +80,7 @@ class SlidingMassBeamEnv(BeamEnv):
     ``-y_ref**2 * dt * return``. That is ``objective="tip"``, the default; ``objective="beam"`` scores
     Eq 69 as the mean square over the beam, ``(1/l) int (y / y_ref)^2 dx``, and
     ``objective="vibration"`` the tip's deviation from its quasi-static equilibrium,
-    ``((y_tip - y_qs) / y_ref)^2`` (:data:`beam_env.envs.base.OBJECTIVES`; the vibration tier's ids
+    ``((y_tip - y_qs) / y_ref)^2`` (:data:`beam_env.envs.config.OBJECTIVES`; the vibration tier's ids
     use it). ``effort_weight`` applies to every objective.
 
     ## Starting state
@@ -181,7 +181,7 @@ class SlidingMassVibrationEnv(SlidingMassBeamEnv):
       exact static tip deflection of the same beam (payload, block where the solver has it) under the
       loads at the step's end (gravity and the arm's motion, and the block's Coriolis load): the
       predictable sag, which calibration or feedforward removes, is not scored; the vibration about
-      it, what limits a fast arm's settling, is (:data:`beam_env.envs.base.OBJECTIVES`).
+      it, what limits a fast arm's settling, is (:data:`beam_env.envs.config.OBJECTIVES`).
       ``info["tip_static"]`` is ``y_qs`` and ``info["tip_vibration"]`` is ``y_vib`` (m).
     * ``scenario="fast-indexing"``: two fast indexing moves per 1.5 s episode (5-20 deg in
       0.15-0.3 s, quintic; up to 8.9 g at the tip), payloads 0-1 kg, the block's Coriolis load and

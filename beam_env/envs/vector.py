@@ -3,7 +3,7 @@
 ``gym.make_vec("beam_env/SlidingMassBeam-v0", num_envs=256)`` returns a
 :class:`SlidingMassBeamVectorEnv` (the registered ``vector_entry_point``); every keyword of the single
 env is accepted. The beams run the same code as the single env (a
-:class:`~beam_env.envs.base.BeamBatch` of N instead of 1), so for the same seeds and actions the
+:class:`~beam_env.envs.engine.BeamBatch` of N instead of 1), so for the same seeds and actions the
 vector env gives exactly (bit for bit) what N single envs give: ``reset(seed=s)`` seeds beam i with
 ``s + i`` (a list of seeds seeds them one by one), as :class:`gymnasium.vector.SyncVectorEnv` does.
 
