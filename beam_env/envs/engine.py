@@ -123,8 +123,9 @@ class BeamBatch:
     with leading axis N.
 
     The array path below is the one definition of a step. A batch of one also has a fast path on
-    Python floats (:attr:`scalar`, :class:`ScalarPath`) that :meth:`step`, :meth:`reward` and
-    :meth:`observation` hand over to; it gives the same numbers, bit for bit.
+    Python floats (:attr:`scalar`, :class:`ScalarPath`) that :meth:`step` hands over to and that
+    replaces :meth:`reward` and :meth:`observation` where it has them (not for the ``"beam"``
+    objective, nor with ``observe_modes``); it gives the same numbers, bit for bit.
 
     Parameters
     ----------
@@ -132,9 +133,11 @@ class BeamBatch:
         The settings (model, beam, scenario, solver, reward).
     n : int
         The number of beams.
+    fast : bool, optional
+        Give a batch of one the fast path (False: the array path, for the tests that compare them).
     """
 
-    def __init__(self, config: BeamConfig, n: int) -> None:
+    def __init__(self, config: BeamConfig, n: int, fast: bool = True) -> None:
         self.cfg = c = config
         self.n = n
         self.payloads = c.scenario.payload_set(c.params)
@@ -237,9 +240,14 @@ class BeamBatch:
         self.effort = np.zeros(n)
         self._groups: list[tuple[int, NDArray[np.int64]]] = []
         self._all = np.arange(n)
-        self.scalar: ScalarPath | None = ScalarPath(self) if n == 1 else None
+        self.scalar: ScalarPath | None = ScalarPath(self) if n == 1 and fast else None
         """A batch of one's fast path (None for N > 1): :meth:`step`, :meth:`reward`,
         :meth:`observation` and the outputs on Python floats (:class:`ScalarPath`)."""
+        if self.scalar is not None:  # its reward and observation, where it has them, in their place
+            if c.objective != "beam":
+                self.reward = self.scalar.reward  # type: ignore[method-assign]
+            if not c.observe_modes:
+                self.observation = self.scalar.observation  # type: ignore[method-assign]
 
     _STATE_ARRAYS: ClassVar[tuple[str, ...]] = (
         "q",
@@ -697,8 +705,6 @@ class BeamBatch:
             ``-F - effort_weight * (delta x0 / range)^2`` with F the objective
             (:data:`~beam_env.envs.config.OBJECTIVES`) at the step's end.
         """
-        if self.scalar is not None and self._objective != "beam":
-            return self.scalar.reward()
         w = self.cfg.effort_weight
         r = -self.objective_value()
         if w:
@@ -745,9 +751,6 @@ class BeamBatch:
             The scaled and clipped entries of :data:`~beam_env.envs.config.OBS_NAMES` (and the
             modal state with ``observe_modes``); the env docstrings have the table.
         """
-        c = self.cfg
-        if self.scalar is not None and not c.observe_modes:
-            return self.scalar.observation()
         obs = self._raw_observation()
         obs *= self._obs_scale
         obs += self._obs_offset

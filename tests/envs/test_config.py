@@ -8,7 +8,7 @@ import gymnasium as gym
 import pytest
 
 from beam_env.envs import MovableSupportBeamEnv, SlidingMassBeamEnv
-from beam_env.envs.base import BeamConfig
+from beam_env.envs.config import BeamConfig
 from beam_env.envs.scenarios import get_scenario
 
 

@@ -18,7 +18,7 @@ from beam_env.envs import (
     SlidingMassVibrationEnv,
     SlidingMassVibrationVectorEnv,
 )
-from beam_env.envs.base import OBJECTIVES
+from beam_env.envs.config import OBJECTIVES
 from beam_env.physics import BeamModel, PhysicsOptions
 
 TIER = {

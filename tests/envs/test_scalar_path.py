@@ -55,9 +55,8 @@ def _config(case: str):
 def _pair(case: str) -> tuple[BeamBatch, BeamBatch]:
     """Two batches of one of the case's config: the first steps on its fast path, the second on arrays."""
     cfg = _config(case)
-    fast, arrays = BeamBatch(cfg, 1), BeamBatch(cfg, 1)
-    assert fast.scalar is not None
-    arrays.scalar = None  # every method takes the array path
+    fast, arrays = BeamBatch(cfg, 1), BeamBatch(cfg, 1, fast=False)
+    assert fast.scalar is not None and arrays.scalar is None  # the second takes the array path only
     return fast, arrays
 
 
@@ -79,7 +78,7 @@ def test_actuator_and_command_on_random_inputs(case):
             inf = float("inf")
             accel = inf if speed_only else 3.0
             cfg = dataclasses.replace(fast.cfg, actuator_accel=accel)
-            fast, arrays = BeamBatch(cfg, 1), BeamBatch(cfg, 1)
+            fast, arrays = BeamBatch(cfg, 1), BeamBatch(cfg, 1, fast=False)
         rng = np.random.default_rng(12)
         n = 4000
         lo, hi = fast.cfg.x0_bounds

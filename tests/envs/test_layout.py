@@ -1,0 +1,68 @@
+"""The layout of beam_env.envs: imports run one way, and the old import paths still work."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import beam_env
+
+PACKAGE = Path(beam_env.__file__).parent
+
+
+def _imports(path: Path) -> set[str]:
+    """The absolute names of the modules a file imports (relative imports resolved, type-only ones too)."""
+    package = ".".join(path.relative_to(PACKAGE.parent).with_suffix("").parts[:-1])
+    out: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package
+                out.add(f"{base}.{node.module}" if node.module else base)
+            else:
+                out.add(node.module or "")
+    return out
+
+
+def test_envs_modules_import_one_way():
+    modules = {f"beam_env.envs.{p.stem}": _imports(p) for p in (PACKAGE / "envs").glob("*.py")}
+    graph = {m: {i for i in imps if i in modules and i != m} for m, imps in modules.items()}
+    graph["beam_env.envs.__init__"] = set()  # the package's own listing imports everything
+    state: dict[str, int] = {}
+
+    def visit(m: str, path: tuple[str, ...]) -> None:
+        if state.get(m) == 2:
+            return
+        assert state.get(m) != 1, f"import cycle: {' -> '.join((*path, m))}"
+        state[m] = 1
+        for n in graph[m]:
+            visit(n, (*path, m))
+        state[m] = 2
+
+    for m in graph:
+        visit(m, ())
+    for m, imps in modules.items():
+        assert not any(i == "agents" or i.startswith("agents.") for i in imps), m
+    # the renderer is given what it draws: it needs neither the env nor its module
+    assert "beam_env.envs.base" not in modules["beam_env.envs.rendering"]
+    assert "beam_env.envs.base" not in modules["beam_env.envs.engine"]
+    assert "beam_env.envs.engine" not in modules["beam_env.envs.config"]
+
+
+def test_physics_does_not_import_envs():
+    for path in (PACKAGE / "physics").rglob("*.py"):
+        assert not any(i.startswith("beam_env.envs") for i in _imports(path)), path
+
+
+def test_the_old_import_paths_still_work():
+    from beam_env.envs import base, config, engine, rendering
+
+    for name in ("BeamConfig", "OBJECTIVES", "OBS_BOUND", "OBS_NAMES"):
+        assert getattr(base, name) is getattr(config, name)
+    for name in ("BeamBatch", "CHUNK_STEPS", "build_table"):
+        assert getattr(base, name) is getattr(engine, name)
+    for name in ("TRACE_LENGTH", "headless"):
+        assert getattr(base, name) is getattr(rendering, name)
+    assert base.BeamBatch.objective_value and base.BeamBatch.beam_integral
