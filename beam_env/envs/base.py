@@ -23,7 +23,7 @@ from beam_env.physics import BeamParams
 
 from .config import OBJECTIVES, OBS_BOUND, OBS_NAMES, BeamConfig
 from .engine import CHUNK_STEPS, BeamBatch, build_table
-from .rendering import TRACE_LENGTH, headless
+from .rendering import TRACE_LENGTH, BeamRenderer, headless
 from .scenarios import DEFAULT_SCENARIO, Episode, Scenario
 
 __all__ = [
@@ -163,8 +163,6 @@ class BeamEnv(ConfigProperties, gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
-        from .rendering import BeamRenderer
-
         if self._renderer is None:
             self._renderer = BeamRenderer(
                 self.config,

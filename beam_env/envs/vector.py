@@ -39,7 +39,7 @@ from .base import ConfigProperties, _check_action, check_rng_state, check_trace
 from .config import BeamConfig, _count
 from .engine import BeamBatch
 from .movable_support import MovableSupportBeamEnv, MovableSupportVibrationEnv
-from .rendering import TRACE_LENGTH
+from .rendering import TRACE_LENGTH, BeamRenderer
 from .sliding_mass import SlidingMassBeamEnv, SlidingMassVibrationEnv
 
 __all__ = [
@@ -174,8 +174,6 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:
         if self.render_mode is None:
             return None
-        from .rendering import BeamRenderer
-
         if self._renderer is None:
             self._renderer = BeamRenderer(
                 self.config, fps=self.metadata["render_fps"], title=f"beam_env: {type(self).__name__}"
