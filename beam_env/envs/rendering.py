@@ -23,11 +23,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
-    from .base import BeamBatch, BeamEnv
+    from .config import BeamConfig
+    from .engine import BeamBatch
 
-__all__ = ["BeamRenderer", "FRAME_SIZE", "exaggeration_factor"]
+__all__ = ["BeamRenderer", "FRAME_SIZE", "TRACE_LENGTH", "exaggeration_factor", "headless"]
 
 FRAME_SIZE = (600, 600)  # (W, H), pixels
+
+TRACE_LENGTH = 100
+"""Control steps of the tip trace drawn by the renderer."""
 
 _BG = (250, 250, 247)
 _LINK = (90, 90, 100)
@@ -40,13 +44,37 @@ _TEXT = (30, 30, 30)
 
 
 def exaggeration_factor(y_ref: float, length: float) -> float:
-    """A round factor (1, 2 or 5 times a power of ten) that draws y_ref as about a tenth of l."""
+    """The deflection's exaggeration in the frames.
+
+    Parameters
+    ----------
+    y_ref : float
+        The reference deflection, m.
+    length : float
+        The beam's length, m.
+
+    Returns
+    -------
+    float
+        A round factor (1, 2 or 5 times a power of ten) that draws y_ref as about a tenth of l.
+    """
     raw = 0.1 * length / y_ref
     power = 10.0 ** math.floor(math.log10(raw))
     for m in (5.0, 2.0, 1.0):
         if m * power <= raw:
             return m * power
     return power
+
+
+def headless() -> bool:
+    """Whether no display is reachable (Linux without X11 or Wayland).
+
+    Returns
+    -------
+    bool
+        True on POSIX systems where neither ``DISPLAY`` nor ``WAYLAND_DISPLAY`` is set.
+    """
+    return os.name == "posix" and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def _pygame() -> Any:
@@ -59,20 +87,29 @@ def _pygame() -> Any:
 
 
 class BeamRenderer:
-    """Draws frames of one beam of a :class:`~beam_env.envs.base.BeamBatch`."""
+    """Draws frames of one beam of a :class:`~beam_env.envs.engine.BeamBatch`.
 
-    def __init__(self, env: BeamEnv | Any, human: bool = False) -> None:
-        from .base import headless
+    Parameters
+    ----------
+    cfg : BeamConfig
+        The settings of the env whose beams are drawn (model, beam, ``dt``, ``y_ref``).
+    fps : int, optional
+        Frames per second of the ``human`` window.
+    title : str, optional
+        Caption of the ``human`` window.
+    human : bool, optional
+        Show the frames in a window (else only return them as arrays).
+    """
 
+    def __init__(self, cfg: BeamConfig, fps: int = 50, title: str = "beam_env", human: bool = False) -> None:
         self.pygame = pg = _pygame()
-        cfg = env.config
         self.kind = cfg.kind
         self.length = cfg.params.length
         self.block_length = cfg.params.block_length
         self.gravity_free = cfg.params.gravity == 0.0
         self.exaggeration = exaggeration_factor(cfg.y_ref, self.length)
         self.dt = cfg.dt
-        self.fps = env.metadata.get("render_fps", 50)
+        self.fps = fps
         self.width, self.height = FRAME_SIZE
         self.surface = pg.Surface(FRAME_SIZE)
         self.human = human
@@ -83,7 +120,7 @@ class BeamRenderer:
                 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
             pg.display.init()
             self.window = pg.display.set_mode(FRAME_SIZE)
-            pg.display.set_caption(f"beam_env: {type(env).__name__}")
+            pg.display.set_caption(title)
             self.clock = pg.time.Clock()
         pg.font.init()
         self.font = pg.font.Font(None, 22)
@@ -116,6 +153,22 @@ class BeamRenderer:
     def draw(
         self, batch: BeamBatch, i: int, trace: Iterable[tuple[float, float]]
     ) -> NDArray[np.uint8] | None:
+        """Draw one beam of a batch at its current time.
+
+        Parameters
+        ----------
+        batch : BeamBatch
+            The beams (of the config the renderer was made with).
+        i : int
+            The beam to draw.
+        trace : iterable of (float, float)
+            The tip's recent (time, deflection) pairs, drawn as its trace.
+
+        Returns
+        -------
+        ndarray of uint8, shape (H, W, 3), or None
+            The frame, or None in ``human`` mode (the frame is shown in the window).
+        """
         pg = self.pygame
         ep = batch.episodes[i]
         if ep is None:
@@ -199,6 +252,7 @@ class BeamRenderer:
         return np.transpose(pg.surfarray.array3d(s), (1, 0, 2)).copy()
 
     def close(self) -> None:
+        """Close the window, if any."""
         if self.window is not None:
             self.pygame.display.quit()
             self.window = None

@@ -3,7 +3,7 @@
 ``gym.make_vec("beam_env/SlidingMassBeam-v0", num_envs=256)`` returns a
 :class:`SlidingMassBeamVectorEnv` (the registered ``vector_entry_point``); every keyword of the single
 env is accepted. The beams run the same code as the single env (a
-:class:`~beam_env.envs.base.BeamBatch` of N instead of 1), so for the same seeds and actions the
+:class:`~beam_env.envs.engine.BeamBatch` of N instead of 1), so for the same seeds and actions the
 vector env gives exactly (bit for bit) what N single envs give: ``reset(seed=s)`` seeds beam i with
 ``s + i`` (a list of seeds seeds them one by one), as :class:`gymnasium.vector.SyncVectorEnv` does.
 
@@ -35,17 +35,11 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
-from .base import (
-    TRACE_LENGTH,
-    BeamBatch,
-    BeamConfig,
-    ConfigProperties,
-    _check_action,
-    _count,
-    check_rng_state,
-    check_trace,
-)
+from .base import ConfigProperties, _check_action, check_rng_state, check_trace
+from .config import BeamConfig, _count
+from .engine import BeamBatch
 from .movable_support import MovableSupportBeamEnv, MovableSupportVibrationEnv
+from .rendering import TRACE_LENGTH, BeamRenderer
 from .sliding_mass import SlidingMassBeamEnv, SlidingMassVibrationEnv
 
 __all__ = [
@@ -180,10 +174,10 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:
         if self.render_mode is None:
             return None
-        from .rendering import BeamRenderer
-
         if self._renderer is None:
-            self._renderer = BeamRenderer(self, human=False)
+            self._renderer = BeamRenderer(
+                self.config, fps=self.metadata["render_fps"], title=f"beam_env: {type(self).__name__}"
+            )
         assert self._traces is not None
         return tuple(self._renderer.draw(self._batch, i, self._traces[i]) for i in range(self.num_envs))  # type: ignore[misc]
 
