@@ -39,7 +39,13 @@ __all__ = ["CONFIG_KEYWORDS", "Lookahead", "Policy", "beam_env_of", "clip_action
 
 
 def beam_env_of(env: gym.Env | Any) -> BeamEnv:
-    """The :class:`~beam_env.envs.base.BeamEnv` under the wrappers; ValueError if it is none."""
+    """The :class:`~beam_env.envs.base.BeamEnv` under the wrappers.
+
+    Raises
+    ------
+    ValueError
+        There is none.
+    """
     inner = getattr(env, "unwrapped", env)
     if not isinstance(inner, BeamEnv):
         raise ValueError(
@@ -58,6 +64,23 @@ def clone_env(env: gym.Env | Any, state: dict[str, Any] | None = None) -> BeamEn
 
     The planners run other policies on a clone (for example the oracle's warm start from the
     stepwise optimizer's trajectory) without touching the env being evaluated.
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        The (possibly wrapped) beam_env env to clone.
+    state : dict, optional
+        A saved ``env.unwrapped.get_state()`` to put the clone in (default: the env's current state).
+
+    Returns
+    -------
+    BeamEnv
+        The clone (unwrapped).
+
+    Raises
+    ------
+    ValueError
+        ``env`` is not a beam_env env.
     """
     inner = beam_env_of(env)
     cfg = inner.config
@@ -76,10 +99,13 @@ def clip_action(x0: float | NDArray[np.float64], x0_bounds: tuple[float, float])
 class Policy(ABC):
     """A policy: ``predict`` like Stable-Baselines3, ``reset(env)`` at the start of each episode.
 
-    Attributes:
-        name: the name it is reported under (the registry's name).
-        needs_env: whether :meth:`reset` must be given the env (planners); policies that only read
-            observations ignore it.
+    Attributes
+    ----------
+    name : str
+        The name it is reported under (the registry's name).
+    needs_env : bool
+        Whether :meth:`reset` must be given the env (planners); policies that only read
+        observations ignore it.
     """
 
     name: str = "policy"
@@ -111,15 +137,23 @@ class Policy(ABC):
 class Lookahead:
     """K copies of a beam_env env's current state, stepped as one batch (the planners' simulator).
 
-    Args:
-        env: the (possibly wrapped) env to look ahead from.
-        k: number of copies (candidates or population members).
-
     ``load()`` copies the env's current state into all K copies (or ``load(state)`` a state saved
     with ``env.unwrapped.get_state()``); ``step(commands)`` advances every copy one control step
     toward its own x0 command (m); ``tip``, ``x0``, ``reward()`` and ``beam_objective()`` read the
     results. Commands are rounded through the float32 action exactly as the env rounds them, so
     what the planner evaluates is what the env then does.
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        The (possibly wrapped) env to look ahead from.
+    k : int
+        Number of copies (candidates or population members).
+
+    Raises
+    ------
+    ValueError
+        ``k`` is not an integer >= 1, or ``env`` is not a beam_env env.
     """
 
     def __init__(self, env: gym.Env | Any, k: int) -> None:
@@ -195,8 +229,23 @@ class Lookahead:
     ) -> dict[str, NDArray[np.float64]]:
         """Step every copy through its own command sequence (K, T) from the loaded state.
 
-        Returns ``{"return": (K,)}`` (sum of the env's rewards), and with ``record`` also ``"tip"``
-        and ``"x0"`` of shape (K, T).
+        Parameters
+        ----------
+        x0_commands : ndarray, shape (K, T)
+            The x0 commands of each copy, m, one per control step.
+        record : bool, optional
+            Also record the tip deflection and x0 after every step.
+
+        Returns
+        -------
+        dict
+            ``{"return": (K,)}`` (sum of the env's rewards), and with ``record`` also ``"tip"`` and
+            ``"x0"`` of shape (K, T).
+
+        Raises
+        ------
+        ValueError
+            ``x0_commands`` is not of shape (K, T).
         """
         cmds = np.asarray(x0_commands, dtype=np.float64)
         if cmds.ndim != 2 or cmds.shape[0] != self.k:
