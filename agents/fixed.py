@@ -27,6 +27,11 @@ class FixedPolicy(Policy):
 
     With ``reset(env)`` the start is read exactly from the env; without an env it is read from the
     first observation's x0 entry (index 2, which is scaled exactly as the action).
+
+    Parameters
+    ----------
+    name : str, optional
+        The name it is reported under.
     """
 
     def __init__(self, name: str = "fixed") -> None:
@@ -58,14 +63,26 @@ class FixedPolicy(Policy):
 class BestFixedPolicy(Policy):
     """The constant x0 command with the best return over the episode (searched at every reset).
 
-    Args:
-        n_grid: constant commands per round of the search (>= 3).
-        rounds: rounds of the search; each spans the bracket around the previous round's best.
-        name: the name it is reported under.
+    Parameters
+    ----------
+    n_grid : int, optional
+        Constant commands per round of the search (>= 3).
+    rounds : int, optional
+        Rounds of the search; each spans the bracket around the previous round's best.
+    name : str, optional
+        The name it is reported under.
 
-    Attributes:
-        x0_best: the chosen command of the current episode, m.
-        planned_return: its return as simulated at the reset.
+    Attributes
+    ----------
+    x0_best : float or None
+        The chosen command of the current episode, m.
+    planned_return : float or None
+        Its return as simulated at the reset.
+
+    Raises
+    ------
+    ValueError
+        ``n_grid`` is not an integer >= 3.
     """
 
     needs_env = True
@@ -96,7 +113,23 @@ class BestFixedPolicy(Policy):
         self._action = clip_action(self.x0_best, inner.x0_bounds).reshape(1)
 
     def search(self, env_state: dict[str, Any]) -> tuple[float, float]:
-        """(x0, return) of the best constant command from a saved env state."""
+        """(x0, return) of the best constant command from a saved env state.
+
+        Parameters
+        ----------
+        env_state : dict
+            A saved ``env.unwrapped.get_state()`` to search from.
+
+        Returns
+        -------
+        tuple of float
+            The command, m, and its return.
+
+        Raises
+        ------
+        RuntimeError
+            No env is attached (neither :meth:`bind` nor :meth:`reset` was called).
+        """
         look = self._look
         if look is None:
             raise RuntimeError(f"{type(self).__name__}.search before bind(env) or reset(env)")
