@@ -87,18 +87,29 @@ def has_native_vector_env(env_id: str) -> bool:
 class NativeVecEnv(VecEnv):
     """SB3 VecEnv over ``gym.make_vec(env_id, num_envs=n_envs, **env_kwargs)`` (see the module docstring).
 
-    Args:
-        env_id: a registered id with a native vector env (a BeamVectorEnv ``vector_entry_point``).
-        n_envs: number of envs (beams), >= 1.
-        seed: env i is reset(seed=seed + i) at the first reset (None: fresh entropy).
-        env_kwargs: keywords of the env (those of the single env).
-        repeat: env steps per agent step (ActionRepeat's ``repeat``; 1: every step).
-        monitor_dir: where to write Monitor's CSV of env i, ``{i}.monitor.csv`` (None: no files).
-        monitor_append: append to existing CSVs (Monitor's ``override_existing=False``; resume).
-        fixed_seeds: ignore :meth:`seed` calls (only ``seed`` seeds the first reset).
+    Parameters
+    ----------
+    env_id : str
+        A registered id with a native vector env (a BeamVectorEnv ``vector_entry_point``).
+    n_envs : int, optional
+        Number of envs (beams), >= 1.
+    seed : int or None, optional
+        Env i is reset(seed=seed + i) at the first reset (None: fresh entropy).
+    env_kwargs : dict or None, optional
+        Keywords of the env (those of the single env).
+    repeat : int, optional
+        Env steps per agent step (ActionRepeat's ``repeat``; 1: every step).
+    monitor_dir : str or os.PathLike or None, optional
+        Where to write Monitor's CSV of env i, ``{i}.monitor.csv`` (None: no files).
+    monitor_append : bool, optional
+        Append to existing CSVs (Monitor's ``override_existing=False``; resume).
+    fixed_seeds : bool, optional
+        Ignore :meth:`seed` calls (only ``seed`` seeds the first reset).
 
-    Raises:
-        ValueError: an id without a native vector env, bad ``n_envs`` or ``repeat``.
+    Raises
+    ------
+    ValueError
+        An id without a native vector env, bad ``n_envs`` or ``repeat``.
     """
 
     def __init__(
