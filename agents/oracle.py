@@ -54,7 +54,20 @@ convergence in budget is in ``benchmarks/results/vibration_tier.md``."""
 
 
 def knot_commands(knots: NDArray[np.float64], n_steps: int) -> NDArray[np.float64]:
-    """Piecewise-linear commands at each of n_steps steps from knot values (..., n_knots)."""
+    """Piecewise-linear commands at each of n_steps steps from knot values (..., n_knots).
+
+    Parameters
+    ----------
+    knots : ndarray, shape (..., n_knots)
+        The command's values at knots spread evenly over the steps, m.
+    n_steps : int
+        Number of steps.
+
+    Returns
+    -------
+    ndarray, shape (..., n_steps)
+        The commands, m (with one knot: that value at every step).
+    """
     knots = np.asarray(knots, dtype=np.float64)
     n_knots = knots.shape[-1]
     if n_knots == 1:
@@ -68,29 +81,52 @@ def knot_commands(knots: NDArray[np.float64], n_steps: int) -> NDArray[np.float6
 class CEMOracle(Policy):
     """Plans the episode's x0(t) at every reset by CEM on the exact simulator (see module docstring).
 
-    Args:
-        n_knots: knots of the piecewise-linear command (>= 2).
-        population: trajectories per generation (>= 4).
-        elite: trajectories the mean and std are fit to (2 <= elite < population).
-        iterations: CEM generations after the constant-command grid.
-        init_std: initial std of every knot, as a fraction of the x0 range.
-        min_std: floor of the std (fraction of the range), so the search keeps exploring.
-        smoothing: weight of the new elite statistics in the mean/std update (0 < s <= 1).
-        refinements: further stages ``(n_knots, iterations)`` on finer knot grids, each started at
-            the best trajectory so far (see the module docstring); none by default.
-        refine_std: the initial std of a refinement stage, as a fraction of the x0 range.
-        seed: seed of the sampler (the plan is a deterministic function of seed and env state).
-        warm_start: reference plans put into generation 0: ``"best-fixed"`` (the refined best constant
-            command of :class:`~agents.fixed.BestFixedPolicy`) and ``"baseline"`` (the trajectory
-            of the stepwise optimizer, run on a clone of the env). With both, the plan is never worse
-            than either reference.
-        name: the name it is reported under.
+    Parameters
+    ----------
+    n_knots : int, optional
+        Knots of the piecewise-linear command (>= 2).
+    population : int, optional
+        Trajectories per generation (>= 4).
+    elite : int, optional
+        Trajectories the mean and std are fit to (2 <= elite < population).
+    iterations : int, optional
+        CEM generations after the constant-command grid.
+    init_std : float, optional
+        Initial std of every knot, as a fraction of the x0 range.
+    min_std : float, optional
+        Floor of the std (fraction of the range), so the search keeps exploring.
+    smoothing : float, optional
+        Weight of the new elite statistics in the mean/std update (0 < s <= 1).
+    seed : int, optional
+        Seed of the sampler (the plan is a deterministic function of seed and env state).
+    warm_start : tuple of str, optional
+        Reference plans put into generation 0: ``"best-fixed"`` (the refined best constant
+        command of :class:`~agents.fixed.BestFixedPolicy`) and ``"baseline"`` (the trajectory
+        of the stepwise optimizer, run on a clone of the env). With both, the plan is never worse
+        than either reference.
+    refinements : tuple of (int, int), optional
+        Further stages ``(n_knots, iterations)`` on finer knot grids, each started at
+        the best trajectory so far (see the module docstring); none by default.
+    refine_std : float, optional
+        The initial std of a refinement stage, as a fraction of the x0 range.
+    name : str, optional
+        The name it is reported under.
 
-    Attributes:
-        plan: (n_steps,) the planned x0 commands of the current episode, m.
-        planned_return: the return the plan achieved in the simulation.
-        history: best return after each generation (the convergence of the search).
-        rollouts: rollouts evaluated at the last reset.
+    Attributes
+    ----------
+    plan : ndarray, shape (n_steps,)
+        The planned x0 commands of the current episode, m.
+    planned_return : float
+        The return the plan achieved in the simulation.
+    history : list of float
+        Best return after each generation (the convergence of the search).
+    rollouts : int
+        Rollouts evaluated at the last reset.
+
+    Raises
+    ------
+    ValueError
+        A setting out of its range (the message names it).
     """
 
     needs_env = True
@@ -160,7 +196,18 @@ class CEMOracle(Policy):
         self._step = 0
 
     def reference_plans(self, env_state: dict[str, Any]) -> list[NDArray[np.float64]]:
-        """The warm-start command sequences (see ``warm_start``) from a saved env state."""
+        """The warm-start command sequences (see ``warm_start``) from a saved env state.
+
+        Parameters
+        ----------
+        env_state : dict
+            A saved ``env.unwrapped.get_state()`` of the env the oracle was reset with.
+
+        Returns
+        -------
+        list of ndarray
+            One command sequence (T,) per warm start, m, T the steps left in the episode.
+        """
         from .fixed import BestFixedPolicy
         from .stepwise import StepwiseOptimizer
 
@@ -189,8 +236,18 @@ class CEMOracle(Policy):
     ) -> tuple[NDArray[np.float64], float]:
         """(commands (T,), return) of the best trajectory found from a saved env state.
 
-        ``warm_starts`` (or the attribute ``warm_starts``) are command sequences (T,) evaluated in
-        generation 0 with the constant grid (for example the stepwise optimizer's trajectory).
+        Parameters
+        ----------
+        env_state : dict
+            A saved ``env.unwrapped.get_state()``.
+        warm_starts : list of ndarray, optional
+            Command sequences (T,) evaluated in generation 0 with the constant grid (for example
+            the stepwise optimizer's trajectory); default the attribute ``warm_starts``.
+
+        Returns
+        -------
+        tuple of (ndarray, float)
+            The best commands (T,), m, and their return.
         """
         look = self._look
         assert look is not None
@@ -275,11 +332,21 @@ class RecedingHorizonOracle(Policy):
     Budget (default): per control step 3 generations of 32 rollouts of 30 steps (2880 beam steps,
     90 batch steps): about 15 ms per step, 6 s per 400-step episode on one core.
 
-    Args:
-        horizon: steps looked ahead (>= 1).
-        population, elite, iterations: the CEM of each step.
-        seed: seed of the sampler.
-        name: the name it is reported under.
+    Parameters
+    ----------
+    horizon : int, optional
+        Steps looked ahead (>= 1).
+    population, elite, iterations : int, optional
+        The CEM of each step.
+    seed : int, optional
+        Seed of the sampler.
+    name : str, optional
+        The name it is reported under.
+
+    Raises
+    ------
+    ValueError
+        ``horizon`` < 1, ``population`` < 4, or not 2 <= ``elite`` < ``population``.
     """
 
     needs_env = True
