@@ -61,7 +61,17 @@ PathLoader = Callable[[str, "str | None"], "Policy | None"]
 
 @dataclass(frozen=True)
 class PolicyEntry:
-    """A registered policy: its name, factory ``factory(env_id, **kwargs)`` and one-line description."""
+    """A registered policy: its name, factory ``factory(env_id, **kwargs)`` and one-line description.
+
+    Attributes
+    ----------
+    name : str
+        The command-line name.
+    factory : callable
+        Called as ``factory(env_id, **kwargs)``; returns a :class:`~agents.base.Policy`.
+    description : str
+        One line, for the list of policies.
+    """
 
     name: str
     factory: Factory
@@ -73,7 +83,24 @@ _PATH_LOADERS: list[PathLoader] = []
 
 
 def register_policy(name: str, factory: Factory, description: str = "", *, overwrite: bool = False) -> None:
-    """Register a policy factory under a command-line name (ValueError if taken, unless overwrite)."""
+    """Register a policy factory under a command-line name.
+
+    Parameters
+    ----------
+    name : str
+        The command-line name (non-empty, no commas).
+    factory : callable
+        Called as ``factory(env_id, **kwargs)``; returns a :class:`~agents.base.Policy`.
+    description : str, optional
+        One line, for the list of policies.
+    overwrite : bool, optional
+        Replace a policy registered under the name already.
+
+    Raises
+    ------
+    ValueError
+        The name is taken (unless ``overwrite``) or is not a non-empty string without commas.
+    """
     if not isinstance(name, str) or not name or "," in name:
         raise ValueError(f"a policy name must be a non-empty string without commas, got {name!r}")
     if name in POLICIES and not overwrite:
@@ -86,6 +113,12 @@ def register_path_loader(loader: PathLoader) -> None:
 
     Loaders are tried newest first, so a loader registered later takes precedence (a user's own
     loader over the built-in Stable-Baselines3 one).
+
+    Parameters
+    ----------
+    loader : callable
+        Called as ``loader(path, env_id)``; returns a :class:`~agents.base.Policy`, or None when
+        the path is not its kind.
     """
     _PATH_LOADERS.append(loader)
 
@@ -98,13 +131,24 @@ def policy_names() -> list[str]:
 def load_policy(name: str, env_id: str | None = None, **kwargs: Any) -> Policy:
     """The policy of a registered name (or a model file a registered loader accepts).
 
-    Args:
-        name: a name of :func:`policy_names` or a path to a saved model.
-        env_id: the environment it will act in (factories that need it, e.g. to pick a shipped model).
-        kwargs: passed to the factory (or to the path loader, e.g. ``trust_pickle=True``).
+    Parameters
+    ----------
+    name : str
+        A name of :func:`policy_names` or a path to a saved model.
+    env_id : str or None, optional
+        The environment it will act in (factories that need it, e.g. to pick a shipped model).
+    **kwargs
+        Passed to the factory (or to the path loader, e.g. ``trust_pickle=True``).
 
-    Raises:
-        ValueError: for an unknown name, listing the valid ones.
+    Returns
+    -------
+    Policy
+        The policy (a registered name's is named ``name``).
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, listing the valid ones (or a path no registered loader accepts).
     """
     if name in POLICIES:
         policy = POLICIES[name].factory(env_id, **kwargs)
