@@ -78,7 +78,19 @@ def sha256_of(raw: bytes) -> str:
 # ---------------------------------------------------------------------- model zips
 @dataclass(frozen=True)
 class ModelFile:
-    """A Stable-Baselines3 model zip read once: its bytes, entry names and ``data`` JSON."""
+    """A Stable-Baselines3 model zip read once: its bytes, entry names and ``data`` JSON.
+
+    Attributes
+    ----------
+    path : Path
+        The zip.
+    raw : bytes
+        Its bytes (the ones checked).
+    names : tuple of str
+        Its entry names.
+    data : dict
+        Its ``data`` JSON.
+    """
 
     path: Path
     raw: bytes
@@ -105,13 +117,23 @@ def _damaged(path: Path, why: str) -> ModelFileError:
 def read_model_file(path: str | Path, sha256: str | None = None) -> ModelFile:
     """Read and check an SB3 model zip (ModelFileError naming the path and what is wrong).
 
-    Args:
-        path: the zip.
-        sha256: if given, the file's expected sha256 (hex); another is an error.
+    Parameters
+    ----------
+    path : str or Path
+        The zip.
+    sha256 : str or None, optional
+        If given, the file's expected sha256 (hex); another is an error.
 
-    Raises:
-        ModelFileError: missing; damaged (truncated, a failed CRC check, unreadable ``data``); not an
-            SB3 model; or another sha256 than expected.
+    Returns
+    -------
+    ModelFile
+        The zip's bytes, entry names and ``data`` JSON.
+
+    Raises
+    ------
+    ModelFileError
+        Missing; damaged (truncated, a failed CRC check, unreadable ``data``); not an SB3 model; or
+        another sha256 than expected.
     """
     path = Path(path)
     if not path.is_file():
@@ -185,8 +207,20 @@ def _array_text(text: Any, shape: tuple[int, ...]) -> np.ndarray:
 def space_from_entry(entry: dict[str, Any]) -> Any:
     """A Box or Discrete rebuilt from the readable text SB3 stores beside a pickled space.
 
-    Raises:
-        ValueError: another kind of space, or text that cannot be read.
+    Parameters
+    ----------
+    entry : dict
+        The space's entry of a model's ``data`` JSON.
+
+    Returns
+    -------
+    gymnasium.spaces.Box or gymnasium.spaces.Discrete
+        The space.
+
+    Raises
+    ------
+    ValueError
+        Another kind of space, or text that cannot be read.
     """
     from gymnasium import spaces
 
@@ -299,17 +333,31 @@ def safe_custom_objects(
 ) -> dict[str, Any]:
     """``custom_objects`` for ``algorithm.load`` that leave SB3 nothing to unpickle.
 
-    Args:
-        model: the zip, read by :func:`read_model_file`.
-        algorithm: PPO or SAC (its policy classes are the only ones accepted).
-        observation_space, action_space: the env's; the saved ones must match them
-            (:class:`SpaceMismatchError` otherwise). None: rebuilt from the saved text.
-        overrides: objects to use for some entries (e.g. train.py's schedules when it resumes).
-        env_label: the env, for messages.
+    Parameters
+    ----------
+    model : ModelFile
+        The zip, read by :func:`read_model_file`.
+    algorithm : type
+        PPO or SAC (its policy classes are the only ones accepted).
+    observation_space, action_space : gymnasium.spaces.Space or None, optional
+        The env's; the saved ones must match them (:class:`SpaceMismatchError` otherwise). None:
+        rebuilt from the saved text.
+    overrides : dict or None, optional
+        Objects to use for some entries (e.g. train.py's schedules when it resumes).
+    env_label : str or None, optional
+        The env, for messages.
 
-    Raises:
-        UnsafeFileError: an entry that cannot be rebuilt without unpickling it.
-        SpaceMismatchError: the model's spaces are not the env's.
+    Returns
+    -------
+    dict
+        The object to use for every pickled entry of the model's ``data``, by key.
+
+    Raises
+    ------
+    UnsafeFileError
+        An entry that cannot be rebuilt without unpickling it.
+    SpaceMismatchError
+        The model's spaces are not the env's.
     """
     from stable_baselines3.common.type_aliases import TrainFreq, TrainFrequencyUnit
 
@@ -364,7 +412,13 @@ def safe_custom_objects(
 
 # ---------------------------------------------------------------------- VecNormalize statistics
 def vecnormalize_to_dict(vecnormalize: Any) -> dict[str, Any]:
-    """The statistics and settings of a VecNormalize as plain JSON values (floats exact)."""
+    """The statistics and settings of a VecNormalize as plain JSON values (floats exact).
+
+    Raises
+    ------
+    ValueError
+        Statistics of dict observations (not supported).
+    """
 
     def rms(r: Any) -> dict[str, Any]:
         return {
@@ -438,9 +492,24 @@ def load_vecnormalize_json(path: str | Path, venv: Any = None, observation_space
     Without ``venv``: frozen (``training=False``, rewards not normalized), for ``normalize_obs`` only.
     With ``venv``: wrapping it, with the saved settings, ready to continue training.
 
-    Raises:
-        ModelFileError: missing, damaged or foreign file, or statistics whose shape is not the
-            observations'.
+    Parameters
+    ----------
+    path : str or Path
+        The JSON statistics (:func:`save_vecnormalize_json`).
+    venv : VecEnv, optional
+        The env to wrap (to continue training).
+    observation_space : gymnasium.spaces.Box, optional
+        Without ``venv``: the env's observation space, to check the statistics' shape against.
+
+    Returns
+    -------
+    VecNormalize
+        The statistics.
+
+    Raises
+    ------
+    ModelFileError
+        Missing, damaged or foreign file, or statistics whose shape is not the observations'.
     """
     from gymnasium import spaces
     from stable_baselines3.common.running_mean_std import RunningMeanStd
@@ -484,9 +553,24 @@ def load_vecnormalize_json(path: str | Path, venv: Any = None, observation_space
 def load_vecnormalize_pickle(path: str | Path, trust_pickle: bool = False) -> Any:
     """A frozen VecNormalize from a pickle (``VecNormalize.save``), only with ``trust_pickle=True``.
 
-    Raises:
-        UnsafeFileError: without ``trust_pickle`` (nothing is read).
-        ModelFileError: missing, damaged, or not VecNormalize statistics.
+    Parameters
+    ----------
+    path : str or Path
+        The pickle.
+    trust_pickle : bool, optional
+        Unpickle it (it runs any code the file carries).
+
+    Returns
+    -------
+    VecNormalize
+        The statistics, frozen (``training=False``, rewards not normalized).
+
+    Raises
+    ------
+    UnsafeFileError
+        Without ``trust_pickle`` (nothing is read).
+    ModelFileError
+        Missing, damaged, or not VecNormalize statistics.
     """
     import pickle
 
@@ -520,7 +604,22 @@ def convert_vecnormalize(path: str | Path) -> Path:
     """Write the JSON statistics of a VecNormalize pickle beside it (``x.pkl`` -> ``x.json``).
 
     This unpickles ``path``: run it only on a file you trust (your own runs of an older train.py,
-    rl_zoo3's ``vecnormalize.pkl``). Returns the JSON's path.
+    rl_zoo3's ``vecnormalize.pkl``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The pickle (``VecNormalize.save``).
+
+    Returns
+    -------
+    Path
+        The JSON's path.
+
+    Raises
+    ------
+    ModelFileError
+        Missing, damaged, or not VecNormalize statistics.
     """
     path = Path(path)
     stats = load_vecnormalize_pickle(path, trust_pickle=True)
