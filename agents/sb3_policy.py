@@ -109,7 +109,25 @@ def env_name(env_id: str) -> str:
 
 
 def shipped_files(name: str, env_id: str) -> tuple[Path, Path]:
-    """(model zip, VecNormalize statistics JSON) of the shipped agent ``name`` for ``env_id``."""
+    """(model zip, VecNormalize statistics JSON) of the shipped agent ``name`` for ``env_id``.
+
+    Parameters
+    ----------
+    name : str
+        A shipped name (:data:`SHIPPED`).
+    env_id : str
+        The env id.
+
+    Returns
+    -------
+    tuple of Path
+        The model zip and the statistics JSON in :data:`PRETRAINED_DIR` (which need not exist).
+
+    Raises
+    ------
+    ValueError
+        ``name`` is not a shipped name.
+    """
     if name not in SHIPPED:
         raise ValueError(f"unknown shipped agent {name!r}; shipped: {sorted(SHIPPED)}")
     stem = f"{SHIPPED[name]['algo']}-{env_name(env_id)}"
@@ -137,7 +155,20 @@ def _zip_data(path: Path) -> dict[str, Any]:
 
 
 def detect_algo(path: str | Path, data: dict[str, Any] | None = None) -> str:
-    """``"ppo"`` or ``"sac"``: the algorithm that saved the model zip at ``path`` (from its data)."""
+    """``"ppo"`` or ``"sac"``: the algorithm that saved the model zip at ``path`` (from its data).
+
+    Parameters
+    ----------
+    path : str or Path
+        The model zip.
+    data : dict or None, optional
+        Its ``data`` JSON, if read already (default: read from ``path``).
+
+    Raises
+    ------
+    ModelFileError
+        The file is not an SB3 model zip, is damaged, or is neither PPO nor SAC.
+    """
     path = Path(path)
     data = _zip_data(path) if data is None else data
     if "clip_range" in data or "n_epochs" in data:
@@ -188,12 +219,22 @@ _ZooConfigLoader.add_multi_constructor("tag:yaml.org,2002:python/", _python_tag)
 def zoo_hyperparams(model_path: Path) -> dict[str, Any] | None:
     """The hyperparameters of the rl_zoo3 run a model zip belongs to (``<log>/<EnvName>/config.yml``).
 
-    None when the zip is not in a zoo run folder (no sub-folder with both ``config.yml`` and
-    ``args.yml``).
+    Parameters
+    ----------
+    model_path : Path
+        The model zip.
 
-    Raises:
-        ModelFileError: the zoo's config.yml is there but is not a readable mapping (guessing would
-            risk an agent acting at the wrong rate).
+    Returns
+    -------
+    dict or None
+        The hyperparameters; None when the zip is not in a zoo run folder (no sub-folder with both
+        ``config.yml`` and ``args.yml``).
+
+    Raises
+    ------
+    ModelFileError
+        The zoo's config.yml is there but is not a readable mapping (guessing would risk an agent
+        acting at the wrong rate).
     """
     for folder in sorted(p for p in model_path.parent.iterdir() if p.is_dir()):
         cfg = folder / "config.yml"
@@ -209,8 +250,22 @@ def zoo_hyperparams(model_path: Path) -> dict[str, Any] | None:
 
 
 def stats_candidates(model_path: Path, env_id: str | None = None) -> list[Path]:
-    """Where the VecNormalize statistics of a model zip may be, in the order they are looked for
-    (for each name the JSON first, then a pickle, which is read only with ``trust_pickle``)."""
+    """Where the VecNormalize statistics of a model zip may be, in the order they are looked for.
+
+    For each name the JSON first, then a pickle, which is read only with ``trust_pickle``.
+
+    Parameters
+    ----------
+    model_path : Path
+        The model zip.
+    env_id : str or None, optional
+        The env id, for an rl_baselines3_zoo run's ``<EnvName>/vecnormalize``.
+
+    Returns
+    -------
+    list of Path
+        The candidate files (which need not exist).
+    """
     folder = model_path.parent
     names = RunDirectory.stats_stems(model_path)  # train.py's layout (and the shipped agents')
     if env_id is not None:  # rl_baselines3_zoo: <log>/<EnvName>/vecnormalize.pkl
@@ -220,8 +275,29 @@ def stats_candidates(model_path: Path, env_id: str | None = None) -> list[Path]:
 
 
 def load_vecnormalize(path: Path, trust_pickle: bool = False, observation_space: Any = None) -> Any:
-    """A frozen VecNormalize (statistics only, no env): JSON statistics (train.py), or a pickle written
-    by ``VecNormalize.save`` only with ``trust_pickle=True`` (:class:`UnsafeFileError` otherwise)."""
+    """A frozen VecNormalize (statistics only, no env).
+
+    Parameters
+    ----------
+    path : Path
+        JSON statistics (train.py), or a pickle written by ``VecNormalize.save`` (a ``.pkl``).
+    trust_pickle : bool, optional
+        Read a pickle (only then).
+    observation_space : gymnasium.spaces.Box, optional
+        The env's observation space, to check the statistics' shape against.
+
+    Returns
+    -------
+    VecNormalize
+        The frozen statistics.
+
+    Raises
+    ------
+    UnsafeFileError
+        A pickle without ``trust_pickle=True``.
+    ModelFileError
+        Missing, damaged or foreign statistics, or statistics whose shape is not the observations'.
+    """
     path = Path(path)
     if path.suffix == ".pkl":
         stats = load_vecnormalize_pickle(path, trust_pickle=trust_pickle)
@@ -239,21 +315,6 @@ def load_vecnormalize(path: Path, trust_pickle: bool = False, observation_space:
 class SB3Policy(Policy):
     """A trained Stable-Baselines3 model with its (frozen) observation normalization.
 
-    Args:
-        model: the loaded PPO or SAC model.
-        vecnormalize: the VecNormalize statistics it was trained with, or None.
-        name: the name it is reported under.
-        path: the model file, for reports.
-        config: the run's resolved config (train.py's config.yml, or a shipped agent's provenance
-            JSON), if known.
-        action_repeat: env steps each decision holds its action (default:
-            :func:`~agents.action_repeat.action_repeat_of` of the config's hyperparameters; else the
-            model's :data:`REPEAT_ATTRIBUTE`, which train.py saves in the zip; else 1).
-
-    Raises:
-        ValueError: ``action_repeat`` is not an integer >= 1, or the config's ``env_wrapper``
-            cannot be replayed.
-
     With ``action_repeat`` k > 1 the model is asked for an action at the first step after
     :meth:`reset` (or with a true ``episode_start``) and every k-th step after it; the steps
     between return the held action, as :class:`~beam_env.envs.wrappers.ActionRepeat` did in
@@ -261,6 +322,36 @@ class SB3Policy(Policy):
     ``episode_start`` (one flag per row) restarts only the rows whose episode starts. Call
     ``reset`` at the start of each episode (evaluate.py does) and use one policy object per env or
     batch of envs.
+
+    Parameters
+    ----------
+    model : PPO or SAC
+        The loaded model.
+    vecnormalize : VecNormalize or None, optional
+        The VecNormalize statistics it was trained with, or None.
+    name : str, optional
+        The name it is reported under.
+    path : Path or None, optional
+        The model file, for reports.
+    config : dict or None, optional
+        The run's resolved config (train.py's config.yml, or a shipped agent's provenance JSON), if
+        known.
+    action_repeat : int or None, optional
+        Env steps each decision holds its action (default:
+        :func:`~agents.action_repeat.action_repeat_of` of the config's hyperparameters; else the
+        model's :data:`REPEAT_ATTRIBUTE`, which train.py saves in the zip; else 1).
+
+    Attributes
+    ----------
+    action_repeat : int
+        Env steps each decision holds its action.
+    env_id : str or None
+        The env it was made for (set by :func:`load_sb3_policy`).
+
+    Raises
+    ------
+    ValueError
+        ``action_repeat`` is not an integer >= 1, or the config's ``env_wrapper`` cannot be replayed.
     """
 
     def __init__(
@@ -344,9 +435,21 @@ class SB3Policy(Policy):
 def shipped_config(model_path: Path) -> dict[str, Any]:
     """The provenance JSON written beside a shipped agent's zip by ``train.py --ship``.
 
-    Raises:
-        ModelFileError: the file is missing (it says how the agent decides: its ``env_wrapper``), or
-            is not a JSON object with the agent's hyperparameters.
+    Parameters
+    ----------
+    model_path : Path
+        The shipped agent's zip (the JSON is ``{stem}.json`` beside it).
+
+    Returns
+    -------
+    dict
+        The provenance (with a ``hyperparams`` mapping).
+
+    Raises
+    ------
+    ModelFileError
+        The file is missing (it says how the agent decides: its ``env_wrapper``), or is not a JSON
+        object with the agent's hyperparameters.
     """
     meta = model_path.with_suffix(".json")
     if not meta.is_file():
@@ -395,20 +498,42 @@ def load_model(
 ) -> Any:
     """The SB3 model in a zip, loaded without unpickling anything (see :mod:`agents.safe_files`).
 
-    Args:
-        path: the zip.
-        algo: ``"ppo"`` or ``"sac"`` (default: detected from the zip).
-        trust_pickle: let SB3 unpickle the zip's entries (only for files you trust).
-        observation_space, action_space: the env's spaces; the model's must match them.
-        sha256: the file's expected sha256.
-        overrides: objects for some of the zip's entries (SB3's ``custom_objects``).
-        env: passed to ``Algorithm.load`` (to continue training).
-        env_label: the env, for messages.
+    Parameters
+    ----------
+    path : str or Path
+        The zip.
+    algo : str or None, optional
+        ``"ppo"`` or ``"sac"`` (default: detected from the zip).
+    device : str, optional
+        The torch device, passed to ``Algorithm.load``.
+    trust_pickle : bool, optional
+        Let SB3 unpickle the zip's entries (only for files you trust).
+    observation_space, action_space : gymnasium.spaces.Space, optional
+        The env's spaces; the model's must match them.
+    sha256 : str or None, optional
+        The file's expected sha256.
+    overrides : dict or None, optional
+        Objects for some of the zip's entries (SB3's ``custom_objects``).
+    env : optional
+        Passed to ``Algorithm.load`` (to continue training).
+    env_label : str or None, optional
+        The env, for messages.
 
-    Raises:
-        ModelFileError: missing, damaged, not an SB3 model, of another sha256;
-            :class:`UnsafeFileError` if it needs a pickle; :class:`SpaceMismatchError` if its spaces
-            are not the env's.
+    Returns
+    -------
+    PPO or SAC
+        The model.
+
+    Raises
+    ------
+    ModelFileError
+        Missing, damaged, not an SB3 model, of another sha256.
+    UnsafeFileError
+        It needs a pickle.
+    SpaceMismatchError
+        Its spaces are not the env's.
+    ValueError
+        An unknown ``algo``.
     """
     path = Path(path)
     model_file = read_model_file(path, sha256=sha256)
@@ -496,19 +621,45 @@ def load_sb3_policy(
 ) -> SB3Policy:
     """A shipped agent (``"ppo"``, ``"sac"``: needs ``env_id``), a run directory or a model zip, as a policy.
 
-    ``action_repeat`` overrides the steps each decision holds (default: from the run's config or the
-    shipped agent's provenance JSON, or an rl_zoo3 run's ``<EnvName>/config.yml``; give it for a
-    model zip trained through ActionRepeat whose config is not beside it).
-
     The model's spaces are checked against ``env``'s (default: ``gym.make(env_id, **the agent's
     env_kwargs)``), and the env it was made for against ``env_id``. Nothing is unpickled unless
     ``trust_pickle=True``.
 
-    Raises:
-        ModelFileError: the model or its statistics are missing, corrupt or of the wrong kind (the
-            message names the path and what was expected); :class:`UnsafeFileError`: loading would
-            need a pickle; :class:`SpaceMismatchError`, :class:`WrongEnvError`: a model for another env.
-        ValueError: an unknown shipped name, or a shipped name without an env id.
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped name (:data:`SHIPPED`), a run directory written by train.py or a model zip.
+    env_id : str or None, optional
+        The env it will act in (needed for a shipped name).
+    device : str, optional
+        The torch device.
+    name : str or None, optional
+        The name it is reported under (default: the shipped name, or the run or zip's).
+    action_repeat : int or None, optional
+        Overrides the steps each decision holds (default: from the run's config or the shipped
+        agent's provenance JSON, or an rl_zoo3 run's ``<EnvName>/config.yml``; give it for a model
+        zip trained through ActionRepeat whose config is not beside it).
+    trust_pickle : bool, optional
+        Let the zip's entries and a ``.pkl`` of statistics be unpickled (only for files you trust).
+    env : gymnasium.Env, optional
+        The env whose spaces the model's are checked against.
+
+    Returns
+    -------
+    SB3Policy
+        The policy.
+
+    Raises
+    ------
+    ModelFileError
+        The model or its statistics are missing, corrupt or of the wrong kind (the message names
+        the path and what was expected).
+    UnsafeFileError
+        Loading would need a pickle.
+    SpaceMismatchError, WrongEnvError
+        A model for another env.
+    ValueError
+        An unknown shipped name, or a shipped name without an env id.
     """
     if action_repeat is not None:
         check_action_repeat(action_repeat)  # a bad argument is the caller's error, not the file's
@@ -621,9 +772,22 @@ def _policy(
 
 
 def path_loader(path: str | Path, env_id: str | None = None, **kwargs: Any) -> SB3Policy | None:
-    """For :func:`agents.registry.register_path_loader`: an SB3Policy for a model zip or a run directory
-    (train.py's, or rl_baselines3_zoo's), None for any other path. ``kwargs`` go to
-    :func:`load_sb3_policy` (``trust_pickle``, ``env``)."""
+    """For :func:`agents.registry.register_path_loader`: an SB3Policy for a model zip or a run directory.
+
+    Parameters
+    ----------
+    path : str or Path
+        A model zip or a run directory (train.py's, or rl_baselines3_zoo's).
+    env_id : str or None, optional
+        The env it will act in.
+    **kwargs
+        Passed to :func:`load_sb3_policy` (``trust_pickle``, ``env``).
+
+    Returns
+    -------
+    SB3Policy or None
+        The policy; None for any other path.
+    """
     p = Path(path)
     if (p.is_dir() and any(p.glob("*.zip"))) or p.suffix == ".zip":
         return load_sb3_policy(p, env_id, **kwargs)
