@@ -54,24 +54,40 @@ SEARCHES = ("robust", "gradient")
 class StepwiseOptimizer(Policy):
     """At each step, the reachable x0 that minimizes F at the end of the step (Eqs 67-70).
 
-    Args:
-        objective: ``None`` (the default: the env's own objective, its per-step form), ``"tip"``
-            (Eq 68, y(l)^2), ``"beam"`` (Eq 69, the integral of y^2 over the beam) or
-            ``"vibration"`` ((y(l) - y_qs)^2: the tip's deviation from its quasi-static equilibrium,
-            see :data:`beam_env.envs.base.OBJECTIVES`).
-        method: ``"robust"`` (coarse grid + bounded Brent, the default) or ``"gradient"`` (the
-            paper's finite-difference gradient search).
-        n_grid: points of the robust search's coarse grid (>= 3).
-        xtol: position tolerance of both searches, m (None: a quarter of the env's x0 grid cell).
-        fd_step: the gradient search's difference step, m (None: 1e-4 m, a "small" step on a 1 m beam).
-        max_iter: iterations of the gradient search per control step.
-        name: the name it is reported under.
+    Parameters
+    ----------
+    objective : str or None, optional
+        ``None`` (the default: the env's own objective, its per-step form), ``"tip"`` (Eq 68,
+        y(l)^2), ``"beam"`` (Eq 69, the integral of y^2 over the beam) or ``"vibration"``
+        ((y(l) - y_qs)^2: the tip's deviation from its quasi-static equilibrium, see
+        :data:`beam_env.envs.base.OBJECTIVES`).
+    method : str, optional
+        ``"robust"`` (coarse grid + bounded Brent, the default) or ``"gradient"`` (the paper's
+        finite-difference gradient search).
+    n_grid : int, optional
+        Points of the robust search's coarse grid (>= 3).
+    xtol : float or None, optional
+        Position tolerance of both searches, m (None: a quarter of the env's x0 grid cell).
+    fd_step : float or None, optional
+        The gradient search's difference step, m (None: 1e-4 m, a "small" step on a 1 m beam).
+    max_iter : int, optional
+        Iterations of the gradient search per control step.
+    name : str, optional
+        The name it is reported under.
 
-    Attributes:
-        stats: a Counter of how the gradient search ended each step (``"flat"``: zero difference
-            quotient, ``"stationary"``: no downhill step longer than ``xtol``, ``"max-iter"``) and of
-            the robust search's winner (``"grid"``, ``"brent"``).
-        evaluations: total number of F evaluations (candidate steps) so far.
+    Attributes
+    ----------
+    stats : collections.Counter
+        How the gradient search ended each step (``"flat"``: zero difference quotient,
+        ``"stationary"``: no downhill step longer than ``xtol``, ``"max-iter"``) and the robust
+        search's winner (``"grid"``, ``"brent"``).
+    evaluations : int
+        Total number of F evaluations (candidate steps) so far.
+
+    Raises
+    ------
+    ValueError
+        An unknown ``objective`` or ``method``, ``n_grid`` < 3, or ``fd_step`` <= 0.
     """
 
     needs_env = True
@@ -132,7 +148,20 @@ class StepwiseOptimizer(Policy):
 
     # ------------------------------------------------------------------ the search
     def evaluate(self, env_state: dict[str, Any], x0_commands: NDArray[np.float64]) -> NDArray[np.float64]:
-        """F at the end of one step from ``env_state`` for each x0 command (m)."""
+        """F at the end of one step from ``env_state`` for each x0 command (m).
+
+        Parameters
+        ----------
+        env_state : dict
+            A saved ``env.unwrapped.get_state()``.
+        x0_commands : ndarray or float
+            The candidate x0 commands, m.
+
+        Returns
+        -------
+        ndarray
+            F of each candidate (the objective's value at the end of the step).
+        """
         cmds = np.atleast_1d(np.asarray(x0_commands, dtype=np.float64))
         look = self._look(cmds.size)
         look.load(env_state)
@@ -155,7 +184,25 @@ class StepwiseOptimizer(Policy):
     def choose(
         self, env_state: dict[str, Any] | None = None, method: str | None = None
     ) -> tuple[float, float]:
-        """The x0 command (m) for the next step and its F, from the env's (or a saved) state."""
+        """The x0 command (m) for the next step and its F, from the env's (or a saved) state.
+
+        Parameters
+        ----------
+        env_state : dict or None, optional
+            A saved ``env.unwrapped.get_state()`` (default: the env's current state).
+        method : str or None, optional
+            ``"robust"`` or ``"gradient"`` (default: the optimizer's ``method``).
+
+        Returns
+        -------
+        tuple of float
+            The command, m, and its F.
+
+        Raises
+        ------
+        RuntimeError
+            Before :meth:`reset` was given the env.
+        """
         if self._env is None:
             raise RuntimeError(f"{type(self).__name__}.choose before reset(env)")
         if env_state is None:
