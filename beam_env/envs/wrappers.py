@@ -26,12 +26,17 @@ class ActionRepeat(gym.Wrapper, gym.utils.RecordConstructorArgs):
     most ``actuator_speed * dt``), so a single step's command changes the return very little; holding
     it gives each decision a measurable effect and shortens the credit-assignment horizon.
 
-    Args:
-        env: the env to wrap.
-        repeat: env steps per decision, an integer >= 1 (default 10; 1: no change).
+    Parameters
+    ----------
+    env : gymnasium.Env
+        The env to wrap.
+    repeat : int, optional
+        Env steps per decision, an integer >= 1 (default 10; 1: no change).
 
-    Raises:
-        ValueError: ``repeat`` is not an integer >= 1.
+    Raises
+    ------
+    ValueError
+        ``repeat`` is not an integer >= 1.
     """
 
     DEFAULT_REPEAT: ClassVar[int] = 10
@@ -44,7 +49,13 @@ class ActionRepeat(gym.Wrapper, gym.utils.RecordConstructorArgs):
 
     @staticmethod
     def check_repeat(repeat: Any) -> int:
-        """``repeat`` as an int; ValueError unless it is an integer >= 1."""
+        """``repeat`` as an int.
+
+        Raises
+        ------
+        ValueError
+            ``repeat`` is not an integer >= 1.
+        """
         if isinstance(repeat, bool) or not isinstance(repeat, numbers.Integral) or repeat < 1:
             raise ValueError(f"repeat must be an integer >= 1 (env steps per decision), got {repeat!r}")
         return int(repeat)
