@@ -33,7 +33,13 @@ _total = 0
 
 
 def memory_limit() -> float:
-    """The bound in bytes (ValueError naming ``BEAM_ENV_MEMORY_CACHE_MB`` if it is not a number >= 0)."""
+    """The bound in bytes.
+
+    Raises
+    ------
+    ValueError
+        Naming ``BEAM_ENV_MEMORY_CACHE_MB``, if it is not a number >= 0.
+    """
     return megabytes_from_env("BEAM_ENV_MEMORY_CACHE_MB", DEFAULT_MEMORY_CACHE_MB)
 
 
@@ -86,7 +92,18 @@ def _evict(limit: float) -> None:
 
 
 def bounded_cache(fn: F) -> F:
-    """Memoize ``fn`` (hashable arguments) in the shared store bounded in bytes."""
+    """Memoize ``fn`` (hashable arguments) in the shared store bounded in bytes.
+
+    Parameters
+    ----------
+    fn : callable
+        The function to memoize; its arguments must be hashable.
+
+    Returns
+    -------
+    callable
+        The memoized function, with a ``cache_clear()`` that drops its values from the store.
+    """
     name = f"{fn.__module__}.{fn.__qualname__}"
 
     @functools.wraps(fn)
