@@ -52,7 +52,22 @@ __all__ = [
 
 
 class BeamVectorEnv(ConfigProperties, VectorEnv):
-    """N beams of one model as a Gymnasium vector env (see the module docstring)."""
+    """N beams of one model as a Gymnasium vector env (see the module docstring).
+
+    Parameters
+    ----------
+    num_envs : int, optional
+        Number of beams, >= 1.
+    render_mode : str or None, optional
+        None or ``"rgb_array"`` (one frame per beam).
+    **kwargs
+        Every keyword of the single env (:class:`~beam_env.envs.config.BeamConfig`'s fields).
+
+    Raises
+    ------
+    ValueError
+        Naming the keyword, for a bad ``num_envs``, ``render_mode`` or env keyword.
+    """
 
     metadata: ClassVar[dict[str, Any]] = {
         "autoreset_mode": AutoresetMode.NEXT_STEP,
@@ -188,7 +203,14 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
 
     # ------------------------------------------------------------------ state
     def get_state(self) -> dict[str, Any]:
-        """Everything needed to continue bit for bit (a deep copy), rng states included."""
+        """Everything needed to continue bit for bit.
+
+        Returns
+        -------
+        dict
+            A deep copy: the batch's state, every beam's rng state, the autoreset flags and the
+            render traces.
+        """
         return {
             "batch": self._batch.get_state(),
             "rngs": [None if r is None else r.bit_generator.state for r in self._rngs],
@@ -200,7 +222,18 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a state from :meth:`get_state` of a vector env made with the same keywords."""
+        """Restore a state from :meth:`get_state` of a vector env made with the same keywords.
+
+        Parameters
+        ----------
+        state : dict
+            What :meth:`get_state` returned (it is copied in, not referenced).
+
+        Raises
+        ------
+        ValueError
+            Naming the field of a state that does not fit this env (nothing is changed).
+        """
         if (
             not isinstance(state, dict)
             or state.get("env") != type(self).__name__
