@@ -115,7 +115,13 @@ class Policy(ABC):
         """Start of an episode: called right after ``env.reset``. The default does nothing."""
 
     def _require_env(self, env: gym.Env | None) -> BeamEnv:
-        """The beam env under ``env`` for a policy that plans with it; ValueError if none was given."""
+        """The beam env under ``env`` for a policy that plans with it.
+
+        Raises
+        ------
+        ValueError
+            No env was given (or it is not a beam_env env).
+        """
         if env is None:
             raise ValueError(f"{type(self).__name__} needs the env to plan: call reset(env)")
         return beam_env_of(env)

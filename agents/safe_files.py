@@ -266,8 +266,16 @@ _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|nan"
 
 
 def _schedule_from_text(text: str) -> Any:
-    """``ConstantSchedule(val=0.2)``, ``LinearSchedule(start=.., end=.., end_fraction=..)`` or
-    ``FloatSchedule(<one of those>)`` (their reprs) rebuilt; ValueError for anything else."""
+    """A schedule of SB3 rebuilt from its repr.
+
+    ``ConstantSchedule(val=0.2)``, ``LinearSchedule(start=.., end=.., end_fraction=..)`` or
+    ``FloatSchedule(<one of those>)``.
+
+    Raises
+    ------
+    ValueError
+        For anything else.
+    """
     from stable_baselines3.common.utils import ConstantSchedule, FloatSchedule, LinearSchedule
 
     text = text.strip()

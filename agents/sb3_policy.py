@@ -150,7 +150,13 @@ def _algorithms() -> dict[str, type]:
 
 
 def _zip_data(path: Path) -> dict[str, Any]:
-    """The JSON ``data`` entry of an SB3 model zip; ModelFileError if the file is not one or is damaged."""
+    """The JSON ``data`` entry of an SB3 model zip.
+
+    Raises
+    ------
+    ModelFileError
+        The file is not one or is damaged.
+    """
     return read_model_file(path).data
 
 
