@@ -50,10 +50,7 @@ from stable_baselines3 import PPO, SAC  # noqa: E402
 from stable_baselines3.common.vec_env import VecEnvWrapper, VecNormalize  # noqa: E402
 
 import beam_env  # noqa: E402, F401
-from agents.evaluation import (
-    relative_gains,  # noqa: E402
-    run_episode,  # noqa: E402
-)
+from agents.evaluation import relative_gains, run_episode  # noqa: E402
 from agents.native_vec_env import NativeVecEnv  # noqa: E402
 from agents.registry import load_policy  # noqa: E402
 from beam_env.envs.wrappers import ActionRepeat  # noqa: E402
@@ -177,9 +174,200 @@ def best_fixed_returns(env_id: str, seeds: list[int]) -> dict[str, float]:
     return {str(s): cached[str(s)] for s in seeds}
 
 
+def score_policy(a: argparse.Namespace, command: str) -> None:
+    """A registered policy's per-seed gains over best-fixed on the validation seeds (a reference)."""
+    lo, hi = (int(x) for x in a.val.split("-"))
+    seeds = list(range(lo, hi + 1))
+    reference = best_fixed_returns(a.env, seeds)
+    env, policy = gym.make(a.env), load_policy(a.policy, a.env, **json.loads(a.policy_kwargs))
+    path = OUT / f"{a.tag}.json"
+    record = json.loads(path.read_text()) if path.exists() else {"command": command, "returns": {}}
+    for s in seeds:
+        if str(s) in record["returns"]:
+            continue
+        t0 = time.time()
+        record["returns"][str(s)] = run_episode(env, policy, s)["return"]
+        gain = (record["returns"][str(s)] - reference[str(s)]) / abs(reference[str(s)])
+        print(f"seed {s}: {a.policy} {record['returns'][str(s)]:.4g}, best-fixed {reference[str(s)]:.4g}, "
+              f"gain {100 * gain:+.1f} % ({time.time() - t0:.0f} s)", flush=True)  # fmt: skip
+        path.write_text(json.dumps(record, indent=1))
+    done = [s for s in map(str, seeds) if s in record["returns"]]
+    record["gains"] = relative_gains([record["returns"][s] for s in done], [reference[s] for s in done])
+    path.write_text(json.dumps(record, indent=1))
+    g = record["gains"]
+    print(f"{a.policy} vs best-fixed: {100 * g['mean']:+.1f} % [{100 * g['ci95'][0]:+.1f}, "
+          f"{100 * g['ci95'][1]:+.1f}], {g['wins']}/{g['n']} seeds won")  # fmt: skip
+
+
+DATA = ROOT / "runs" / "tier_agents"
+
+
+def student_observation(env, obs: np.ndarray, t: float, plan: bool) -> np.ndarray:
+    return np.concatenate([obs, plan_features(env.unwrapped.episode, t)]) if plan else obs
+
+
+class Student:
+    """An MLP from the (normalized) observation to the action, fitted to a teacher's actions."""
+
+    def __init__(self, x: np.ndarray, y: np.ndarray, epochs: int, seed: int) -> None:
+        self.mu, self.sd = x.mean(0), x.std(0) + 1e-6
+        torch.manual_seed(seed)
+        self.net = torch.nn.Sequential(
+            torch.nn.Linear(x.shape[1], 256), torch.nn.Tanh(), torch.nn.Linear(256, 256), torch.nn.Tanh(),
+            torch.nn.Linear(256, 1),
+        )  # fmt: skip
+        opt = torch.optim.Adam(self.net.parameters(), lr=1e-3)
+        xt, yt = torch.tensor((x - self.mu) / self.sd), torch.tensor(y)
+        for _ in range(epochs):
+            perm = torch.randperm(len(xt))
+            for k in range(0, len(xt), 256):
+                b = perm[k : k + 256]
+                loss = ((self.net(xt[b]) - yt[b]) ** 2).mean()
+                opt.zero_grad()
+                loss.backward()
+                opt.step()
+        self.loss = float(loss.detach())
+
+    def act(self, x: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            out = self.net(torch.tensor((x - self.mu) / self.sd, dtype=torch.float32)[None])
+        return out.numpy()[0].clip(-1, 1).astype(np.float32)
+
+
+def episode(env, seed: int, plan: bool, student: Student | None, teacher=None) -> tuple[float, list, list]:
+    """(return, observations, teacher's actions) of one episode played by the student (else the teacher).
+
+    With both, the student acts and the teacher labels every state the student visits (DAgger)."""
+    obs, info = env.reset(seed=seed)
+    if teacher is not None:
+        teacher.reset(env)
+    total, t, done, xs, ys = 0.0, 0.0, False, [], []
+    while not done:
+        x = student_observation(env, obs, t, plan)
+        label = None
+        if teacher is not None:
+            label, _ = teacher.predict(obs, deterministic=True)
+            xs.append(x)
+            ys.append(np.asarray(label, np.float32).reshape(-1))
+        action = student.act(x) if student is not None else label
+        obs, r, terminated, truncated, info = env.step(action)
+        total, t, done = total + float(r), info["time"], terminated or truncated
+    return total, xs, ys
+
+
+def imitate(a: argparse.Namespace, command: str) -> None:
+    """Behaviour cloning (round 0) and DAgger rounds of a teacher policy into an MLP.
+
+    With ``--data-part P``: record episodes of round ``--dagger-round`` into
+    ``runs/tier_agents/{tag}_r{round}_part{P}.npz`` (round 0: the teacher plays; round k > 0: the
+    student fitted on every earlier round plays and the teacher labels its states). Without it: fit
+    on every recorded round and score the student on the validation seeds.
+    """
+    kw = {"observe_modes": True} if a.modes else {}
+    env = gym.make(a.env, **kw)
+
+    def fit(rounds: int) -> tuple[Student, list[Path]]:
+        parts = sorted(p for r in range(rounds) for p in DATA.glob(f"{a.tag}_r{r}_part*.npz"))
+        data = [np.load(p) for p in parts]
+        x = np.concatenate([d["X"] for d in data]).astype(np.float32)
+        y = np.concatenate([d["Y"] for d in data]).astype(np.float32)
+        return Student(x, y, a.epochs_bc, a.seed), parts
+
+    if a.data_part is not None:
+        teacher = load_policy(a.imitate, a.env, **json.loads(a.policy_kwargs))
+        student = fit(a.dagger_round)[0] if a.dagger_round > 0 else None
+        first = 3_000_000 + 1000 * a.seed + 100_000 * a.dagger_round + a.data_part * a.episodes
+        xs: list = []
+        ys: list = []
+        returns: list[float] = []
+        DATA.mkdir(parents=True, exist_ok=True)
+        for s in range(first, first + a.episodes):
+            total, x, y = episode(env, s, a.plan, student, teacher)
+            xs, ys = xs + x, ys + y
+            returns.append(total)
+            print(f"round {a.dagger_round} episode {s}: return {total:.4g}", flush=True)
+            path = DATA / f"{a.tag}_r{a.dagger_round}_part{a.data_part}.npz"
+            np.savez(path, X=np.array(xs), Y=np.array(ys), R=returns)
+        return
+    rounds = 1 + max(int(p.name.split("_r")[-1].split("_")[0]) for p in DATA.glob(f"{a.tag}_r*_part*.npz"))
+    student, parts = fit(rounds)
+    lo, hi = (int(v) for v in a.val.split("-"))
+    seeds = list(range(lo, hi + 1))
+    reference = best_fixed_returns(a.env, seeds)
+    returns = {str(s): episode(env, s, a.plan, student)[0] for s in seeds}
+    g = relative_gains(list(returns.values()), [reference[str(s)] for s in seeds])
+    record = {
+        "command": command,
+        "data": [p.name for p in parts],
+        "rounds": rounds,
+        "final_loss": student.loss,
+        "returns": returns,
+        "gains": g,
+    }
+    OUT.mkdir(parents=True, exist_ok=True)
+    (OUT / f"{a.tag}_rounds{rounds}.json").write_text(json.dumps(record, indent=1))
+    lo_ci, hi_ci = (100 * v for v in g["ci95"])
+    print(f"student of {a.imitate} after {rounds} round(s) vs best-fixed: {100 * g['mean']:+.1f} % "
+          f"[{lo_ci:+.1f}, {hi_ci:+.1f}], {g['wins']}/{g['n']} seeds won")  # fmt: skip
+
+
+def score_constants(a: argparse.Namespace, command: str) -> None:
+    """Gains over best-fixed of N constant actions in [-1, 1], each the same for every episode."""
+    lo, hi = (int(x) for x in a.val.split("-"))
+    seeds = list(range(lo, hi + 1))
+    reference = best_fixed_returns(a.env, seeds)
+    env = gym.make(a.env)
+    rows = {}
+    for action in np.linspace(-1.0, 1.0, a.constants):
+        returns = []
+        for s in seeds:
+            env.reset(seed=s)
+            total, done = 0.0, False
+            while not done:
+                _, r, terminated, truncated, info = env.step(np.array([action], np.float32))
+                total, done = total + float(r), terminated or truncated
+            returns.append(total)
+        g = relative_gains(returns, [reference[str(s)] for s in seeds])
+        rows[f"{action:+.2f}"] = {"x0_command": info["x0_command"], **g}
+        lo_ci, hi_ci = (100 * x for x in g["ci95"])
+        print(f"action {action:+.2f} (x0 {info['x0_command']:.3f} m): {100 * g['mean']:+.1f} % "
+              f"[{lo_ci:+.1f}, {hi_ci:+.1f}], {g['wins']}/{g['n']} won")  # fmt: skip
+    OUT.mkdir(parents=True, exist_ok=True)
+    (OUT / f"{a.tag}.json").write_text(json.dumps({"command": command, "constants": rows}, indent=1))
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--tag", required=True, help="name of the run: writes results/tier_agents/{tag}.json")
+    p.add_argument(
+        "--policy",
+        default=None,
+        help="instead of training, score this registered policy (e.g. oracle-mpc) on the validation seeds",
+    )
+    p.add_argument("--policy-kwargs", default="{}", help="--policy's keywords as JSON")
+    p.add_argument(
+        "--imitate",
+        default=None,
+        help="instead of PPO/SAC: behaviour cloning of this registered policy (a teacher, e.g. "
+        "oracle-mpc) into an MLP on the observation (with --plan: and the motion plan)",
+    )
+    p.add_argument(
+        "--data-part",
+        type=int,
+        default=None,
+        help="--imitate: record part P of a round's training episodes into runs/tier_agents/ and stop "
+        "(run parts in parallel, then without --data-part to fit on all rounds and score)",
+    )
+    p.add_argument("--episodes", type=int, default=30, help="--imitate: training episodes per part")
+    p.add_argument("--dagger-round", type=int, default=0, help="--imitate --data-part: the round recorded")
+    p.add_argument("--epochs-bc", type=int, default=40, help="--imitate: passes over the data")
+    p.add_argument(
+        "--constants",
+        type=int,
+        default=0,
+        help="instead of training, score N constant commands, the same for every episode, on the "
+        "validation seeds (what a constant without knowledge of the episode reaches)",
+    )
     p.add_argument("--env", default="beam_env/SlidingMassVibration-v0")
     p.add_argument("--algo", choices=("ppo", "sac"), default="ppo")
     p.add_argument("--repeat", type=int, default=1, help="env steps per decision (ActionRepeat)")
@@ -204,6 +392,15 @@ def main() -> None:
     a = p.parse_args()
     torch.set_num_threads(1)
     command = "python benchmarks/tier_agent_probe.py " + " ".join(sys.argv[1:])
+    if a.policy:
+        score_policy(a, command)
+        return
+    if a.constants:
+        score_constants(a, command)
+        return
+    if a.imitate:
+        imitate(a, command)
+        return
 
     kw = {"observe_modes": True} if a.modes else {}
     native = NativeVecEnv(

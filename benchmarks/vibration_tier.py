@@ -13,7 +13,7 @@ Phases (each writes its raw output under ``benchmarks/results/vibration_tier/``)
 * ``--phase budget``: the oracle's gain over best-fixed for growing budgets on a few seeds
   (``{EnvName}_budget.json``): is the search converged?
 * ``--phase fem``: replay every recorded x0(t) on the continuous FEM
-  (:func:`beam_env.physics.fem_replay.replay_on_fem`: Newmark, Coriolis and moving-mass terms where
+  (:func:`beam_env.physics.reference.fem_replay.replay_on_fem`: Newmark, Coriolis and moving-mass terms where
   they apply, the path the env's actuator took) and score it with the same objective
   (``{EnvName}_fem.json``).
 * ``--phase shares``: the quasi-static share of the tip return, ``1 - sum(y_vib^2) / sum(y_tip^2)``

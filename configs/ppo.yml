@@ -40,3 +40,26 @@ beam_env/MovableSupportBeam-v0:
   max_grad_norm: 0.5
   normalize: "dict(norm_obs=True, norm_reward=True)"
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=0.0, ortho_init=False)"
+
+beam_env/SlidingMassVibration-v0:
+  # The vibration tier. This trains, but does NOT beat best-fixed: on the validation seeds it lands
+  # near the best constant command (-40 to -55 % against best-fixed), as every PPO and SAC variant
+  # tried did (benchmarks/results/tier_agents/README.md, run B). No agent is shipped for this id.
+  # One decision per 5 ms step; the modal state observed (observe_modes).
+  env_kwargs:
+    observe_modes: true
+  n_timesteps: 1500000
+  policy: MlpPolicy
+  n_envs: 32
+  n_steps: 256
+  batch_size: 2048
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-0.5, ortho_init=False)"
