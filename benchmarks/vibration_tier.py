@@ -153,21 +153,24 @@ def phase_agents(env_id: str, seeds: list[int], command: str, names: list[str]) 
     ``names`` are what ``evaluate.py --policies`` takes: a shipped agent (``ppo``, ``sac``) or a model
     path; each is recorded under its name, with the provenance of its files.
     """
+    from agents.evaluation_envs import agent_env
     from agents.registry import load_policy
 
     path = OUT / f"{env_name(env_id)}_agents.json"
     data = _load(path) or {"command": command, "env": env_id, "agents": {}, "seeds": {}}
-    env = gym.make(env_id)
     policies = {n: load_policy(n, env_id) for n in names}
+    envs = {}  # each agent on the env it was trained on (observation settings such as observe_modes)
     for n, p in policies.items():
-        data["agents"][n] = {"policy": repr(p)}
+        trained = dict(getattr(p, "env_kwargs", None) or {})
+        envs[n] = agent_env(env_id, n, trained, {})
+        data["agents"][n] = {"policy": repr(p), "env_kwargs": trained}
     for seed in seeds:
         row = data["seeds"].setdefault(str(seed), {})
         todo = [n for n in policies if n not in row]
         if not todo:
             continue
         for n in todo:
-            row[n] = run_recorded(env, policies[n], seed)
+            row[n] = run_recorded(envs[n], policies[n], seed)
         _save(path, data)
         print(
             f"{env_name(env_id)} seed {seed}: " + ", ".join(f"{n} {row[n]['return']:.4g}" for n in todo),
