@@ -266,6 +266,7 @@ def report(run_dir: RunDirectory, cfg: RunConfig, state: dict) -> None:
     --resume if they were interrupted)."""
     from agents.training.comparison import final_comparison, print_comparison
     from agents.training.learning_curve import plot_learning_curve
+    from beam_env import VIBRATION_ENV_IDS
 
     reference = None
     if cfg.compare_episodes > 0:
@@ -279,9 +280,13 @@ def report(run_dir: RunDirectory, cfg: RunConfig, state: dict) -> None:
         "  best_model.zip (+ best_model_vecnormalize.json), model.zip, config.yml"
         + (f", {png.name}" if png else "")
     )
+    # the vibration tier's study compares with best-fixed on seeds 100-139; the -v0 results use 100-119
+    others, seeds = (
+        ("best-fixed,baseline", "100-139") if cfg.env_id in VIBRATION_ENV_IDS else ("baseline", "100-119")
+    )
     print(
         f"held-out results: python evaluate.py --env {cfg.env_id} "
-        f"--policies {shlex.quote(str(run_dir.path))},baseline --seeds 100-119"
+        f"--policies {shlex.quote(str(run_dir.path))},{others} --seeds {seeds}"
     )
 
 

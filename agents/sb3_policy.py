@@ -89,6 +89,16 @@ PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 NOT_SHIPPED: dict[tuple[str, str], str] = {
     ("sac", "beam_env/MovableSupportBeam-v0"): "not shipped: every SAC trained on it lost to the best "
     "constant position on held-out seeds (README, Results)",
+    **{
+        (algo, "beam_env/SlidingMassVibration-v0"): "not shipped: no PPO or SAC tried on it beats "
+        "best-fixed, the best constant, on the validation seeds; benchmarks/results/tier_agents/README.md"
+        for algo in ("ppo", "sac")
+    },
+    **{
+        (algo, "beam_env/MovableSupportVibration-v0"): "not shipped: none trained yet; on "
+        "SlidingMassVibration-v0 none tried beats best-fixed, benchmarks/results/tier_agents/README.md"
+        for algo in ("ppo", "sac")
+    },
 }
 """Shipped names deliberately left without an agent for an env, and why."""
 

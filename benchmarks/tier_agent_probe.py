@@ -234,23 +234,32 @@ class Student:
         return out.numpy()[0].clip(-1, 1).astype(np.float32)
 
 
-def episode(env, seed: int, plan: bool, student: Student | None, teacher=None) -> tuple[float, list, list]:
+def episode(
+    env, seed: int, plan: bool, student: Student | None, teacher=None, teacher_env=None
+) -> tuple[float, list, list]:
     """(return, observations, teacher's actions) of one episode played by the student (else the teacher).
 
-    With both, the student acts and the teacher labels every state the student visits (DAgger)."""
+    With both, the student acts and the teacher labels every state the student visits (DAgger). The
+    teacher plans on ``teacher_env`` (default ``env``), stepped with the same actions from the same
+    seed: the same beam, without the observation settings that slow its look-ahead down."""
+    tenv = env if teacher_env is None else teacher_env
     obs, info = env.reset(seed=seed)
     if teacher is not None:
-        teacher.reset(env)
+        tobs, _ = tenv.reset(seed=seed) if tenv is not env else (obs, info)
+        teacher.reset(tenv)
     total, t, done, xs, ys = 0.0, 0.0, False, [], []
     while not done:
         x = student_observation(env, obs, t, plan)
         label = None
         if teacher is not None:
-            label, _ = teacher.predict(obs, deterministic=True)
+            label, _ = teacher.predict(tobs, deterministic=True)
             xs.append(x)
             ys.append(np.asarray(label, np.float32).reshape(-1))
         action = student.act(x) if student is not None else label
         obs, r, terminated, truncated, info = env.step(action)
+        if teacher is not None and tenv is not env:
+            tobs, tr, *_ = tenv.step(action)
+            assert tr == r, "the teacher's env must follow the student's"
         total, t, done = total + float(r), info["time"], terminated or truncated
     return total, xs, ys
 
@@ -275,6 +284,7 @@ def imitate(a: argparse.Namespace, command: str) -> None:
 
     if a.data_part is not None:
         teacher = load_policy(a.imitate, a.env, **json.loads(a.policy_kwargs))
+        teacher_env = gym.make(a.env) if kw else env
         student = fit(a.dagger_round)[0] if a.dagger_round > 0 else None
         first = 3_000_000 + 1000 * a.seed + 100_000 * a.dagger_round + a.data_part * a.episodes
         xs: list = []
@@ -282,7 +292,7 @@ def imitate(a: argparse.Namespace, command: str) -> None:
         returns: list[float] = []
         DATA.mkdir(parents=True, exist_ok=True)
         for s in range(first, first + a.episodes):
-            total, x, y = episode(env, s, a.plan, student, teacher)
+            total, x, y = episode(env, s, a.plan, student, teacher, teacher_env)
             xs, ys = xs + x, ys + y
             returns.append(total)
             print(f"round {a.dagger_round} episode {s}: return {total:.4g}", flush=True)

@@ -31,6 +31,7 @@ from agents.training.hyperparams import read_hyperparams  # noqa: E402
 from agents.training.seeds import EVAL_SEED_BASE, VALIDATION_SEED_BASE  # noqa: E402
 
 ENV_ID = "beam_env/SlidingMassBeam-v0"
+VIBRATION_IDS = ["beam_env/SlidingMassVibration-v0", "beam_env/MovableSupportVibration-v0"]
 
 
 def small_config(tmp_path: Path, algo: str, **overrides) -> Path:
@@ -375,7 +376,9 @@ def test_ship_copies_the_best_model_with_provenance(ppo_run: Path, tmp_path: Pat
 
 
 @pytest.mark.parametrize("name", ["ppo", "sac"])
-@pytest.mark.parametrize("env_id", ["beam_env/SlidingMassBeam-v0", "beam_env/MovableSupportBeam-v0"])
+@pytest.mark.parametrize(
+    "env_id", ["beam_env/SlidingMassBeam-v0", "beam_env/MovableSupportBeam-v0", *VIBRATION_IDS]
+)
 def test_shipped_agents_load_and_act(name: str, env_id: str) -> None:
     import gymnasium as gym
 
@@ -384,8 +387,9 @@ def test_shipped_agents_load_and_act(name: str, env_id: str) -> None:
     model_path, stats_path = shipped_files(name, env_id)
     if (name, env_id) in NOT_SHIPPED:  # deliberately not shipped: a clear error that says why
         assert not model_path.exists()
-        with pytest.raises(ModelFileError, match="not shipped: every SAC"):
+        with pytest.raises(ModelFileError, match="not shipped: ") as raised:
             load_sb3_policy(name, env_id)
+        assert NOT_SHIPPED[(name, env_id)] in str(raised.value)
         return
     assert model_path.is_file() and stats_path.is_file(), f"missing shipped agent {model_path}"
     meta = json.loads(model_path.with_suffix(".json").read_text())
