@@ -48,7 +48,12 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
-from .action_repeat import action_repeat_of, check_action_repeat
+from .action_repeat import (  # action_repeat_of, env_wrapper_specs, ACTION_REPEAT_PATHS: re-exported
+    ACTION_REPEAT_PATHS,
+    action_repeat_of,
+    check_action_repeat,
+    env_wrapper_specs,
+)
 from .base import Policy
 from .run_directory import RunDirectory, RunFileError
 from .safe_files import (
@@ -67,6 +72,7 @@ from .safe_files import (
 __all__ = [
     "ENV_ATTRIBUTE",
     "PRETRAINED_DIR",
+    "ACTION_REPEAT_PATHS",
     "NOT_SHIPPED",
     "SHIPPED",
     "ModelFileError",
@@ -74,6 +80,8 @@ __all__ = [
     "UnsafeFileError",
     "WrongEnvError",
     "REPEAT_ATTRIBUTE",
+    "action_repeat_of",
+    "env_wrapper_specs",
     "SB3Policy",
     "detect_algo",
     "load_sb3_policy",

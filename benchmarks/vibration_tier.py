@@ -151,7 +151,7 @@ def phase_agents(env_id: str, seeds: list[int], command: str, names: list[str]) 
     """Record learned agents' episodes (``{EnvName}_agents.json``), as the env phase records the others.
 
     ``names`` are what ``evaluate.py --policies`` takes: a shipped agent (``ppo``, ``sac``) or a model
-    path; each is recorded under its name, with the provenance of its files.
+    path; each is recorded under its name, with its repr and the env settings it was trained with.
     """
     from agents.evaluation_envs import agent_env
     from agents.registry import load_policy
