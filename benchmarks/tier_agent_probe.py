@@ -51,6 +51,7 @@ from stable_baselines3.common.vec_env import VecEnvWrapper, VecNormalize  # noqa
 
 import beam_env  # noqa: E402, F401
 from agents.evaluation import relative_gains, run_episode  # noqa: E402
+from agents.evaluation_args import parse_seeds  # noqa: E402
 from agents.native_vec_env import NativeVecEnv  # noqa: E402
 from agents.registry import load_policy  # noqa: E402
 from beam_env.envs.wrappers import ActionRepeat  # noqa: E402
@@ -176,8 +177,7 @@ def best_fixed_returns(env_id: str, seeds: list[int]) -> dict[str, float]:
 
 def score_policy(a: argparse.Namespace, command: str) -> None:
     """A registered policy's per-seed gains over best-fixed on the validation seeds (a reference)."""
-    lo, hi = (int(x) for x in a.val.split("-"))
-    seeds = list(range(lo, hi + 1))
+    seeds = parse_seeds(a.val)
     reference = best_fixed_returns(a.env, seeds)
     env, policy = gym.make(a.env), load_policy(a.policy, a.env, **json.loads(a.policy_kwargs))
     path = OUT / f"{a.tag}.json"
@@ -200,6 +200,16 @@ def score_policy(a: argparse.Namespace, command: str) -> None:
 
 
 DATA = ROOT / "runs" / "tier_agents"
+
+
+def play(env, seed: int, act) -> tuple[float, dict]:
+    """(return, last info) of the episode ``reset(seed=seed)`` with ``act(obs, t)`` choosing each action."""
+    obs, info = env.reset(seed=seed)
+    total, done = 0.0, False
+    while not done:
+        obs, r, terminated, truncated, info = env.step(act(obs, info["time"]))
+        total, done = total + float(r), terminated or truncated
+    return total, info
 
 
 def student_observation(env, obs: np.ndarray, t: float, plan: bool) -> np.ndarray:
@@ -234,32 +244,31 @@ class Student:
         return out.numpy()[0].clip(-1, 1).astype(np.float32)
 
 
-def episode(
-    env, seed: int, plan: bool, student: Student | None, teacher=None, teacher_env=None
+def labelled_episode(
+    env, seed: int, plan: bool, student: Student | None, teacher, teacher_env
 ) -> tuple[float, list, list]:
-    """(return, observations, teacher's actions) of one episode played by the student (else the teacher).
+    """(return, student observations, teacher's actions) of one episode for the imitation's data.
 
-    With both, the student acts and the teacher labels every state the student visits (DAgger). The
-    teacher plans on ``teacher_env`` (default ``env``), stepped with the same actions from the same
-    seed: the same beam, without the observation settings that slow its look-ahead down."""
-    tenv = env if teacher_env is None else teacher_env
+    The student acts (round 0, ``student`` None: the teacher) and the teacher labels every state
+    visited (DAgger). The teacher plans on ``teacher_env`` (may be ``env``), stepped with the same
+    actions from the same seed: the same beam, without the observation settings that slow its
+    look-ahead down."""
     obs, info = env.reset(seed=seed)
-    if teacher is not None:
-        tobs, _ = tenv.reset(seed=seed) if tenv is not env else (obs, info)
-        teacher.reset(tenv)
+    tobs, _ = teacher_env.reset(seed=seed) if teacher_env is not env else (obs, info)
+    teacher.reset(teacher_env)
     total, t, done, xs, ys = 0.0, 0.0, False, [], []
     while not done:
         x = student_observation(env, obs, t, plan)
-        label = None
-        if teacher is not None:
-            label, _ = teacher.predict(tobs, deterministic=True)
-            xs.append(x)
-            ys.append(np.asarray(label, np.float32).reshape(-1))
+        label, _ = teacher.predict(tobs, deterministic=True)
+        xs.append(x)
+        ys.append(np.asarray(label, np.float32).reshape(-1))
         action = student.act(x) if student is not None else label
         obs, r, terminated, truncated, info = env.step(action)
-        if teacher is not None and tenv is not env:
-            tobs, tr, *_ = tenv.step(action)
+        if teacher_env is not env:
+            tobs, tr, *_ = teacher_env.step(action)
             assert tr == r, "the teacher's env must follow the student's"
+        else:
+            tobs = obs
         total, t, done = total + float(r), info["time"], terminated or truncated
     return total, xs, ys
 
@@ -292,7 +301,7 @@ def imitate(a: argparse.Namespace, command: str) -> None:
         returns: list[float] = []
         DATA.mkdir(parents=True, exist_ok=True)
         for s in range(first, first + a.episodes):
-            total, x, y = episode(env, s, a.plan, student, teacher, teacher_env)
+            total, x, y = labelled_episode(env, s, a.plan, student, teacher, teacher_env)
             xs, ys = xs + x, ys + y
             returns.append(total)
             print(f"round {a.dagger_round} episode {s}: return {total:.4g}", flush=True)
@@ -301,10 +310,12 @@ def imitate(a: argparse.Namespace, command: str) -> None:
         return
     rounds = 1 + max(int(p.name.split("_r")[-1].split("_")[0]) for p in DATA.glob(f"{a.tag}_r*_part*.npz"))
     student, parts = fit(rounds)
-    lo, hi = (int(v) for v in a.val.split("-"))
-    seeds = list(range(lo, hi + 1))
+    seeds = parse_seeds(a.val)
     reference = best_fixed_returns(a.env, seeds)
-    returns = {str(s): episode(env, s, a.plan, student)[0] for s in seeds}
+    returns = {
+        str(s): play(env, s, lambda obs, t: student.act(student_observation(env, obs, t, a.plan)))[0]
+        for s in seeds
+    }
     g = relative_gains(list(returns.values()), [reference[str(s)] for s in seeds])
     record = {
         "command": command,
@@ -323,19 +334,14 @@ def imitate(a: argparse.Namespace, command: str) -> None:
 
 def score_constants(a: argparse.Namespace, command: str) -> None:
     """Gains over best-fixed of N constant actions in [-1, 1], each the same for every episode."""
-    lo, hi = (int(x) for x in a.val.split("-"))
-    seeds = list(range(lo, hi + 1))
+    seeds = parse_seeds(a.val)
     reference = best_fixed_returns(a.env, seeds)
     env = gym.make(a.env)
     rows = {}
     for action in np.linspace(-1.0, 1.0, a.constants):
         returns = []
         for s in seeds:
-            env.reset(seed=s)
-            total, done = 0.0, False
-            while not done:
-                _, r, terminated, truncated, info = env.step(np.array([action], np.float32))
-                total, done = total + float(r), terminated or truncated
+            total, info = play(env, s, lambda obs, t: np.array([action], np.float32))  # noqa: B023
             returns.append(total)
         g = relative_gains(returns, [reference[str(s)] for s in seeds])
         rows[f"{action:+.2f}"] = {"x0_command": info["x0_command"], **g}
@@ -443,29 +449,21 @@ def main() -> None:
             learning_starts=2000, seed=a.seed, policy_kwargs=dict(net_arch=net),
         )  # fmt: skip
 
-    lo, hi = (int(x) for x in a.val.split("-"))
-    seeds = list(range(lo, hi + 1))
+    seeds = parse_seeds(a.val)
     reference = best_fixed_returns(a.env, seeds)
     env = gym.make(a.env, **kw)
     if a.repeat > 1:
         env = ActionRepeat(env, a.repeat)
 
+    def act(obs: np.ndarray, t: float) -> np.ndarray:
+        o = student_observation(env, obs, t, a.plan)
+        action, _ = model.predict(venv.normalize_obs(o[None].astype(np.float32)), deterministic=True)
+        if a.relative:
+            action = np.clip(obs[None, X0 : X0 + 1] + np.clip(action, -1, 1) * delta, -1, 1)
+        return action[0].astype(np.float32)
+
     def validation_returns() -> dict[str, float]:
-        out = {}
-        for s in seeds:
-            obs, info = env.reset(seed=s)
-            total, t = 0.0, 0.0
-            while True:
-                o = np.concatenate([obs, plan_features(env.unwrapped.episode, t)]) if a.plan else obs
-                action, _ = model.predict(venv.normalize_obs(o[None].astype(np.float32)), deterministic=True)
-                if a.relative:
-                    action = np.clip(obs[None, X0 : X0 + 1] + np.clip(action, -1, 1) * delta, -1, 1)
-                obs, r, terminated, truncated, info = env.step(action[0].astype(np.float32))
-                total, t = total + float(r), info["time"]
-                if terminated or truncated:
-                    break
-            out[str(s)] = total
-        return out
+        return {str(s): play(env, s, act)[0] for s in seeds}
 
     log: list[dict] = []
     t0 = time.time()

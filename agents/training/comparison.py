@@ -22,10 +22,7 @@ from agents.run_directory import RunDirectory
 from .run_config import RunConfig
 from .seeds import evaluation_seeds, validation_seeds
 
-__all__ = ["REFERENCES", "compare_with_baselines", "episode_returns", "final_comparison", "print_comparison"]
-
-REFERENCES = ("baseline", "best-fixed")
-"""The registry policies the agent's relative gains are taken over."""
+__all__ = ["compare_with_baselines", "episode_returns", "final_comparison", "print_comparison"]
 
 
 def episode_returns(policy: Any, env_id: str, env_kwargs: dict[str, Any], seeds: list[int]) -> list[float]:
