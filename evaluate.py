@@ -51,7 +51,8 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--policies",
         default="fixed,baseline,ppo,sac",
-        help="comma-separated names (default: the shipped agents against the baseline and the fixed policy)",
+        help="comma-separated names or model paths, each optionally as LABEL=NAME_OR_PATH (default: the "
+        "shipped agents against the baseline and the fixed policy)",
     )
     p.add_argument("--seeds", default="100-119", help="A-B (inclusive), A,B,C or a mix")
     p.add_argument("--scenario", default=None, help="a registered scenario (default: the env's default)")
@@ -115,16 +116,21 @@ def main(argv: list[str] | None = None) -> int:
             check_writable(Path(args.json))
         except ValueError as e:
             parser.error(f"--json: {e}")
-    names = [n.strip() for n in args.policies.split(",") if n.strip()]
+    entries = [n.strip() for n in args.policies.split(",") if n.strip()]
+    # LABEL=SOURCE reports the policy SOURCE (a name or a path) under LABEL
+    sources = dict(e.split("=", 1) if "=" in e else (e, e) for e in entries)
+    names = list(sources)
     if not names:
         parser.error("--policies: give at least one policy name")
-    if len(set(names)) != len(names):
-        parser.error(f"--policies: a name repeats in {args.policies!r}")
+    if len(names) != len(entries) or not all(names) or not all(sources.values()):
+        parser.error(f"--policies: a name repeats or is empty in {args.policies!r}")
     try:
         trust = {"trust_pickle": True} if args.trust_pickle else {}
-        policies = {
-            name: load_policy(name, args.env, **(trust if Path(name).exists() else {})) for name in names
-        }
+        policies = {}
+        for name, source in sources.items():
+            policies[name] = load_policy(source, args.env, **(trust if Path(source).exists() else {}))
+            if source != name:
+                policies[name].name = name
     except ValueError as e:
         parser.error(f"--policies: {e}")
     reference = args.reference if args.reference in policies else None

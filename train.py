@@ -1,7 +1,8 @@
-"""Train PPO or SAC (Stable-Baselines3) on a beam_env environment, then compare it with the baselines.
+"""Train PPO or SAC (Stable-Baselines3), or ES, on a beam_env environment, then compare it with the baselines.
 
     python train.py                                      # PPO on SlidingMassBeam-v0 (configs/ppo.yml)
     python train.py --algo sac --env beam_env/MovableSupportBeam-v0
+    python train.py --env beam_env/SlidingMassVibration-v0   # ES (configs/es.yml), the tier's default
     python train.py --timesteps 20000 --out runs/quick   # a short run into a chosen directory
     python train.py --resume runs/quick                  # continue an interrupted (or finished) run
 
@@ -47,11 +48,16 @@ EXIT_INTERRUPTED = 130
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(
-        description="Train PPO or SAC on a beam_env environment, then compare it with the stepwise baseline.",
+        description="Train PPO, SAC or ES on a beam_env environment, then compare it with the baselines.",
         epilog="The run directory: agents/run_directory.py; seeds: agents/training/seeds.py; Ctrl-C and "
         "--resume: train.py's docstring.",
     )
-    p.add_argument("--algo", choices=ALGOS, default=None, help="algorithm (default: ppo)")
+    p.add_argument(
+        "--algo",
+        choices=ALGOS,
+        default=None,
+        help="algorithm (default: es on the vibration tier's ids, where PPO and SAC do worse; else ppo)",
+    )
     p.add_argument("--env", default=None, help=f"env id (default: {DEFAULT_ENV})")
     p.add_argument(
         "--timesteps",
@@ -181,6 +187,12 @@ def train(args: argparse.Namespace) -> int:
         run_dir, cfg = new_run(args)
         state = RunDirectory.new_state()
     run_dir.write_config(cfg.to_dict(), cfg.env_id, cfg.hyperparams)
+    if cfg.algo == "es":  # evolution strategies: its own learner, the same report
+        from agents.training import es_run
+
+        es_run.learn(run_dir, cfg, state, resuming)
+        report(run_dir, cfg, state)
+        return ship_if_asked(args, run_dir, cfg, state)
 
     # ------------------------------------------------------------------ build
     from stable_baselines3.common.callbacks import CallbackList
@@ -274,12 +286,17 @@ def report(run_dir: RunDirectory, cfg: RunConfig, state: dict) -> None:
         print_comparison(results)
         evaluation = results["baseline_on_evaluation_seeds"]["mean_return"]
         reference = {"baseline (the same evaluation seeds)": evaluation}
-    png = plot_learning_curve(run_dir, f"{cfg.algo.upper()} on {cfg.env_id}", reference, cfg.action_repeat)
+    title = f"{cfg.algo.upper()} on {cfg.env_id}"
+    if cfg.algo == "es":
+        from agents.training.es_run import plot_es_curve
+
+        png = plot_es_curve(run_dir, title)
+        files = "es_best_model.json, es_model.json, es_state.json, config.yml"
+    else:
+        png = plot_learning_curve(run_dir, title, reference, cfg.action_repeat)
+        files = "best_model.zip (+ best_model_vecnormalize.json), model.zip, config.yml"
     print(f"\nrun directory: {run_dir.path}")
-    print(
-        "  best_model.zip (+ best_model_vecnormalize.json), model.zip, config.yml"
-        + (f", {png.name}" if png else "")
-    )
+    print(f"  {files}" + (f", {png.name}" if png else ""))
     # the vibration tier's study compares with best-fixed on seeds 100-139; the -v0 results use 100-119
     others, seeds = (
         ("best-fixed,baseline", "100-139") if cfg.env_id in VIBRATION_ENV_IDS else ("baseline", "100-119")
@@ -292,10 +309,16 @@ def report(run_dir: RunDirectory, cfg: RunConfig, state: dict) -> None:
 
 def ship_if_asked(args: argparse.Namespace, run_dir: RunDirectory, cfg: RunConfig, state: dict) -> int:
     if args.ship:
+        from agents.training.es_run import ship_es
         from agents.training.ship import ship
 
         resumed_with = command_line() if "--resume" in sys.argv else None
-        for path in ship(run_dir, cfg, state, resumed_with):
+        paths = (
+            ship_es(run_dir, cfg, resumed_with)
+            if cfg.algo == "es"
+            else ship(run_dir, cfg, state, resumed_with)
+        )
+        for path in paths:
             print(f"shipped: {path}")
     return 0
 

@@ -17,6 +17,8 @@ name                   policy
                        reference, not a controller)
 ``oracle-mpc``         receding-horizon CEM over fast actuator motions (30 steps ahead), knowing
                        the episode: a probe of what fast block motions can add
+``es``                 the shipped evolution-strategies agent of the env
+                       (``agents/pretrained/es-{EnvName}.json``; :mod:`agents.es_policy`)
 =====================  =====================================================================
 
 Extending it (issue 5 adds learned agents): register a factory under a new name, or a loader for
@@ -47,6 +49,7 @@ from .sb3_policy import SHIPPED, load_sb3_policy, path_loader
 from .stepwise import StepwiseOptimizer
 
 __all__ = [
+    "NOT_SHIPPED_ES",
     "POLICIES",
     "PolicyEntry",
     "load_policy",
@@ -204,3 +207,56 @@ for _name in SHIPPED:
         f"the shipped {_name.upper()} agent of the env (agents/pretrained/)",
     )
 register_path_loader(path_loader)
+
+
+NOT_SHIPPED_ES: dict[str, str] = {
+    "beam_env/SlidingMassVibration-v0": "not shipped: the best ES agent trained loses to best-fixed, the "
+    "best constant, on the validation seeds (benchmarks/results/tier_agents/README.md)",
+    "beam_env/MovableSupportVibration-v0": "not shipped: none trained yet "
+    "(benchmarks/results/tier_agents/README.md)",
+}
+"""Env ids deliberately left without a shipped ES agent, and why."""
+
+
+def _shipped_es(env_id: str | None, **kwargs: Any) -> Policy:
+    """The shipped ES agent of ``env_id`` (``agents/pretrained/es-{EnvName}.json``)."""
+    from .es_policy import load_es_policy
+    from .training.es_run import shipped_es_file
+
+    if kwargs:
+        raise ValueError(f"the shipped es agent takes no options, got {sorted(kwargs)}")
+    if env_id is None:
+        raise ValueError("the shipped es agent needs the env id")
+    path = shipped_es_file(env_id)
+    if not path.is_file():
+        why = NOT_SHIPPED_ES.get(env_id, "none trained for it")
+        raise ValueError(
+            f"no shipped es agent for {env_id} ({path.name} is not in agents/pretrained/): {why}; train one "
+            f"with `python train.py --algo es --env {env_id}`"
+        )
+    policy = load_es_policy(path, name="es")
+    if policy.env_id != env_id:
+        raise ValueError(f"{path}: made for {policy.env_id}, not {env_id}")
+    return policy
+
+
+def _es_path_loader(path: str, env_id: str | None, **kwargs: Any) -> Policy | None:
+    """An ES policy file (``*.json`` of :data:`~agents.es_policy.ES_FORMAT`) or an ES run directory."""
+    from .es_policy import ES_FORMAT, load_es_policy
+    from .run_directory import RunDirectory
+
+    p = Path(path)
+    if p.is_dir():
+        p = RunDirectory(p).es_best_model
+        if not p.is_file():
+            return None
+    elif p.suffix != ".json" or ES_FORMAT not in p.read_text(errors="replace")[:200]:
+        return None
+    policy = load_es_policy(p, name=str(path))
+    if env_id is not None and policy.env_id != env_id:
+        raise ValueError(f"{p}: an ES policy made for {policy.env_id}, not {env_id}")
+    return policy
+
+
+register_policy("es", _shipped_es, "the shipped ES agent of the env (agents/pretrained/es-*.json)")
+register_path_loader(_es_path_loader)

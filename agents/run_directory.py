@@ -18,6 +18,14 @@ model's statistics are, the run's ``config.yml``)::
     eval/evaluations.npz           EvalCallback's history (timesteps, returns per evaluation episode)
     learning_curve.png             evaluation and training returns against environment steps
     comparison.json                the agent against the baselines on the validation seeds
+
+An ES run (``train.py --algo es``, :mod:`agents.training.es_run`) has ``config.yml``,
+``hyperparams.yml``, ``state.json``, ``comparison.json`` and ``learning_curve.png`` as above, and
+instead of the zips and their statistics::
+
+    es_model.json                  the latest centre of the search (agents.es_policy, plain JSON)
+    es_best_model.json             the best centre on the evaluation seeds (what evaluate.py loads)
+    es_state.json                  everything needed to continue the search (--resume)
 """
 
 from __future__ import annotations
@@ -68,6 +76,9 @@ class RunDirectory:
     STATE = "state.json"
     MODEL = "model.zip"
     BEST_MODEL = "best_model.zip"
+    ES_MODEL = "es_model.json"
+    ES_BEST_MODEL = "es_best_model.json"
+    ES_STATE = "es_state.json"
     COMPARISON = "comparison.json"
     LEARNING_CURVE = "learning_curve.png"
     CHECKPOINT_PREFIX = "model"
@@ -104,6 +115,21 @@ class RunDirectory:
     def best_model(self) -> Path:
         """``best_model.zip``: the best model on the evaluation seeds."""
         return self.path / self.BEST_MODEL
+
+    @property
+    def es_model(self) -> Path:
+        """``es_model.json``: an ES run's latest centre."""
+        return self.path / self.ES_MODEL
+
+    @property
+    def es_best_model(self) -> Path:
+        """``es_best_model.json``: an ES run's best centre on the evaluation seeds."""
+        return self.path / self.ES_BEST_MODEL
+
+    @property
+    def es_state(self) -> Path:
+        """``es_state.json``: an ES run's search state."""
+        return self.path / self.ES_STATE
 
     @property
     def comparison_file(self) -> Path:

@@ -176,10 +176,14 @@ def best_fixed_returns(env_id: str, seeds: list[int]) -> dict[str, float]:
 
 
 def score_policy(a: argparse.Namespace, command: str) -> None:
-    """A registered policy's per-seed gains over best-fixed on the validation seeds (a reference)."""
+    """A registered policy's (or a saved agent's, on the env it was trained on) per-seed gains over
+    best-fixed on the validation seeds."""
     seeds = parse_seeds(a.val)
     reference = best_fixed_returns(a.env, seeds)
-    env, policy = gym.make(a.env), load_policy(a.policy, a.env, **json.loads(a.policy_kwargs))
+    from agents.evaluation_envs import agent_env
+
+    policy = load_policy(a.policy, a.env, **json.loads(a.policy_kwargs))
+    env = agent_env(a.env, a.policy, dict(getattr(policy, "env_kwargs", None) or {}), {})  # its own env
     path = OUT / f"{a.tag}.json"
     record = json.loads(path.read_text()) if path.exists() else {"command": command, "returns": {}}
     for s in seeds:

@@ -42,9 +42,10 @@ beam_env/MovableSupportBeam-v0:
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=0.0, ortho_init=False)"
 
 beam_env/SlidingMassVibration-v0:
-  # The vibration tier. This trains, but does NOT beat best-fixed: on the validation seeds it lands
+  # The vibration tier (`python train.py --algo ppo --env ...`; without --algo the tier trains ES,
+  # configs/es.yml). This trains, but does NOT beat best-fixed: on the validation seeds it lands
   # near the best constant command (-40 to -55 % against best-fixed), as every PPO and SAC variant
-  # tried did (benchmarks/results/tier_agents/README.md, run B). No agent is shipped for this id.
+  # tried did (benchmarks/results/tier_agents/README.md, run B). No PPO is shipped for this id.
   # One decision per 5 ms step; the modal state observed (observe_modes).
   env_kwargs:
     observe_modes: true

@@ -129,7 +129,12 @@ def final_comparison(run_dir: RunDirectory, cfg: RunConfig) -> dict[str, Any]:
     from agents.registry import load_policy
     from agents.sb3_policy import load_sb3_policy
 
-    agent = load_sb3_policy(run_dir.path, cfg.env_id, name=f"{cfg.algo} (best_model.zip)")
+    if cfg.algo == "es":
+        from agents.training.es_run import load_run_policy
+
+        agent = load_run_policy(run_dir)
+    else:
+        agent = load_sb3_policy(run_dir.path, cfg.env_id, name=f"{cfg.algo} (best_model.zip)")
     results = compare_with_baselines(agent, cfg.env_id, cfg.env_kwargs, cfg.compare_episodes)
     seeds = evaluation_seeds(cfg.eval_episodes)
     returns = episode_returns(load_policy("baseline", cfg.env_id), cfg.env_id, cfg.env_kwargs, seeds)

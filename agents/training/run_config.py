@@ -23,17 +23,49 @@ from .errors import UsageError
 from .hyperparams import check_hyperparams, read_hyperparams
 from .seeds import MAX_SEED_BLOCK, seed_plan
 
-__all__ = ["ALGOS", "CONFIG_DIR", "DEFAULT_COMPARE_EPISODES", "DEFAULT_ENV", "RunConfig", "versions"]
+__all__ = [
+    "ALGOS",
+    "CONFIG_DIR",
+    "DEFAULT_COMPARE_EPISODES",
+    "DEFAULT_ENV",
+    "RunConfig",
+    "default_algo",
+    "versions",
+]
 
 CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs"
 """The shipped hyperparameter files, ``configs/{algo}.yml``."""
 DEFAULT_ENV = "beam_env/SlidingMassBeam-v0"
-ALGOS = ("ppo", "sac")
+ALGOS = ("ppo", "sac", "es")
 DEFAULT_COMPARE_EPISODES = 10
 
 # config.yml keys a resumed run needs, with their types
 _NEEDED = {"algo": str, "env_id": str, "seed": int, "n_envs": int, "n_timesteps": int, "hyperparams": dict,
            "seeds": dict}  # fmt: skip
+
+
+def default_algo(env_id: str) -> str:
+    """The algorithm ``train.py`` uses when ``--algo`` is not given: ``"es"`` on the vibration tier's ids
+    (the learner that comes closest to best-fixed there, benchmarks/results/tier_agents/README.md),
+    else ``"ppo"``."""
+    from beam_env import VIBRATION_ENV_IDS
+
+    return "es" if env_id in VIBRATION_ENV_IDS else "ppo"
+
+
+def _check_algo_hyperparams(algo: str, hp: dict[str, Any]) -> None:
+    """Check what train.py interprets in ``hp`` for ``algo`` (UsageError naming the key)."""
+    if algo != "es":
+        check_hyperparams(hp)
+        return
+    from .es import ESSettings
+
+    try:
+        ESSettings.from_hyperparams(hp)
+    except (TypeError, ValueError) as exc:
+        raise UsageError(f"the es hyperparameters: {exc}") from None
+    if not isinstance(hp.get("env_kwargs", {}), dict):
+        raise UsageError(f"env_kwargs must be a mapping of env keywords, got {hp.get('env_kwargs')!r}")
 
 
 def _positive(name: str, value: int | None, upper: int | None = None) -> None:
@@ -169,7 +201,7 @@ class RunConfig:
         Parameters
         ----------
         algo
-            ``"ppo"`` (default) or ``"sac"``.
+            ``"ppo"``, ``"sac"`` or ``"es"`` (default :func:`default_algo` of the env).
         env_id
             A registered env id (default :data:`DEFAULT_ENV`).
         config_file
@@ -202,8 +234,8 @@ class RunConfig:
 
         import beam_env  # noqa: F401 - registers the ids
 
-        algo = algo or "ppo"
         env_id = env_id or DEFAULT_ENV
+        algo = algo or default_algo(env_id)
         if env_id not in gym.registry:
             ids = sorted(k for k in gym.registry if k.startswith("beam_env/"))
             raise UsageError(f"--env {env_id}: unknown env id; the beam_env ids are {ids}")
@@ -211,10 +243,17 @@ class RunConfig:
         hp = read_hyperparams(config_file, env_id)
         if timesteps is not None:
             hp["n_timesteps"] = int(timesteps)
-        if n_envs is not None:
-            hp["n_envs"] = int(n_envs)
-        hp.setdefault("n_envs", 1)
-        hp.setdefault("policy", "MlpPolicy")
+        if algo == "es":  # an ES run's "training envs" are its pool of training episodes
+            if n_envs is not None:
+                hp["pool"] = int(n_envs)
+            from .es import ESSettings
+
+            hp["n_envs"] = int(hp.get("pool", ESSettings.pool))
+        else:
+            if n_envs is not None:
+                hp["n_envs"] = int(n_envs)
+            hp.setdefault("n_envs", 1)
+            hp.setdefault("policy", "MlpPolicy")
         n_timesteps, n_envs = int(float(hp["n_timesteps"])), int(hp["n_envs"])
         hp["n_timesteps"] = n_timesteps
         _positive("n_timesteps (--timesteps)", n_timesteps)
@@ -228,7 +267,7 @@ class RunConfig:
         save_freq = save_freq or max(n_timesteps // 10, 1)
         _positive("--eval-freq", eval_freq)
         _positive("--save-freq", save_freq)
-        check_hyperparams(hp)
+        _check_algo_hyperparams(algo, hp)
         return cls(
             algo=algo,
             env_id=env_id,
@@ -286,7 +325,7 @@ class RunConfig:
                 f"{where}: {path} is damaged or not train.py's (missing or bad: {missing}); restore it, or "
                 f"start a new run with another --out"
             )
-        check_hyperparams(cfg["hyperparams"])
+        _check_algo_hyperparams(cfg["algo"], cfg["hyperparams"])
         return cls(**known, extra={k: v for k, v in cfg.items() if k not in names})
 
     def check_unchanged(self, given: dict[str, Any], run_dir: Path) -> None:

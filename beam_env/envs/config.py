@@ -125,6 +125,12 @@ class BeamConfig:
         Weight of the actuator-effort penalty.
     observe_modes : bool
         Append the modal state to the observation.
+    observe_vibration : bool
+        Append the tip vibration ``(y_tip - y_qs) / y_ref`` to the observation.
+    preview : int
+        Append the arm's planned angular acceleration at this many coming times (and the payload).
+    preview_stride : int
+        Control steps between the preview's times.
     y_ref : float
         Reference deflection of the reward and the observation, m (default
         :func:`~beam_env.envs.scenarios.reference_deflection` of the largest payload).
@@ -153,6 +159,9 @@ class BeamConfig:
     horizon: float | None = None
     effort_weight: float = 0.0
     observe_modes: bool = False
+    observe_vibration: bool = False
+    preview: int = 0
+    preview_stride: int = 3
     y_ref: float | None = None
     n_modes: int = 8
     n_grid: int = 1001
@@ -214,6 +223,11 @@ class BeamConfig:
         if not isinstance(self.observe_modes, (bool, np.bool_)):
             raise ValueError(f"observe_modes must be a bool, got {self.observe_modes!r}")
         put("observe_modes", bool(self.observe_modes))
+        if not isinstance(self.observe_vibration, (bool, np.bool_)):
+            raise ValueError(f"observe_vibration must be a bool, got {self.observe_vibration!r}")
+        put("observe_vibration", bool(self.observe_vibration))
+        put("preview", _count("preview", self.preview, 0))
+        put("preview_stride", _count("preview_stride", self.preview_stride, 1))
         put("n_modes", _count("n_modes", self.n_modes, 1))
         put("n_grid", _count("n_grid", self.n_grid, 2))
         options = self.options
@@ -288,8 +302,25 @@ class BeamConfig:
 
     @property
     def obs_size(self) -> int:
-        """Length of the observation: the entries of :data:`OBS_NAMES`, and the modal state."""
-        return len(OBS_NAMES) + (2 * self.n_modes if self.observe_modes else 0)
+        """Length of the observation: the entries of :data:`OBS_NAMES`, then the optional ones.
+
+        In this order: the modal state (``2 n_modes`` with ``observe_modes``), the tip vibration (1
+        with ``observe_vibration``), the preview and the payload (``preview + 1`` if ``preview``).
+        """
+        return len(OBS_NAMES) + len(self.extra_observation_names())
+
+    def extra_observation_names(self) -> tuple[str, ...]:
+        """The names of the optional observation entries, in their order (after :data:`OBS_NAMES`)."""
+        names: list[str] = []
+        if self.observe_modes:
+            names += [f"q_{k + 1}" for k in range(self.n_modes)]
+            names += [f"qdot_{k + 1}" for k in range(self.n_modes)]
+        if self.observe_vibration:
+            names.append("tip_vibration")
+        if self.preview:
+            names += [f"theta_ddot_plan_{j + 1}" for j in range(self.preview)]
+            names.append("payload")
+        return tuple(names)
 
     def observation_space(self) -> spaces.Box:
         """The env's observation space (bounded entries in [-1, 1], the others in +-:data:`OBS_BOUND`)."""

@@ -41,7 +41,7 @@ from beam_env.physics.linkage import ArmState
 from beam_env.physics.params import STANDARD_GRAVITY
 from beam_env.physics.table import ModeTable, StackedStepper, TabulatedStepper, payload_projection
 
-from .config import BeamConfig
+from .config import OBS_NAMES, BeamConfig
 from .memo import bounded_cache
 from .scenarios import Episode
 
@@ -197,6 +197,14 @@ class BeamBatch:
                 1.0 / (self._q_ref * math.sqrt(STANDARD_GRAVITY / c.y_ref))
             ] * c.n_modes
             offset += [0.0] * (2 * c.n_modes)
+        if c.observe_vibration:
+            scale.append(1.0 / c.y_ref)
+            offset.append(0.0)
+        if c.preview:
+            scale += [1.0 / self._theta_ddot_ref] * c.preview + [
+                1.0 / (c.params.mass_per_length * c.params.length)
+            ]
+            offset += [0.0] * (c.preview + 1)
         self._obs_scale = np.array(scale)
         self._obs_offset = np.array(offset)
         self._obs_high = np.asarray(c.observation_space().high, dtype=np.float64)
@@ -227,6 +235,8 @@ class BeamBatch:
         self.theta_ddot_nodes = np.zeros((n, ks, self.n_nodes))
         self.theta_dot_nodes = np.zeros((n, ks, self.n_nodes)) if self._need_theta_dot else None
         self.end_arm = np.zeros((n, cs, 4))  # theta, theta_dot, cos, sin at step ends
+        # the arm's planned theta_ddot at the preview's times after each control step's end (preview)
+        self.preview_table = np.zeros((n, c.n_steps + 1, c.preview)) if c.preview else None
         # outputs at the current time
         self.tip = np.zeros(n)
         self.tip_velocity = np.zeros(n)
@@ -246,7 +256,7 @@ class BeamBatch:
         if self.scalar is not None:  # its reward and observation, where it has them, in their place
             if c.objective != "beam":
                 self.reward = self.scalar.reward  # type: ignore[method-assign]
-            if not c.observe_modes:
+            if not (c.observe_modes or c.observe_vibration or c.preview):
                 self.observation = self.scalar.observation  # type: ignore[method-assign]
 
     _STATE_ARRAYS: ClassVar[tuple[str, ...]] = (
@@ -265,6 +275,7 @@ class BeamBatch:
         "theta_ddot_nodes",
         "theta_dot_nodes",
         "end_arm",
+        "preview_table",
         "tip",
         "tip_velocity",
         "tip_static",
@@ -313,6 +324,19 @@ class BeamBatch:
                 getattr(self, name)[i] = value
         self.chunk[i] = chunk
         return s
+
+    def _fill_preview(self, i: int) -> None:
+        """Beam i's :attr:`preview_table`: its arm's theta_ddot at ``(k + j stride) dt``, j = 1..preview."""
+        c = self.cfg
+        k = np.arange(c.n_steps + 1, dtype=np.float64)[:, None]
+        j = np.arange(1, c.preview + 1, dtype=np.float64)[None, :] * c.preview_stride
+        table = self.episodes[i].arm.theta_ddot((k + j) * c.dt)  # type: ignore[union-attr]
+        if self.n == 1:  # copy on write, as the chunk's loads (_fill_chunk)
+            fresh = np.asarray(table, dtype=np.float64)[None]
+            fresh.setflags(write=False)
+            self.preview_table = fresh
+        else:
+            self.preview_table[i] = table  # type: ignore[index]
 
     def _regroup(self) -> None:
         self._groups = [(g, np.flatnonzero(self.group == g)) for g in range(len(self.payloads))]
@@ -388,6 +412,8 @@ class BeamBatch:
         idx = int(self.grid_index(np.array([x0]))[0])
         self.idx[i] = idx
         arm0 = self._fill_chunk(i, 0)  # its first node is t = 0
+        if c.preview:
+            self._fill_preview(i)
         g = ep.initial_index
         table = self.tables[g]
         accel0 = float(self.accel_nodes[i, 0, 0])
@@ -748,8 +774,9 @@ class BeamBatch:
         Returns
         -------
         ndarray of float32, shape (N, d)
-            The scaled and clipped entries of :data:`~beam_env.envs.config.OBS_NAMES` (and the
-            modal state with ``observe_modes``); the env docstrings have the table.
+            The scaled and clipped entries of :data:`~beam_env.envs.config.OBS_NAMES`, then the
+            optional ones (:meth:`~beam_env.envs.config.BeamConfig.extra_observation_names`); the
+            env docstrings have the table.
         """
         obs = self._raw_observation()
         obs *= self._obs_scale
@@ -769,10 +796,18 @@ class BeamBatch:
         obs[:, 6] = self.arm[:, 1]
         obs[:, 7] = self.theta_ddot
         obs[:, 8] = self.steps
+        col = len(OBS_NAMES)
         if c.observe_modes:
             nm = c.n_modes
-            obs[:, 9 : 9 + nm] = self.q
-            obs[:, 9 + nm :] = self.qdot
+            obs[:, col : col + nm] = self.q
+            obs[:, col + nm : col + 2 * nm] = self.qdot
+            col += 2 * nm
+        if c.observe_vibration:
+            obs[:, col] = self.tip - self.tip_static
+            col += 1
+        if c.preview:
+            obs[:, col : col + c.preview] = self.preview_table[self._all, self.steps]  # type: ignore[index]
+            obs[:, col + c.preview] = self._payload_masses[self.group]
         return obs
 
     def times(self) -> NDArray[np.float64]:

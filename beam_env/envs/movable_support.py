@@ -42,10 +42,10 @@ class MovableSupportBeamEnv(BeamEnv):
 
     ## Observation space
 
-    ``Box(float32)`` of 9 entries (25 with ``observe_modes=True`` and 8 modes). Every entry is scaled
-    to O(1); entries without a natural bound are clipped to +-1e4 (finite bounds keep both
-    checkers quiet). Scales: ``y_ref`` (below), ``v_ref = sqrt(g y_ref)``, ``g / l`` with
-    g = 9.81 m/s^2.
+    ``Box(float32)`` of 9 entries, more with the options below (25 with ``observe_modes=True`` and
+    8 modes). Every entry is scaled to O(1); entries without a natural bound are clipped to +-1e4
+    (finite bounds keep both checkers quiet). Scales: ``y_ref`` (below), ``v_ref = sqrt(g y_ref)``,
+    ``g / l`` with g = 9.81 m/s^2.
 
     | index | observation | raw unit | scaled as | range |
     |-------|-------------|----------|-----------|-------|
@@ -60,11 +60,14 @@ class MovableSupportBeamEnv(BeamEnv):
     | 8 | time left in the episode | - | 1 - t / horizon | [0, 1] |
     | 9 ... 8+n | modal displacements q_k (``observe_modes``) | m kg^0.5 | q / (y_ref M^0.5) | +-1e4 |
     | 9+n ... 8+2n | modal velocities (``observe_modes``) | m kg^0.5/s | qdot / (v_ref M^0.5) | +-1e4 |
+    | next | tip vibration y_tip - y_qs (``observe_vibration``) | m | y_vib / y_ref | +-1e4 |
+    | next P | theta_ddot planned at t + j s dt, j <= P (``preview``, s stride) | rad/s^2 | / (g/l) | +-1e4 |
+    | last | the payload now (with ``preview``) | kg | m_p / (m l) | +-1e4 |
 
     M is the beam's mass plus the largest payload (plus the block for model 2). The modes are the
     exact mass-normalized modes of the grid point the support sits at (they change with x0).
     theta itself (unwrapped) is in ``info["theta"]``; the maneuver is open loop, so what the agent
-    knows about it is the arm's current motion and the time left.
+    knows about it is the arm's current motion and the time left, and with ``preview`` its plan.
 
     ## Rewards
 
@@ -135,6 +138,12 @@ class MovableSupportBeamEnv(BeamEnv):
     * ``objective`` (``"tip"``): what the reward scores, ``"tip"``, ``"beam"`` or ``"vibration"``
       (see Rewards).
     * ``observe_modes`` (False): append the scaled modal state to the observation.
+    * ``observe_vibration`` (False): append the tip vibration about the quasi-static equilibrium,
+      ``info["tip_vibration"]`` (a real arm: the measured tip deflection less the calibrated
+      static deflection under the known loads).
+    * ``preview`` (0), ``preview_stride`` (3): append the arm's planned angular acceleration at
+      ``preview`` coming times, ``preview_stride`` steps apart (what the robot's motion controller
+      knows of its own trajectory; past the horizon the plan's rest), and the payload.
     * ``y_ref``: override the reference deflection (m).
     * ``n_modes`` (8), ``n_grid`` (1001): modes kept and x0 grid points of the mode table (built
       once per payload, cached on disk under ``$BEAM_ENV_CACHE`` or ``~/.cache/beam_env`` and
@@ -157,7 +166,8 @@ class MovableSupportBeamEnv(BeamEnv):
     ## Version history
 
     * v0: initial version; later, without changing its default behaviour or numbers: the
-      ``objective`` keyword and the ``tip_static`` / ``tip_vibration`` info keys.
+      ``objective`` keyword and the ``tip_static`` / ``tip_vibration`` info keys; the
+      ``observe_vibration``, ``preview`` and ``preview_stride`` keywords (off by default).
     """
 
     kind: ClassVar[str] = "support"
@@ -191,7 +201,8 @@ class MovableSupportVibrationEnv(MovableSupportBeamEnv):
 
     ## Version history
 
-    * v0: initial version.
+    * v0: initial version; later, without changing its default behaviour or numbers: the
+      ``observe_vibration``, ``preview`` and ``preview_stride`` keywords (off by default).
     """
 
     default_x0_bounds: ClassVar[tuple[float, float]] = (0.1, 0.5)

@@ -138,6 +138,8 @@ def test_vector_env_equals_single_envs_with_options(kind, env_id, tools):
         effort_weight=0.1,
         n_grid=101,
         observe_modes=True,
+        observe_vibration=True,
+        preview=3,
     )
 
 

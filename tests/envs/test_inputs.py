@@ -110,6 +110,10 @@ BAD_KEYWORDS = [
     {"horizon": 0.0123},  # not a whole number of steps
     {"effort_weight": -1.0},
     {"observe_modes": "yes"},
+    {"observe_vibration": 1},
+    {"preview": -1},
+    {"preview": 2.5},
+    {"preview_stride": 0},
     {"y_ref": 0.0},
     {"n_modes": 0},
     {"n_grid": 1},

@@ -182,3 +182,37 @@ def test_an_unwritable_json_path_is_an_error_before_any_episode(tmp_path, capsys
     for bad in (blocker / "results.json", tmp_path):
         err = _error(["--policies", "fixed", "--seeds", "0", "--json", str(bad), *TINY], capsys)
         assert "--json: " in err and "episodes in" not in capsys.readouterr().out
+
+
+def test_an_es_agent_runs_under_a_label_on_its_own_env(tmp_path, capsys):
+    """LABEL=PATH reports a saved ES policy under LABEL; it runs on the env keywords it was trained with."""
+    import numpy as np
+
+    from agents.es_policy import ESPolicy, MLPParams, save_es_policy
+
+    env_id = "beam_env/SlidingMassVibration-v0"
+    trained = {"observe_vibration": True, "preview": 2, "horizon": 0.05}
+    d = 9 + 1 + 3
+    rng = np.random.default_rng(0)
+    params = MLPParams.from_flat(
+        rng.normal(0, 0.1, MLPParams.n_weights(d, 2)), np.zeros(d), np.ones(d), 2, 0.3
+    )
+    path = save_es_policy(tmp_path / "agent.json", ESPolicy(params, env_id, trained))
+    out = tmp_path / "r.json"
+    argv = [
+        "--env",
+        env_id,
+        "--policies",
+        f"best-fixed,es={path}",
+        "--seeds",
+        "3",
+        "--no-plots",
+        "--json",
+        str(out),
+    ]
+    assert evaluate.main(argv) == 0
+    data = json.loads(out.read_text())
+    assert set(data["policies"]) == {"best-fixed", "es"}
+    assert data["policies"]["es"]["env_kwargs"] == trained and len(data["policies"]["es"]["returns"]) == 1
+    err = _error(["--env", env_id, "--policies", "es=", "--no-plots"], capsys)
+    assert "empty" in err

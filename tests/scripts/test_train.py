@@ -465,3 +465,66 @@ def test_a_damaged_state_or_config_is_named_on_resume(
     rc = run_train("--resume", run, "--timesteps", 512)
     err = capsys.readouterr().err
     assert rc == 2 and f"{name} is damaged" in err and "Traceback" not in err, err
+
+
+# ---------------------------------------------------------------------- evolution strategies
+ES_ENV = "beam_env/SlidingMassVibration-v0"
+
+
+def es_config(tmp_path: Path) -> Path:
+    """The shipped ES config of the tier, shrunk: 20-step episodes, 4 members, 2 episodes each."""
+    hp = yaml.safe_load((ROOT / "configs" / "es.yml").read_text())[ES_ENV]
+    hp["env_kwargs"] = {**hp["env_kwargs"], "horizon": 0.1}
+    hp.update(population=4, episodes=2, pool=4, constants=3, hidden=3, eval_every=2, workers=1)
+    path = tmp_path / "es-small.yml"
+    path.write_text(yaml.safe_dump({ES_ENV: hp}))
+    return path
+
+
+def test_es_run_resumes_bit_for_bit_and_loads_as_policy(tmp_path: Path, monkeypatch) -> None:
+    """5 generations (one generation is 5 x 2 x 20 = 200 env steps), then 5 more by --resume, equal
+    to 10 in one go; the run directory loads as a policy and ships to agents/pretrained/es-*.json."""
+    from agents.registry import load_policy
+
+    cfg = es_config(tmp_path)
+    common = ("--algo", "es", "--env", ES_ENV, "--config", cfg, "--eval-episodes", 2)
+    assert run_train(*common, "--timesteps", 1000, "--out", tmp_path / "a", "--compare-episodes", 0) == 0
+    assert run_train("--resume", tmp_path / "a", "--timesteps", 2000, "--compare-episodes", 1) == 0
+    assert run_train(*common, "--timesteps", 2000, "--out", tmp_path / "b", "--compare-episodes", 0) == 0
+    a, b = (json.loads((tmp_path / r / "es_state.json").read_text()) for r in "ab")
+    assert a["generation"] == b["generation"] == 10 and a["theta"] == b["theta"] and a["best"] == b["best"]
+    run = RunDirectory(tmp_path / "a")
+    state = run.read_state()
+    assert state["status"] == "finished" and state["num_timesteps"] == 2000
+    comparison = json.loads(run.comparison_file.read_text())
+    assert comparison["policies"]["agent"]["name"] == "es (es_best_model.json)"
+    assert run.learning_curve_file.is_file()
+    policy = load_policy(str(run.path), ES_ENV)
+    assert (
+        policy.env_kwargs["horizon"] == 0.1
+        and policy.provenance["best_generation"] == a["best"]["generation"]
+    )
+    import agents.training.es_run as es_run
+
+    monkeypatch.setattr(es_run, "PRETRAINED_DIR", tmp_path / "pretrained")
+    assert run_train("--resume", run.path, "--ship", "--compare-episodes", 0) == 0
+    shipped = json.loads((tmp_path / "pretrained" / "es-SlidingMassVibration-v0.json").read_text())
+    assert shipped["provenance"]["validation"]["env"] == ES_ENV
+    assert shipped["w1"] == json.loads(run.es_best_model.read_text())["w1"]
+
+
+def test_es_usage_errors(tmp_path: Path, capsys) -> None:
+    hp = yaml.safe_load(es_config(tmp_path).read_text())
+    hp[ES_ENV]["population"] = 3
+    bad = tmp_path / "bad.yml"
+    bad.write_text(yaml.safe_dump(hp))
+    assert run_train("--algo", "es", "--env", ES_ENV, "--config", bad, "--out", tmp_path / "r") == 2
+    assert "population must be even" in capsys.readouterr().err
+    small = es_config(tmp_path)
+    assert (
+        run_train(
+            "--algo", "es", "--env", ES_ENV, "--config", small, "--timesteps", 10, "--out", tmp_path / "s"
+        )
+        == 2
+    )
+    assert "less than one ES generation" in capsys.readouterr().err

@@ -1,0 +1,450 @@
+"""Evolution strategies (OpenAI-ES) for the deterministic MLP policy of :mod:`agents.es_policy`.
+
+Why ES here. On the vibration tier the score is the per-seed relative gain over ``best-fixed``, the
+best constant of each episode, and what beats that constant is a fast, precisely timed dither of
+the block (what ``oracle-mpc`` does). Gaussian exploration of PPO and SAC adds its own jitter to
+every step, which excites the beam more than any policy change can gain; every PPO and SAC variant
+settled at a constant (``benchmarks/results/tier_agents/README.md``). ES perturbs the weights
+instead and scores each perturbed policy, deterministic, on whole episodes with the score itself:
+the mean relative gain over each training episode's best constant.
+
+One generation: ``population / 2`` antithetic pairs of Gaussian perturbations of the weights
+(``sigma``), every member and the unperturbed centre played on the same ``episodes`` training
+episodes (drawn from a fixed pool of ``pool`` seeds), all in one native vector env of
+``(population + 1) * episodes`` beams; the members' mean gains are ranked (centred ranks in
+[-0.5, 0.5]) and the centre moves along the ranked estimate of the gradient with Adam
+(``learning_rate``). The reference of each training episode, its best constant, is the best of
+``constants`` commands spread over [-1, 1]. Every ``eval_every`` generations the centre is scored on
+the evaluation seeds against their best constants (41 commands); the best centre is the result.
+
+Everything is deterministic for a given seed (NumPy's PCG64, saved in the state for a resume).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from agents.es_policy import ESPolicy, MLPParams, mlp_actions
+
+__all__ = [
+    "ESSettings",
+    "ESTrainer",
+    "constant_returns",
+    "episode_returns_batch",
+    "observation_statistics",
+]
+
+EVAL_CONSTANTS = 41
+"""Constant commands searched for the best-fixed reference of each evaluation episode."""
+
+
+@dataclass(frozen=True)
+class ESSettings:
+    """The hyperparameters of an ES run (the ``configs/es.yml`` keys of the same names).
+
+    Attributes
+    ----------
+    population : int
+        Perturbed policies per generation (even: antithetic pairs).
+    episodes : int
+        Training episodes per generation, the same for every member.
+    sigma : float
+        Standard deviation of the weight perturbations.
+    learning_rate : float
+        Adam's step size.
+    hidden : int
+        Hidden tanh units of the MLP.
+    relative : float
+        The largest command offset from the achieved x0, in action units (:mod:`agents.es_policy`).
+    pool : int
+        Training episodes (seeds) the generations draw from.
+    constants : int
+        Constant commands searched for each training episode's best-fixed reference.
+    eval_every : int
+        Generations between evaluations of the centre on the evaluation seeds.
+    workers : int
+        Processes the generation's beams are split over (1: this process).
+    fitness : str
+        How the members are ranked: ``"episode-ranks"`` (each member's mean over the episodes of its
+        rank among the members on that episode: every episode weighs alike, and one episode with a
+        huge gain or loss cannot decide the ranking) or ``"mean-gain"`` (the members' mean gains).
+    """
+
+    population: int = 48
+    episodes: int = 24
+    sigma: float = 0.05
+    learning_rate: float = 0.02
+    hidden: int = 32
+    relative: float = 0.3
+    pool: int = 512
+    constants: int = 21
+    eval_every: int = 10
+    workers: int = 1
+    fitness: str = "episode-ranks"
+
+    def __post_init__(self) -> None:
+        for name in ("population", "episodes", "hidden", "pool", "constants", "eval_every", "workers"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+        if self.population % 2:
+            raise ValueError(f"population must be even (antithetic pairs), got {self.population}")
+        if self.episodes > self.pool:
+            raise ValueError(f"episodes ({self.episodes}) must be at most pool ({self.pool})")
+        for name in ("sigma", "learning_rate", "relative"):
+            value = getattr(self, name)
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not (value > 0 and math.isfinite(value))
+            ):
+                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        if self.fitness not in ("episode-ranks", "mean-gain"):
+            raise ValueError(f"fitness must be 'episode-ranks' or 'mean-gain', got {self.fitness!r}")
+        if self.relative > 2:
+            raise ValueError(f"relative must be at most 2 (the whole action range), got {self.relative}")
+
+    @classmethod
+    def from_hyperparams(cls, hp: dict[str, Any]) -> ESSettings:
+        """The settings from a config entry (its other keys, ``env_kwargs`` and ``n_timesteps``, ignored).
+
+        Raises
+        ------
+        ValueError
+            A bad value, naming the key.
+        """
+        names = {f for f in cls.__dataclass_fields__}
+        return cls(**{k: v for k, v in hp.items() if k in names})
+
+    def env_steps_per_generation(self, n_steps: int) -> int:
+        """Env steps (beam steps) one generation plays: ``(population + 1) episodes n_steps``."""
+        return (self.population + 1) * self.episodes * n_steps
+
+
+# ---------------------------------------------------------------------- rollouts on the vector env
+def _vector_env(env_id: str, env_kwargs: dict[str, Any], n: int) -> Any:
+    import gymnasium as gym
+
+    import beam_env  # noqa: F401 - registers the ids
+
+    return gym.make_vec(env_id, num_envs=n, **env_kwargs)
+
+
+def episode_returns_batch(
+    env_id: str, env_kwargs: dict[str, Any], seeds: list[int], act: Callable[[NDArray[np.float32]], NDArray]
+) -> NDArray[np.float64]:
+    """The return of one episode per seed, all beams stepped as one native vector env.
+
+    Parameters
+    ----------
+    env_id, env_kwargs
+        The env.
+    seeds
+        One seed per beam (``reset(seed=seeds)``).
+    act
+        ``act(observations (n, d)) -> actions (n,)`` in [-1, 1].
+
+    Returns
+    -------
+    ndarray, shape (n,)
+    """
+    env = _vector_env(env_id, env_kwargs, len(seeds))
+    try:
+        obs, _ = env.reset(seed=[int(s) for s in seeds])
+        total = np.zeros(len(seeds))
+        while True:
+            obs, reward, terminated, truncated, _ = env.step(np.asarray(act(obs), np.float32).reshape(-1, 1))
+            total += reward
+            if np.all(terminated | truncated):
+                return total
+    finally:
+        env.close()
+
+
+def constant_returns(
+    env_id: str, env_kwargs: dict[str, Any], seeds: list[int], n_constants: int
+) -> NDArray[np.float64]:
+    """Returns of the constant commands ``linspace(-1, 1, n_constants)`` on every seed.
+
+    Returns
+    -------
+    ndarray, shape (seeds, constants)
+    """
+    commands = np.linspace(-1.0, 1.0, n_constants)
+    beams = np.repeat(np.asarray(seeds), n_constants)
+    column = np.tile(commands, len(seeds))
+    returns = episode_returns_batch(env_id, env_kwargs, list(beams), lambda obs: column)
+    return returns.reshape(len(seeds), n_constants)
+
+
+def observation_statistics(
+    env_id: str, env_kwargs: dict[str, Any], seeds: list[int], relative: float, rng: np.random.Generator
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Mean and standard deviation of the observations under random relative commands.
+
+    Returns
+    -------
+    (mean, std)
+        Shape (d,) each; ``std`` is at least 1e-6 (constant entries).
+    """
+    rows: list[NDArray] = []
+
+    def act(obs: NDArray[np.float32]) -> NDArray:
+        rows.append(np.asarray(obs, np.float64))
+        return np.clip(obs[:, 2] + relative * rng.uniform(-1, 1, len(obs)), -1, 1)
+
+    episode_returns_batch(env_id, env_kwargs, seeds, act)
+    x = np.concatenate(rows)
+    return x.mean(0), np.maximum(x.std(0), 1e-6)
+
+
+def _population_returns(
+    env_id: str, env_kwargs: dict[str, Any], thetas: NDArray, seeds: list[int], mean: NDArray, std: NDArray,
+    hidden: int, relative: float,
+) -> NDArray[np.float64]:  # fmt: skip
+    """Returns of each member (rows of ``thetas``) on every seed, shape (members, seeds)."""
+    p, e = len(thetas), len(seeds)
+    d = mean.size
+    i = 2 * d * hidden
+    w1 = thetas[:, :i].reshape(p, 2 * d, hidden)
+    b1 = thetas[:, i : i + hidden]
+    w2 = thetas[:, i + hidden : i + 2 * hidden]
+    b2 = thetas[:, -1]
+
+    def act(obs: NDArray[np.float32]) -> NDArray:
+        return mlp_actions(
+            w1, b1, w2, b2, np.asarray(obs, np.float64).reshape(p, e, d), mean, std, relative
+        ).ravel()
+
+    return episode_returns_batch(env_id, env_kwargs, list(np.tile(seeds, p)), act).reshape(p, e)
+
+
+def _gains(returns: NDArray, reference: NDArray) -> NDArray[np.float64]:
+    return (returns - reference) / np.abs(reference)
+
+
+# ---------------------------------------------------------------------- the trainer
+class ESTrainer:
+    """OpenAI-ES on :class:`~agents.es_policy.ESPolicy` (see the module docstring).
+
+    Parameters
+    ----------
+    env_id, env_kwargs
+        The env (its native vector env is used).
+    settings : ESSettings
+    train_seeds : list of int
+        The training pool (``settings.pool`` seeds).
+    eval_seeds : list of int
+        The evaluation seeds (model selection).
+    seed : int
+        The run seed: initial weights, perturbations and episode draws.
+    state : dict, optional
+        A state from :meth:`state_dict` to continue from.
+    log : callable, optional
+        Called with one line per evaluation.
+    """
+
+    def __init__(
+        self, env_id: str, env_kwargs: dict[str, Any], settings: ESSettings, train_seeds: list[int],
+        eval_seeds: list[int], seed: int = 0, state: dict[str, Any] | None = None,
+        log: Callable[[str], None] = print,
+    ) -> None:  # fmt: skip
+        if len(train_seeds) != settings.pool:
+            raise ValueError(f"train_seeds must hold pool={settings.pool} seeds, got {len(train_seeds)}")
+        self.env_id, self.env_kwargs, self.s = env_id, dict(env_kwargs), settings
+        self.train_seeds, self.eval_seeds = [int(x) for x in train_seeds], [int(x) for x in eval_seeds]
+        self.log = log
+        self._pool: ProcessPoolExecutor | None = None
+        if state is not None:
+            self._load(state)
+            return
+        self.rng = np.random.default_rng(seed)
+        t0 = time.perf_counter()
+        self.train_reference = self._map_constants(self.train_seeds, settings.constants)
+        self.eval_reference = self._map_constants(self.eval_seeds, EVAL_CONSTANTS)
+        stats_seeds = self.train_seeds[: min(64, settings.pool)]
+        self.mean, self.std = observation_statistics(
+            env_id, self.env_kwargs, stats_seeds, settings.relative, self.rng
+        )
+        d, h = self.mean.size, settings.hidden
+        self.theta = np.zeros(MLPParams.n_weights(d, h))
+        self.theta[: 2 * d * h] = self.rng.normal(
+            0.0, 1.0 / math.sqrt(2 * d), 2 * d * h
+        )  # W1; output 0: hold
+        self.adam_m = np.zeros_like(self.theta)
+        self.adam_v = np.zeros_like(self.theta)
+        self.generation = 0
+        self.best: dict[str, Any] = {"score": -math.inf, "generation": -1, "theta": self.theta.tolist()}
+        self.history: list[dict[str, Any]] = []
+        self.wall_s = time.perf_counter() - t0
+        self.log(f"best-fixed references of {settings.pool} training and {len(self.eval_seeds)} evaluation "
+                 f"episodes and the observation statistics: {self.wall_s:.0f} s")  # fmt: skip
+
+    # -------------------------------------------------------------- references, in parallel if asked
+    def _executor(self) -> ProcessPoolExecutor | None:
+        if self.s.workers > 1 and self._pool is None:
+            self._pool = ProcessPoolExecutor(self.s.workers)
+        return self._pool
+
+    def close(self) -> None:
+        """Stop the worker processes."""
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
+
+    def _map_constants(self, seeds: list[int], n: int) -> NDArray[np.float64]:
+        pool = self._executor()
+        if pool is None:
+            returns = constant_returns(self.env_id, self.env_kwargs, seeds, n)
+        else:
+            parts = np.array_split(np.asarray(seeds), self.s.workers)
+            futures = [
+                pool.submit(constant_returns, self.env_id, self.env_kwargs, list(p), n)
+                for p in parts
+                if p.size
+            ]
+            returns = np.concatenate([f.result() for f in futures])
+        return returns.max(axis=1)
+
+    def _returns(self, thetas: NDArray, seeds: list[int]) -> NDArray[np.float64]:
+        args = (self.mean, self.std, self.s.hidden, self.s.relative)
+        pool = self._executor()
+        if pool is None:
+            return _population_returns(self.env_id, self.env_kwargs, thetas, seeds, *args)
+        parts = np.array_split(thetas, self.s.workers)
+        futures = [
+            pool.submit(_population_returns, self.env_id, self.env_kwargs, p, seeds, *args)
+            for p in parts
+            if len(p)
+        ]
+        return np.concatenate([f.result() for f in futures])
+
+    # -------------------------------------------------------------- learning
+    def step(self) -> dict[str, float]:
+        """One generation; returns the centre's and the population's mean training gains."""
+        s, n = self.s, self.theta.size
+        idx = self.rng.choice(s.pool, s.episodes, replace=False)
+        seeds = [self.train_seeds[i] for i in idx]
+        half = s.population // 2
+        eps = self.rng.standard_normal((half, n))
+        thetas = np.concatenate([self.theta + s.sigma * eps, self.theta - s.sigma * eps, self.theta[None]])
+        gains = _gains(self._returns(thetas, seeds), self.train_reference[idx])
+        fitness = gains.mean(axis=1)
+        members = fitness[:-1]
+        if s.fitness == "episode-ranks":
+            members = np.argsort(np.argsort(gains[:-1], axis=0), axis=0).mean(axis=1)
+        ranks = np.argsort(np.argsort(members)) / (len(members) - 1) - 0.5
+        grad = (ranks[:half] - ranks[half:]) @ eps / (half * s.sigma)
+        self.generation += 1
+        b1, b2 = 0.9, 0.999
+        self.adam_m = b1 * self.adam_m + (1 - b1) * grad
+        self.adam_v = b2 * self.adam_v + (1 - b2) * grad**2
+        m_hat = self.adam_m / (1 - b1**self.generation)
+        v_hat = self.adam_v / (1 - b2**self.generation)
+        self.theta = self.theta + s.learning_rate * m_hat / (np.sqrt(v_hat) + 1e-8)
+        return {"centre": float(fitness[-1]), "population": float(fitness[:-1].mean())}
+
+    def evaluate(self, theta: NDArray | None = None) -> dict[str, Any]:
+        """The centre's (or ``theta``'s) per-seed gains over best-fixed on the evaluation seeds."""
+        theta = self.theta if theta is None else np.asarray(theta)
+        returns = self._returns(theta[None], self.eval_seeds)[0]
+        g = _gains(returns, self.eval_reference)
+        return {"mean_gain": float(g.mean()), "wins": int((g > 0).sum()), "n": int(g.size),
+                "mean_return": float(returns.mean())}  # fmt: skip
+
+    def train(self, generations: int, on_evaluation: Callable[[ESTrainer], None] | None = None) -> None:
+        """Run up to ``generations`` generations in all (counting those of a resumed state).
+
+        The centre is evaluated every ``eval_every`` generations and after the last;
+        ``on_evaluation(self)`` is called after each (to save a checkpoint).
+        """
+        t0 = time.perf_counter() - self.wall_s
+        while self.generation < generations:
+            train = self.step()
+            if self.generation % self.s.eval_every == 0 or self.generation == generations:
+                ev = self.evaluate()
+                self.wall_s = time.perf_counter() - t0
+                row = {
+                    "generation": self.generation,
+                    "train_centre_gain": train["centre"],
+                    "eval_mean_gain": ev["mean_gain"],
+                    "eval_wins": ev["wins"],
+                    "wall_s": self.wall_s,
+                }
+                self.history.append(row)
+                if ev["mean_gain"] > self.best["score"]:
+                    self.best = {
+                        "score": ev["mean_gain"],
+                        "generation": self.generation,
+                        "theta": self.theta.tolist(),
+                    }
+                self.log(
+                    f"generation {self.generation:4d}/{generations}: evaluation gain over best-fixed "
+                    f"{100 * ev['mean_gain']:+6.1f} % ({ev['wins']}/{ev['n']} seeds won), best "
+                    f"{100 * self.best['score']:+6.1f} % (generation {self.best['generation']}), "
+                    f"{self.wall_s / 60:.1f} min"
+                )
+                if on_evaluation is not None:
+                    on_evaluation(self)
+        self.wall_s = time.perf_counter() - t0
+
+    # -------------------------------------------------------------- the result and the state
+    def policy(
+        self, best: bool = True, name: str = "es", provenance: dict[str, Any] | None = None
+    ) -> ESPolicy:
+        """The best evaluated centre (or the current one) as an :class:`~agents.es_policy.ESPolicy`."""
+        theta = np.asarray(self.best["theta"] if best and self.best["generation"] >= 0 else self.theta)
+        params = MLPParams.from_flat(theta, self.mean, self.std, self.s.hidden, self.s.relative)
+        return ESPolicy(params, self.env_id, self.env_kwargs, name=name, provenance=provenance)
+
+    def state_dict(self) -> dict[str, Any]:
+        """Everything needed to continue bit for bit (JSON-serializable)."""
+        return {
+            "settings": asdict(self.s),
+            "generation": self.generation,
+            "theta": self.theta.tolist(),
+            "adam_m": self.adam_m.tolist(),
+            "adam_v": self.adam_v.tolist(),
+            "rng": self.rng.bit_generator.state,
+            "mean": self.mean.tolist(),
+            "std": self.std.tolist(),
+            "train_reference": self.train_reference.tolist(),
+            "eval_reference": self.eval_reference.tolist(),
+            "best": self.best,
+            "history": self.history,
+            "wall_s": self.wall_s,
+        }
+
+    def _load(self, state: dict[str, Any]) -> None:
+        try:
+            if ESSettings(**state["settings"]) != self.s:
+                raise ValueError("the state was made with other settings")
+            self.generation = int(state["generation"])
+            self.theta = np.asarray(state["theta"], dtype=np.float64)
+            self.adam_m = np.asarray(state["adam_m"], dtype=np.float64)
+            self.adam_v = np.asarray(state["adam_v"], dtype=np.float64)
+            self.rng = np.random.default_rng()
+            self.rng.bit_generator.state = state["rng"]
+            self.mean = np.asarray(state["mean"], dtype=np.float64)
+            self.std = np.asarray(state["std"], dtype=np.float64)
+            self.train_reference = np.asarray(state["train_reference"], dtype=np.float64)
+            self.eval_reference = np.asarray(state["eval_reference"], dtype=np.float64)
+            self.best = dict(state["best"])
+            self.history = list(state["history"])
+            self.wall_s = float(state["wall_s"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"not a state of this ES run: {exc}") from None
+        n = MLPParams.n_weights(self.mean.size, self.s.hidden)
+        shapes_ok = (self.theta.shape == self.adam_m.shape == self.adam_v.shape == (n,)
+                     and self.train_reference.shape == (self.s.pool,)
+                     and self.eval_reference.shape == (len(self.eval_seeds),))  # fmt: skip
+        if not shapes_ok:
+            raise ValueError("not a state of this ES run: its arrays do not fit the settings and seeds")

@@ -1,0 +1,196 @@
+"""The ES policy (its file, its actions) and the ES trainer (its gradient, its determinism, its resume)."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from agents.es_policy import ESPolicy, MLPParams, load_es_policy, mlp_actions, save_es_policy
+from agents.evaluation import run_episode
+from agents.registry import load_policy
+from agents.safe_files import ModelFileError
+from agents.training.es import ESSettings, ESTrainer, constant_returns, episode_returns_batch
+
+ENV = "beam_env/SlidingMassVibration-v0"
+KW = {"observe_vibration": True, "preview": 2, "horizon": 0.1}  # 20-step episodes
+
+
+def _policy(seed=0, d=None, hidden=4, relative=0.3):
+    env = gym.make(ENV, **KW)
+    d = d or env.observation_space.shape[0]
+    rng = np.random.default_rng(seed)
+    theta = rng.normal(0, 0.3, MLPParams.n_weights(d, hidden))
+    params = MLPParams.from_flat(theta, rng.normal(0, 1, d), rng.uniform(0.5, 2, d), hidden, relative)
+    return ESPolicy(params, ENV, KW, provenance={"made": "test"})
+
+
+def test_actions_by_hand():
+    """The action is clip(x0 + relative tanh(w2 tanh(W1 [z, theta_dot z] + b1) + b2)), computed directly."""
+    pol = _policy()
+    p = pol.params
+    obs = np.random.default_rng(1).normal(0, 1, (5, p.obs_size)).astype(np.float32)
+    got, _ = pol.predict(obs)
+    for row, a in zip(obs.astype(np.float64), got[:, 0], strict=True):
+        z = np.clip((row - p.mean) / p.std, -10, 10)
+        z = np.concatenate([z, row[6] * z])
+        expected = np.clip(row[2] + p.relative * np.tanh(np.tanh(z @ p.w1 + p.b1) @ p.w2 + p.b2), -1, 1)
+        assert a == pytest.approx(expected, abs=1e-6)
+    single, _ = pol.predict(obs[0])
+    assert single.shape == (1,) and single[0] == got[0, 0]
+    with pytest.raises(ValueError, match="shape"):
+        pol.predict(obs[:, :3])
+
+
+def test_zero_output_holds_the_block():
+    pol = _policy()
+    pol.params.w2[:] = 0.0
+    object.__setattr__(pol.params, "b2", 0.0)
+    env = gym.make(ENV, **KW)
+    out = run_episode(env, pol, 7)
+    assert np.ptp(out["x0"]) < 1e-6  # the command is the achieved x0 (to float32 rounding)
+
+
+def test_file_round_trip_and_registry_loader(tmp_path):
+    pol = _policy()
+    path = save_es_policy(tmp_path / "p.json", pol)
+    back = load_es_policy(path)
+    obs = np.random.default_rng(2).normal(0, 1, (4, pol.params.obs_size))
+    np.testing.assert_array_equal(pol.predict(obs)[0], back.predict(obs)[0])
+    assert back.env_kwargs == KW and back.provenance == {"made": "test"}
+    loaded = load_policy(str(path), ENV)
+    assert isinstance(loaded, ESPolicy)
+    with pytest.raises(ValueError, match="made for"):
+        load_policy(str(path), "beam_env/SlidingMassBeam-v0")
+
+
+@pytest.mark.parametrize(
+    "damage, message",
+    [
+        (lambda d: d.update(format="other"), "format"),
+        (lambda d: d.update(w2=d["w2"][:-1]), "'w2' must have shape"),
+        (lambda d: d.update(obs_std=[0.0] * len(d["obs_std"])), "obs_std"),
+        (lambda d: d.update(b1=["a"] * len(d["b1"])), "'b1' must be an array of numbers"),
+        (lambda d: d.update(relative=5), "relative"),
+        (lambda d: d.pop("env_kwargs"), "env_kwargs"),
+    ],
+)
+def test_damaged_files_are_refused_naming_the_field(tmp_path, damage, message):
+    path = save_es_policy(tmp_path / "p.json", _policy())
+    data = json.loads(path.read_text())
+    damage(data)
+    path.write_text(json.dumps(data))
+    with pytest.raises(ModelFileError, match=message):
+        load_es_policy(path)
+
+
+def test_truncated_and_checksum(tmp_path):
+    path = save_es_policy(tmp_path / "p.json", _policy())
+    raw = path.read_bytes()
+    with pytest.raises(ModelFileError, match="sha256"):
+        load_es_policy(path, sha256="0" * 64)
+    path.write_bytes(raw[: len(raw) // 2])
+    with pytest.raises(ModelFileError, match="not JSON"):
+        load_es_policy(path)
+
+
+def test_population_actions_match_single_policies():
+    pols = [_policy(seed=s) for s in range(3)]
+    obs = np.random.default_rng(3).normal(0, 1, (3, 4, pols[0].params.obs_size))
+    ps = [p.params for p in pols]
+    p0 = ps[0]
+    w = [np.stack([getattr(p, k) for p in ps]) for k in ("w1", "b1", "w2")]
+    batch = mlp_actions(*w, np.array([p.b2 for p in ps]), obs, p0.mean, p0.std, p0.relative)
+    for i, pol in enumerate(pols):
+        pol.params.__dict__.update(mean=p0.mean, std=p0.std)
+        np.testing.assert_allclose(batch[i], pol.predict(obs[i])[0][:, 0], atol=1e-6)
+
+
+def test_batched_returns_equal_single_envs():
+    seeds = [11, 12, 13]
+    batch = constant_returns(ENV, KW, seeds, 3)
+    for i, s in enumerate(seeds):
+        for j, c in enumerate(np.linspace(-1, 1, 3)):
+            env = gym.make(ENV, **KW)
+            env.reset(seed=s)
+            total, done = 0.0, False
+            while not done:
+                _, r, term, trunc, _ = env.step(np.array([c], np.float32))
+                total, done = total + r, term or trunc
+            assert batch[i, j] == total
+
+
+def _trainer(**kw):
+    s = ESSettings(population=4, episodes=2, pool=4, constants=3, hidden=3, eval_every=2, **kw)
+    return ESTrainer(
+        ENV, KW, s, [100_000 + i for i in range(4)], [200_000, 200_001], seed=5, log=lambda m: None
+    )
+
+
+def test_trainer_is_deterministic_and_resumes_bit_for_bit():
+    a = _trainer()
+    a.train(4)
+    b = _trainer()
+    b.train(2)
+    state = json.loads(json.dumps(b.state_dict()))  # through JSON, as es_state.json
+    c = ESTrainer(ENV, KW, b.s, b.train_seeds, b.eval_seeds, state=state, log=lambda m: None)
+    c.train(4)
+    np.testing.assert_array_equal(a.theta, c.theta)
+    strip = lambda rows: [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]  # noqa: E731
+    assert strip(a.history) == strip(c.history) and a.best["theta"] == c.best["theta"]
+    assert len(a.history) == 2  # evaluated at generations 2 and 4
+
+
+def test_trainer_references_are_the_best_constants():
+    t = _trainer()
+    grid = constant_returns(ENV, KW, t.train_seeds, 3)
+    np.testing.assert_array_equal(t.train_reference, grid.max(axis=1))
+    ev = t.evaluate()
+    returns = episode_returns_batch(
+        ENV, KW, t.eval_seeds, lambda obs: t.policy(best=False).predict(obs)[0][:, 0]
+    )
+    assert ev["mean_return"] == pytest.approx(returns.mean(), rel=1e-12)
+
+
+def test_gradient_step_moves_toward_a_better_member(monkeypatch):
+    """With fitness given by hand, the update is the antithetic rank estimate followed by Adam."""
+    t = _trainer(fitness="mean-gain")
+    theta0 = t.theta.copy()
+    target = np.random.default_rng(0).normal(0, 1, theta0.size)
+    monkeypatch.setattr(
+        t, "_returns", lambda thetas, seeds: -np.abs(thetas @ target - 50.0)[:, None] * np.ones(len(seeds))
+    )
+    monkeypatch.setattr(t, "train_reference", -np.ones(t.s.pool))
+    for _ in range(30):
+        t.step()
+    assert abs(t.theta @ target - 50.0) < abs(theta0 @ target - 50.0)
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        {"population": 3},
+        {"episodes": 10, "pool": 4},
+        {"sigma": 0},
+        {"relative": 3},
+        {"fitness": "x"},
+        {"hidden": 0},
+    ],
+)
+def test_bad_settings_name_the_field(bad):
+    name = next(iter(bad))
+    with pytest.raises(ValueError, match=name if name != "pool" else "episodes"):
+        ESSettings(**bad)
+
+
+@pytest.mark.parametrize("env_id", ["beam_env/SlidingMassVibration-v0", "beam_env/MovableSupportVibration-v0"])
+def test_unshipped_es_agents_say_why(env_id):
+    from agents.registry import NOT_SHIPPED_ES
+    from agents.training.es_run import shipped_es_file
+
+    assert not shipped_es_file(env_id).exists()
+    with pytest.raises(ValueError, match="not shipped: ") as raised:
+        load_policy("es", env_id)
+    assert NOT_SHIPPED_ES[env_id] in str(raised.value)
