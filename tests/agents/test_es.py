@@ -185,7 +185,9 @@ def test_bad_settings_name_the_field(bad):
         ESSettings(**bad)
 
 
-@pytest.mark.parametrize("env_id", ["beam_env/SlidingMassVibration-v0", "beam_env/MovableSupportVibration-v0"])
+@pytest.mark.parametrize(
+    "env_id", ["beam_env/SlidingMassVibration-v0", "beam_env/MovableSupportVibration-v0"]
+)
 def test_unshipped_es_agents_say_why(env_id):
     from agents.registry import NOT_SHIPPED_ES
     from agents.training.es_run import shipped_es_file
