@@ -11,7 +11,7 @@ beam_env/SlidingMassVibration-v0:
     observe_vibration: true
     preview: 16
     preview_stride: 10
-  n_timesteps: 94080000   # 200 generations of 49 x 32 episodes of 300 steps: about 10 min on 2 cores
+  n_timesteps: 79968000   # 170 generations of 49 x 32 episodes of 300 steps: under 10 min on 2 cores
   population: 48
   episodes: 32
   sigma: 0.05

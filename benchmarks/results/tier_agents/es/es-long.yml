@@ -1,4 +1,4 @@
-# configs/es.yml's SlidingMassVibration-v0 entry for 400 generations instead of 200: the longer run
+# configs/es.yml's SlidingMassVibration-v0 settings for 400 generations (the default runs 170): the longer run
 # of benchmarks/results/tier_agents/README.md, section Evolution strategies.
 beam_env/SlidingMassVibration-v0:
   env_kwargs:
