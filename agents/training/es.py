@@ -238,7 +238,9 @@ class ESTrainer:
     Parameters
     ----------
     env_id, env_kwargs
-        The env (its native vector env is used).
+        The env (its native vector env is used); ``env_kwargs`` as in a config file (JSON values:
+        ``options`` and ``params`` mappings are made PhysicsOptions and BeamParams), and so the
+        policy records them.
     settings : ESSettings
     train_seeds : list of int
         The training pool (``settings.pool`` seeds).
@@ -259,7 +261,10 @@ class ESTrainer:
     ) -> None:  # fmt: skip
         if len(train_seeds) != settings.pool:
             raise ValueError(f"train_seeds must hold pool={settings.pool} seeds, got {len(train_seeds)}")
+        from agents.evaluation_envs import plain_env_kwargs
+
         self.env_id, self.env_kwargs, self.s = env_id, dict(env_kwargs), settings
+        self._make_kwargs = plain_env_kwargs(self.env_kwargs)  # options / params mappings as objects
         self.train_seeds, self.eval_seeds = [int(x) for x in train_seeds], [int(x) for x in eval_seeds]
         self.log = log
         self._pool: ProcessPoolExecutor | None = None
@@ -272,7 +277,7 @@ class ESTrainer:
         self.eval_reference = self._map_constants(self.eval_seeds, EVAL_CONSTANTS)
         stats_seeds = self.train_seeds[: min(64, settings.pool)]
         self.mean, self.std = observation_statistics(
-            env_id, self.env_kwargs, stats_seeds, settings.relative, self.rng
+            env_id, self._make_kwargs, stats_seeds, settings.relative, self.rng
         )
         d, h = self.mean.size, settings.hidden
         self.theta = np.zeros(MLPParams.n_weights(d, h))
@@ -303,11 +308,11 @@ class ESTrainer:
     def _map_constants(self, seeds: list[int], n: int) -> NDArray[np.float64]:
         pool = self._executor()
         if pool is None:
-            returns = constant_returns(self.env_id, self.env_kwargs, seeds, n)
+            returns = constant_returns(self.env_id, self._make_kwargs, seeds, n)
         else:
             parts = np.array_split(np.asarray(seeds), self.s.workers)
             futures = [
-                pool.submit(constant_returns, self.env_id, self.env_kwargs, list(p), n)
+                pool.submit(constant_returns, self.env_id, self._make_kwargs, list(p), n)
                 for p in parts
                 if p.size
             ]
@@ -318,10 +323,10 @@ class ESTrainer:
         args = (self.mean, self.std, self.s.hidden, self.s.relative)
         pool = self._executor()
         if pool is None:
-            return _population_returns(self.env_id, self.env_kwargs, thetas, seeds, *args)
+            return _population_returns(self.env_id, self._make_kwargs, thetas, seeds, *args)
         parts = np.array_split(thetas, self.s.workers)
         futures = [
-            pool.submit(_population_returns, self.env_id, self.env_kwargs, p, seeds, *args)
+            pool.submit(_population_returns, self.env_id, self._make_kwargs, p, seeds, *args)
             for p in parts
             if len(p)
         ]

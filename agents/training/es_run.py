@@ -45,8 +45,10 @@ def es_generations(cfg: RunConfig) -> tuple[ESSettings, int, int]:
     """
     import gymnasium as gym
 
+    from agents.evaluation_envs import plain_env_kwargs
+
     settings = ESSettings.from_hyperparams(cfg.hyperparams)
-    env = gym.make(cfg.env_id, **cfg.env_kwargs)
+    env = gym.make(cfg.env_id, **plain_env_kwargs(cfg.env_kwargs))
     n_steps = env.unwrapped.config.n_steps
     env.close()
     per_generation = settings.env_steps_per_generation(n_steps)

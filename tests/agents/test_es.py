@@ -196,3 +196,19 @@ def test_unshipped_es_agents_say_why(env_id):
     with pytest.raises(ValueError, match="not shipped: ") as raised:
         load_policy("es", env_id)
     assert NOT_SHIPPED_ES[env_id] in str(raised.value)
+
+
+def test_config_style_env_kwargs_make_the_env_and_stay_json():
+    """An ``options`` mapping (as configs/es.yml would give it) makes PhysicsOptions for the env and
+    is saved as given in the policy (its file stays JSON)."""
+    kw = {**KW, "options": {"coriolis": False, "moving_mass": False}}
+    s = ESSettings(population=2, episodes=1, pool=2, constants=2, hidden=2, eval_every=1)
+    t = ESTrainer(ENV, kw, s, [300_000, 300_001], [300_002], seed=1, log=lambda m: None)
+    t.train(1)
+    assert t.policy().env_kwargs == kw
+    json.dumps(t.policy().env_kwargs)
+    plain = constant_returns(ENV, {**KW, "options": None}, [300_000], 2).max()
+    from beam_env.physics import PhysicsOptions
+
+    off = constant_returns(ENV, {**KW, "options": PhysicsOptions()}, [300_000], 2).max()
+    assert t.train_reference[0] == off and off != plain  # the options took effect
