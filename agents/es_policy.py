@@ -38,7 +38,15 @@ from .atomic_files import atomic_text
 from .base import Policy
 from .safe_files import ModelFileError
 
-__all__ = ["ES_FORMAT", "ESPolicy", "MLPParams", "load_es_policy", "save_es_policy"]
+__all__ = [
+    "ES_FORMAT",
+    "ESPolicy",
+    "MLPParams",
+    "load_es_policy",
+    "mlp_actions",
+    "save_es_policy",
+    "split_weights",
+]
 
 ES_FORMAT = "beam_env-es-mlp-v1"
 """The ``format`` entry of an ES policy file."""
@@ -100,16 +108,40 @@ class MLPParams:
         theta = np.asarray(theta, dtype=np.float64)
         if theta.shape != (cls.n_weights(d, hidden),):
             raise ValueError(f"theta must have {cls.n_weights(d, hidden)} entries, got shape {theta.shape}")
-        i = 2 * d * hidden
+        w1, b1, w2, b2 = split_weights(theta, d, hidden)
         return cls(
-            w1=theta[:i].reshape(2 * d, hidden).copy(),
-            b1=theta[i : i + hidden].copy(),
-            w2=theta[i + hidden : i + 2 * hidden].copy(),
-            b2=float(theta[-1]),
+            w1=w1.copy(),
+            b1=b1.copy(),
+            w2=w2.copy(),
+            b2=float(b2),
             mean=np.asarray(mean, dtype=np.float64).copy(),
             std=np.asarray(std, dtype=np.float64).copy(),
             relative=float(relative),
         )
+
+
+def split_weights(theta: NDArray, obs_size: int, hidden: int) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """W1, b1, w2, b2 (views) of flat weight vectors in :meth:`MLPParams.flat`'s order.
+
+    Parameters
+    ----------
+    theta : ndarray, shape (..., n)
+        One flat vector per leading index (n = :meth:`MLPParams.n_weights`).
+    obs_size, hidden : int
+
+    Returns
+    -------
+    tuple of ndarray
+        Shapes (..., 2 obs_size, hidden), (..., hidden), (..., hidden), (...).
+    """
+    i = 2 * obs_size * hidden
+    lead = theta.shape[:-1]
+    return (
+        theta[..., :i].reshape(*lead, 2 * obs_size, hidden),
+        theta[..., i : i + hidden],
+        theta[..., i + hidden : i + 2 * hidden],
+        theta[..., -1],
+    )
 
 
 def mlp_actions(

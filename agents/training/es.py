@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.es_policy import ESPolicy, MLPParams, mlp_actions
+from agents.es_policy import ESPolicy, MLPParams, mlp_actions, split_weights
 
 __all__ = [
     "ESSettings",
@@ -213,11 +213,7 @@ def _population_returns(
     """Returns of each member (rows of ``thetas``) on every seed, shape (members, seeds)."""
     p, e = len(thetas), len(seeds)
     d = mean.size
-    i = 2 * d * hidden
-    w1 = thetas[:, :i].reshape(p, 2 * d, hidden)
-    b1 = thetas[:, i : i + hidden]
-    w2 = thetas[:, i + hidden : i + 2 * hidden]
-    b2 = thetas[:, -1]
+    w1, b1, w2, b2 = split_weights(thetas, d, hidden)
 
     def act(obs: NDArray[np.float32]) -> NDArray:
         return mlp_actions(
@@ -305,32 +301,25 @@ class ESTrainer:
             self._pool.shutdown()
             self._pool = None
 
-    def _map_constants(self, seeds: list[int], n: int) -> NDArray[np.float64]:
+    def _split_over_workers(self, fn: Callable[..., NDArray], items: NDArray, *rest: Any) -> NDArray:
+        """``fn(env_id, env_kwargs, items, *rest)``, with ``items`` split over the workers (if any) and
+        the results concatenated in order."""
         pool = self._executor()
         if pool is None:
-            returns = constant_returns(self.env_id, self._make_kwargs, seeds, n)
-        else:
-            parts = np.array_split(np.asarray(seeds), self.s.workers)
-            futures = [
-                pool.submit(constant_returns, self.env_id, self._make_kwargs, list(p), n)
-                for p in parts
-                if p.size
-            ]
-            returns = np.concatenate([f.result() for f in futures])
-        return returns.max(axis=1)
+            return fn(self.env_id, self._make_kwargs, items, *rest)
+        parts = [p for p in np.array_split(np.asarray(items), self.s.workers) if len(p)]
+        futures = [pool.submit(fn, self.env_id, self._make_kwargs, p, *rest) for p in parts]
+        return np.concatenate([f.result() for f in futures])
+
+    def _map_constants(self, seeds: list[int], n: int) -> NDArray[np.float64]:
+        """Each seed's best return over ``n`` constant commands (its best-fixed reference)."""
+        return self._split_over_workers(constant_returns, np.asarray(seeds), n).max(axis=1)
 
     def _returns(self, thetas: NDArray, seeds: list[int]) -> NDArray[np.float64]:
-        args = (self.mean, self.std, self.s.hidden, self.s.relative)
-        pool = self._executor()
-        if pool is None:
-            return _population_returns(self.env_id, self._make_kwargs, thetas, seeds, *args)
-        parts = np.array_split(thetas, self.s.workers)
-        futures = [
-            pool.submit(_population_returns, self.env_id, self._make_kwargs, p, seeds, *args)
-            for p in parts
-            if len(p)
-        ]
-        return np.concatenate([f.result() for f in futures])
+        """Returns of each member (rows of ``thetas``) on every seed, shape (members, seeds)."""
+        return self._split_over_workers(
+            _population_returns, thetas, seeds, self.mean, self.std, self.s.hidden, self.s.relative
+        )
 
     # -------------------------------------------------------------- learning
     def step(self) -> dict[str, float]:

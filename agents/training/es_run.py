@@ -127,12 +127,7 @@ def learn(run_dir: RunDirectory, cfg: RunConfig, state: dict[str, Any], resuming
     try:
         trainer.train(generations, on_evaluation=save)
     finally:
-        trainer.close()
-    if (
-        not run_dir.es_state.is_file()
-        or json.loads(run_dir.es_state.read_text())["generation"] != trainer.generation
-    ):
-        save(trainer)
+        trainer.close()  # the last generation was evaluated and saved (train() evaluates it)
     state.update(status="finished", steps_per_s=state["num_timesteps"] / max(trainer.wall_s, 1e-9))
     run_dir.write_state(state)
     print(
