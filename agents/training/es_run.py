@@ -32,8 +32,6 @@ from .seeds import evaluation_seeds, train_seed
 
 __all__ = ["es_generations", "learn", "load_run_policy", "plot_es_curve", "ship_es", "shipped_es_file"]
 
-PRETRAINED_DIR = Path(__file__).resolve().parents[1] / "pretrained"
-
 
 def es_generations(cfg: RunConfig) -> tuple[ESSettings, int, int]:
     """(settings, generations, env steps per generation) of an ES run.
@@ -179,9 +177,9 @@ def plot_es_curve(run_dir: RunDirectory, title: str) -> Path | None:
 
 def shipped_es_file(env_id: str) -> Path:
     """``agents/pretrained/es-{EnvName}.json``, the shipped ES agent of an env (which need not exist)."""
-    from agents.sb3_policy import env_name
+    from agents import sb3_policy  # its PRETRAINED_DIR: the one folder of the shipped agents
 
-    return PRETRAINED_DIR / f"es-{env_name(env_id)}.json"
+    return sb3_policy.PRETRAINED_DIR / f"es-{sb3_policy.env_name(env_id)}.json"
 
 
 def ship_es(run_dir: RunDirectory, cfg: RunConfig, resumed_with: str | None) -> list[Path]:

@@ -504,9 +504,9 @@ def test_es_run_resumes_bit_for_bit_and_loads_as_policy(tmp_path: Path, monkeypa
         policy.env_kwargs["horizon"] == 0.1
         and policy.provenance["best_generation"] == a["best"]["generation"]
     )
-    import agents.training.es_run as es_run
+    import agents.sb3_policy as sb3_policy
 
-    monkeypatch.setattr(es_run, "PRETRAINED_DIR", tmp_path / "pretrained")
+    monkeypatch.setattr(sb3_policy, "PRETRAINED_DIR", tmp_path / "pretrained")
     assert run_train("--resume", run.path, "--ship", "--compare-episodes", 0) == 0
     shipped = json.loads((tmp_path / "pretrained" / "es-SlidingMassVibration-v0.json").read_text())
     assert shipped["provenance"]["validation"]["env"] == ES_ENV
