@@ -15,6 +15,8 @@ name                   policy
 ``baseline-beam``      the same with the whole-beam objective (Eq 69)
 ``oracle``             CEM over x0(t) on the exact simulator, knowing the episode (an upper
                        reference, not a controller)
+``oracle-lqr``         receding-horizon LQR on the exact modal model, steering the block's
+                       Coriolis load (model 2), knowing the episode: a feedback reference
 ``oracle-mpc``         receding-horizon CEM over fast actuator motions (30 steps ahead), knowing
                        the episode: a probe of what fast block motions can add
 ``es``                 the shipped evolution-strategies agent of the env
@@ -44,6 +46,7 @@ from beam_env import VIBRATION_ENV_IDS
 
 from .base import Policy
 from .fixed import BestFixedPolicy, FixedPolicy
+from .lqr import CoriolisLQR
 from .oracle import VIBRATION_BUDGET, CEMOracle, RecedingHorizonOracle
 from .sb3_policy import SHIPPED, load_sb3_policy, path_loader
 from .stepwise import StepwiseOptimizer
@@ -56,6 +59,7 @@ __all__ = [
     "policy_names",
     "register_path_loader",
     "register_policy",
+    "shipped_agents",
 ]
 
 Factory = Callable[..., Policy]
@@ -131,6 +135,16 @@ def policy_names() -> list[str]:
     return list(POLICIES)
 
 
+def shipped_agents(env_id: str) -> list[str]:
+    """The names of the learned agents shipped for ``env_id`` (``ppo``, ``sac``, ``es``; files in
+    ``agents/pretrained/``), in that order."""
+    from .sb3_policy import shipped_files
+    from .training.es_run import shipped_es_file
+
+    names = [n for n in SHIPPED if shipped_files(n, env_id)[0].is_file()]
+    return names + ["es"] * shipped_es_file(env_id).is_file()
+
+
 def load_policy(name: str, env_id: str | None = None, **kwargs: Any) -> Policy:
     """The policy of a registered name (or a model file a registered loader accepts).
 
@@ -194,6 +208,11 @@ def _oracle(env_id: str | None, **kwargs: Any) -> CEMOracle:
 
 register_policy("oracle", _oracle, "CEM over x0(t) knowing the episode")
 register_policy(
+    "oracle-lqr",
+    lambda env_id, **kw: CoriolisLQR(**kw),
+    "receding-horizon LQR on the exact modal model steering the block's Coriolis load, knowing the episode",
+)
+register_policy(
     "oracle-mpc",
     lambda env_id, **kw: RecedingHorizonOracle(**kw),
     "receding-horizon CEM over fast actuator motions, knowing the episode",
@@ -210,9 +229,8 @@ register_path_loader(path_loader)
 
 
 NOT_SHIPPED_ES: dict[str, str] = {
-    "beam_env/SlidingMassVibration-v0": "not shipped: the best ES agent trained loses to best-fixed, the "
-    "best constant, on the validation seeds (benchmarks/results/tier_agents/README.md)",
-    "beam_env/MovableSupportVibration-v0": "not shipped: none trained yet "
+    "beam_env/MovableSupportVibration-v0": "not shipped: the ES agent trained parks the support at the tip; "
+    "on the held-out seeds it ties that constant (+1.2 % [-0.5, +3.0]) and loses to it on 37 of 40 "
     "(benchmarks/results/tier_agents/README.md)",
 }
 """Env ids deliberately left without a shipped ES agent, and why."""

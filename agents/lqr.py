@@ -1,0 +1,291 @@
+"""``oracle-lqr``: a gain-scheduled LQR on the exact modal model that steers the block's Coriolis load.
+
+The vibration tier's planner ``oracle-mpc`` wins by dithering the block while the arm turns: the
+block's Coriolis load ``2 m_b theta_dot x0_dot`` is a transverse force on the beam that the actuator
+switches every step (``benchmarks/results/tier_agents/README.md``). For a block held near one place,
+that force is the only input the controller has, and the beam is linear in it. So the problem is a
+linear-quadratic one with a time-varying input matrix, solved here every control step:
+
+* the model: the env's own exact substep for the block at its current grid point (Eqs 90-93;
+  :meth:`beam_env.physics.table.TabulatedStepper.advance_one`),
+  ``z_{j+1} = A z_j + d_j + b_j u_j`` with ``z = [q, qdot]`` the modal state, ``d_j`` the arm's loads
+  in step j (its acceleration and angular acceleration at the substep's nodes), ``b_j`` the Coriolis
+  column times ``theta_dot`` at the nodes and ``u_j`` the block's speed x0_dot (m/s). The grid move a
+  dither makes and the moving-mass terms are left out of the model (not of the env);
+* the cost: ``sum_j (y_vib(z_{j+1}) / y_ref)^2 + rho u_j^2`` over the next ``horizon`` steps, with
+  ``y_vib`` the tip's deviation from its quasi-static equilibrium, which the tier scores
+  (:data:`beam_env.envs.config.OBJECTIVES`);
+* the solution: the backward Riccati recursion with its affine term (the arm's loads are known), the
+  first step's ``u`` applied (receding horizon), plus a proportional pull ``gain (park - x0)`` toward
+  a parking position, clipped to the actuator's speed.
+
+It knows the episode: the arm's motion over the horizon (what ``preview`` observes, at every
+substep node) and the exact modal state (what ``observe_modes`` observes). Like ``oracle-mpc`` it is
+a reference for what feedback can do, not an agent that acts on observations; unlike it, one step
+costs an 80-step Riccati pass instead of hundreds of simulated rollouts (3 ms on one core).
+
+Only model 2 with the Coriolis option and one substep per control step (the tier's
+``SlidingMassVibration-v0``) has the input it steers.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import NDArray
+
+from .base import Policy
+
+__all__ = ["CoriolisLQR", "LQRBatch", "episode_loads", "lqr_speeds"]
+
+
+def episode_loads(
+    batch: Any, episode: Any, group: int, n_steps: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The arm's loads at the substep nodes of every control step of one episode.
+
+    Parameters
+    ----------
+    batch : beam_env.envs.base.BeamBatch
+        A batch of the env's config (its steppers give the nodes, its config gravity and dt).
+    episode : beam_env.envs.scenarios.Episode
+        The episode's draw (its ``arm``).
+    group : int
+        The episode's payload group (whose stepper is used).
+    n_steps : int
+        Control steps.
+
+    Returns
+    -------
+    accel, theta_ddot, theta_dot : ndarray, shape (n_steps, p + 1)
+        The transverse base acceleration with gravity (m/s^2), the angular acceleration (rad/s^2)
+        and rate (rad/s) at ``(k + node) dt``, as the env's own step samples them.
+    """
+    nodes = batch.steppers[group].nodes
+    times = (np.arange(n_steps)[:, None] + nodes[None, :]) * batch.cfg.dt
+    s = episode.arm.state(times.ravel())
+    accel = batch.cfg.params.gravity * np.cos(s.theta) + s.a_B_t
+    return accel.reshape(times.shape), s.theta_ddot.reshape(times.shape), s.theta_dot.reshape(times.shape)
+
+
+def lqr_speeds(
+    m: NDArray[np.float64],
+    tip: NDArray[np.float64],
+    gamma: NDArray[np.float64],
+    omega: NDArray[np.float64],
+    z: NDArray[np.float64],
+    accel: NDArray[np.float64],
+    theta_ddot: NDArray[np.float64],
+    theta_dot: NDArray[np.float64],
+    rho: float,
+    y_ref: float,
+) -> NDArray[np.float64]:
+    """The first-step block speeds of the finite-horizon LQ problems of N beams (see the module).
+
+    Parameters
+    ----------
+    m : ndarray, shape (N, 2n, 2n + 3 (p + 1))
+        Each beam's substep matrix ``[A | B | 2 B_c]`` at its grid point (the stepper's ``_m``).
+    tip, gamma, omega : ndarray, shapes (N, n), (N, n, 2), (N, n)
+        The modes' tip values, load participations and frequencies there.
+    z : ndarray, shape (N, 2n)
+        The modal states ``[q, qdot]`` now.
+    accel, theta_ddot, theta_dot : ndarray, shape (N, H, p + 1)
+        The loads of the next H steps (:func:`episode_loads`).
+    rho : float
+        Weight of ``u^2`` (u in m/s) against ``(y_vib / y_ref)^2``.
+    y_ref : float
+        The tier's deflection scale, m.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        The unconstrained optimal speed of the first step, m/s.
+    """
+    n2 = z.shape[1]
+    pn = accel.shape[2]
+    a = m[:, :, :n2]
+    b_load = m[:, :, n2 : n2 + 2 * pn]
+    b_cor = m[:, :, n2 + 2 * pn :]
+    at = np.swapaxes(a, 1, 2)
+    c = np.zeros_like(z)
+    c[:, : n2 // 2] = tip / y_ref  # y_vib = tip . (q - q_qs): the kept modes' part
+    e_coef = np.einsum("nk,nkc->nc", tip, gamma / (omega**2)[:, :, None]) / y_ref  # tip . q_qs per load
+    cc = c[:, :, None] * c[:, None, :]
+    p_mat = np.zeros((z.shape[0], n2, n2))
+    p_vec = np.zeros_like(z)
+    for j in range(accel.shape[1] - 1, -1, -1):
+        d = (b_load @ np.concatenate([accel[:, j], theta_ddot[:, j]], axis=1)[:, :, None])[:, :, 0]
+        b = (b_cor @ theta_dot[:, j][:, :, None])[:, :, 0]
+        e = e_coef[:, 0] * accel[:, j, -1] + e_coef[:, 1] * theta_ddot[:, j, -1]
+        p1 = p_mat + cc  # the value of z_{j+1} with its own stage cost
+        v1 = p_vec + c * e[:, None]
+        g = (p1 @ b[:, :, None])[:, :, 0]
+        s = rho + (b * g).sum(axis=1)
+        bv = (b * v1).sum(axis=1)
+        if j == 0:
+            y = (a @ z[:, :, None])[:, :, 0] + d
+            return -((g * y).sum(axis=1) + bv) / s
+        q_mat = p1 - g[:, :, None] * (g / s[:, None])[:, None, :]
+        v = v1 - g * (bv / s)[:, None]
+        p_mat = at @ (q_mat @ a)
+        p_vec = (at @ ((q_mat @ d[:, :, None])[:, :, 0] + v)[:, :, None])[:, :, 0]
+    raise ValueError("the horizon must hold at least one step")
+
+
+def _check_config(cfg: Any) -> None:
+    if cfg.kind != "mass" or not cfg.options.coriolis:
+        raise ValueError(
+            "oracle-lqr steers the block's Coriolis load: it needs model 2 with options.coriolis "
+            f"(beam_env/SlidingMassVibration-v0), got kind={cfg.kind!r}, coriolis={cfg.options.coriolis}"
+        )
+    if cfg.n_substeps != 1:
+        raise ValueError(f"oracle-lqr models one substep per control step, got n_substeps={cfg.n_substeps}")
+
+
+class LQRBatch:
+    """The controller of :class:`CoriolisLQR` for N beams stepped in lockstep (a native vector env's).
+
+    It reads the beams' states as ``get_state()["batch"]`` gives them (of a single env or of a vector
+    env made with ``gym.make_vec``): the modal states, grid points, payload groups, steps and episodes.
+
+    Parameters
+    ----------
+    config : beam_env.envs.config.BeamConfig
+        The env's config (model 2 with the Coriolis option, one substep per step).
+    rho, horizon, park, gain
+        As :class:`CoriolisLQR`'s.
+
+    Raises
+    ------
+    ValueError
+        A config without the input it steers.
+    """
+
+    def __init__(self, config: Any, rho: float, horizon: int, park: float, gain: float) -> None:
+        _check_config(config)
+        from beam_env.envs.base import BeamBatch
+
+        self.cfg = config
+        self.rho, self.horizon, self.park, self.gain = rho, horizon, park, gain
+        self._model = BeamBatch(config, 1)  # its steppers and tables, one per payload
+        lo, hi = config.x0_bounds
+        self._lo, self._range = lo, hi - lo
+        self.step_travel = 2.0 * config.actuator_speed * config.dt / self._range
+        """Full-speed travel in one control step, action units."""
+        self._loads: tuple[NDArray[np.float64], ...] = ()
+
+    def position(self, state: dict[str, Any]) -> NDArray[np.float64]:
+        """The blocks' achieved positions in action units, shape (N,)."""
+        return 2.0 * (np.asarray(state["x0"], dtype=np.float64) - self._lo) / self._range - 1.0
+
+    def start(self, state: dict[str, Any]) -> None:
+        """Read new episodes (all beams just reset): their arm loads and the blocks' starts."""
+        n = self.cfg.n_steps
+        beams = zip(state["episodes"], state["group"], strict=True)
+        loads = [episode_loads(self._model, ep, int(g), n) for ep, g in beams]
+        self._loads = tuple(np.stack([x[j] for x in loads]) for j in range(3))
+        self._start = self.position(state)
+
+    def speeds(self, state: dict[str, Any]) -> NDArray[np.float64]:
+        """The speeds the controller asks for (m/s, shape (N,)): the LQ problem's first speed plus the
+        pull toward ``park``, before the actuator's limit."""
+        if not self._loads:
+            raise ValueError("oracle-lqr needs the episode: call start(state) after reset")
+        k = int(state["steps"][0])
+        if not (np.asarray(state["steps"]) == k).all():
+            raise ValueError("oracle-lqr steps its beams in lockstep: every beam must be at the same step")
+        groups, idx = np.asarray(state["group"]), np.asarray(state["idx"])
+        n_steps = self.cfg.n_steps
+        x = self.position(state)
+        reach = self.step_travel * (k + 1)
+        target = self._start + np.clip(self.park - self._start, -reach, reach)
+        pull = self.gain * (target - x) / self.step_travel * self.cfg.actuator_speed
+        if k >= n_steps:
+            return pull
+        stop = min(n_steps, k + self.horizon)
+        tables, steppers = self._model.tables, self._model.steppers
+        at = list(zip(groups, idx, strict=True))
+        m = np.stack([steppers[g]._m[i] for g, i in at])
+        tip = np.stack([tables[g].tip[i] for g, i in at])
+        gamma = np.stack([tables[g].gamma[i] for g, i in at])
+        omega = np.stack([tables[g].omega[i] for g, i in at])
+        z = np.concatenate([state["q"], state["qdot"]], axis=1)
+        acc, thdd, thd = (x_[:, k:stop] for x_ in self._loads)
+        return lqr_speeds(m, tip, gamma, omega, z, acc, thdd, thd, self.rho, self.cfg.y_ref) + pull
+
+    def commands(self, state: dict[str, Any]) -> NDArray[np.float64]:
+        """The actions (shape (N,)): :meth:`speeds` within the actuator's speed, as commands."""
+        speed = self.cfg.actuator_speed
+        u = np.clip(self.speeds(state), -speed, speed)
+        return np.clip(self.position(state) + u / speed * self.step_travel, -1.0, 1.0)
+
+
+class CoriolisLQR(Policy):
+    """``oracle-lqr``: the block's speed from a receding-horizon LQR on the exact modal model.
+
+    Parameters
+    ----------
+    rho : float
+        Weight of the squared block speed (m/s) against the squared scaled vibration (> 0).
+    horizon : int
+        Control steps the LQ problem looks ahead (>= 1).
+    park : float
+        Where the block is pulled to, in action units ([-1, 1]); the default 0 is mid-beam
+        (x0 = 0.5 m).
+    gain : float
+        The pull toward ``park``, as the fraction of the distance closed per step (>= 0). The block
+        first travels to ``park`` at most at full speed along a straight path.
+
+    The defaults were picked on the tier's validation seeds 20000-20019 from a small grid
+    (``python benchmarks/tier_lqr.py``; ``benchmarks/results/tier_agents/README.md``).
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range; at :meth:`reset`, an env without the block's Coriolis load.
+    """
+
+    name = "oracle-lqr"
+    needs_env = True
+
+    def __init__(self, rho: float = 0.01, horizon: int = 80, park: float = 0.0, gain: float = 0.3) -> None:
+        if isinstance(rho, bool) or not (isinstance(rho, (int, float)) and math.isfinite(rho) and rho > 0):
+            raise ValueError(f"rho must be a finite number > 0, got {rho!r}")
+        if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1:
+            raise ValueError(f"horizon must be an integer >= 1, got {horizon!r}")
+        if isinstance(park, bool) or not (isinstance(park, (int, float)) and -1.0 <= park <= 1.0):
+            raise ValueError(f"park must be a number in [-1, 1] (action units), got {park!r}")
+        finite = isinstance(gain, (int, float)) and math.isfinite(gain)
+        if isinstance(gain, bool) or not (finite and gain >= 0):
+            raise ValueError(f"gain must be a finite number >= 0, got {gain!r}")
+        self.rho, self.horizon, self.park, self.gain = float(rho), int(horizon), float(park), float(gain)
+        self._env: Any = None
+        self._ctl: LQRBatch | None = None
+
+    def reset(self, env: gym.Env | None = None) -> None:
+        """Read the new episode: its arm motion (the loads of every step) and the block's start."""
+        inner = self._require_env(env)
+        if self._ctl is None or self._ctl.cfg is not inner.config:
+            self._ctl = LQRBatch(inner.config, self.rho, self.horizon, self.park, self.gain)
+        self._env = inner
+        self._ctl.start(inner.get_state()["batch"])
+
+    def predict(
+        self,
+        observation: NDArray[np.float32],
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.float32], Any]:
+        """The command for the env's current state (the observation is not needed)."""
+        if self._env is None or self._ctl is None:
+            raise ValueError("oracle-lqr needs the env: call reset(env) after env.reset()")
+        action = self._ctl.commands(self._env.get_state()["batch"])
+        return action.astype(np.float32), state
+
+    def __repr__(self) -> str:
+        return f"CoriolisLQR(rho={self.rho}, horizon={self.horizon}, park={self.park}, gain={self.gain})"

@@ -1,0 +1,154 @@
+"""oracle-lqr (agents/lqr.py): its model is the env's step, its Riccati pass solves the LQ problem,
+and on the tier it does better than holding the block where it parks."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from agents.base import Lookahead
+from agents.lqr import CoriolisLQR, episode_loads, lqr_speeds
+from agents.registry import load_policy
+from beam_env.physics import PhysicsOptions
+
+ENV = "beam_env/SlidingMassVibration-v0"
+
+
+def _setup(seed=30_000):
+    env = gym.make(ENV)
+    env.reset(seed=seed)
+    look = Lookahead(env, 1)
+    state = env.unwrapped.get_state()["batch"]
+    g = int(state["group"][0])
+    loads = episode_loads(look.batch, state["episodes"][0], g, env.unwrapped.config.n_steps)
+    return env, look, g, loads
+
+
+def test_the_model_is_the_envs_step_with_the_block_held():
+    """z_{k+1} = A z_k + d_k (u = 0) from episode_loads gives the env's own modal state, step by step,
+    while the block is held at its grid point."""
+    env, look, g, (acc, thdd, thd) = _setup()
+    b = look.batch
+    x0 = env.unwrapped.get_state()["batch"]["x0"][0]
+    cfg = env.unwrapped.config
+    hold = np.array([2 * (x0 - cfg.x0_bounds[0]) / (cfg.x0_bounds[1] - cfg.x0_bounds[0]) - 1], np.float32)
+    for k in range(60):
+        s = env.unwrapped.get_state()["batch"]
+        i = int(s["idx"][0])
+        m = b.steppers[g]._m[i]
+        n2 = 2 * s["q"].shape[1]
+        z = np.concatenate([s["q"][0], s["qdot"][0]])
+        predicted = m[:, :n2] @ z + m[:, n2 : n2 + 2 * acc.shape[1]] @ np.concatenate([acc[k], thdd[k]])
+        env.step(hold)
+        s1 = env.unwrapped.get_state()["batch"]
+        assert int(s1["idx"][0]) == i
+        after = np.concatenate([s1["q"][0], s1["qdot"][0]])
+        # to 1e-9 of the state's size: the float32 action lets the held block creep by ~1e-8 m
+        np.testing.assert_allclose(after, predicted, rtol=0, atol=1e-9 * np.abs(predicted).max())
+
+
+def test_riccati_pass_equals_the_least_squares_solution():
+    """The first speed of lqr_speeds is the first entry of the stacked least-squares minimizer of
+    sum_j (c z_{j+1} + e_j)^2 + rho u_j^2 over the horizon (an independent route)."""
+    env, look, g, (acc, thdd, thd) = _setup()
+    b = look.batch
+    for _ in range(25):  # into the first move, where theta_dot is not zero
+        env.step(np.array([0.0], np.float32))
+    s = env.unwrapped.get_state()["batch"]
+    i, k, h, rho = int(s["idx"][0]), int(s["steps"][0]), 6, 0.03
+    t, m = b.tables[g], b.steppers[g]._m[i]
+    y_ref = env.unwrapped.config.y_ref
+    n = s["q"].shape[1]
+    pn = acc.shape[1]
+    a, bl, bc = m[:, : 2 * n], m[:, 2 * n : 2 * n + 2 * pn], m[:, 2 * n + 2 * pn :]
+    c = np.concatenate([t.tip[i], np.zeros(n)]) / y_ref
+    ec = (t.tip[i][:, None] * t.gamma[i] / t.omega[i][:, None] ** 2).sum(axis=0) / y_ref
+    # the outputs y_j = c z_{j+1} + e_j as an affine function of u = (u_0 .. u_{h-1})
+    z_free = np.concatenate([s["q"][0], s["qdot"][0]])
+    cols = np.zeros((2 * n, h))  # the response of z to each u
+    rows, offsets = [], []
+    for j in range(k, k + h):
+        z_free = a @ z_free + bl @ np.concatenate([acc[j], thdd[j]])
+        cols = a @ cols
+        cols[:, j - k] += bc @ thd[j]
+        rows.append(c @ cols)
+        offsets.append(c @ z_free + ec[0] * acc[j, -1] + ec[1] * thdd[j, -1])
+    lhs = np.vstack([np.array(rows), np.sqrt(rho) * np.eye(h)])
+    rhs = -np.concatenate([np.array(offsets), np.zeros(h)])
+    u_ls = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
+    z = np.concatenate([s["q"], s["qdot"]], axis=1)
+    u = lqr_speeds(
+        m[None], t.tip[i][None], t.gamma[i][None], t.omega[i][None], z,
+        acc[None, k : k + h], thdd[None, k : k + h], thd[None, k : k + h], rho, y_ref,
+    )  # fmt: skip
+    assert abs(u_ls[0]) > 1e-3  # a problem where the control does something
+    assert u[0] == pytest.approx(u_ls[0], rel=1e-7)
+
+
+def test_it_beats_holding_the_block_at_its_parking_place():
+    env = gym.make(ENV)
+    lqr = load_policy("oracle-lqr", ENV)
+    hold = CoriolisLQR(rho=1e9)  # the same path to the same place, no dither
+    for seed in (30_001, 30_002):
+        rets = []
+        for p in (lqr, hold):
+            obs, _ = env.reset(seed=seed)
+            p.reset(env)
+            total, done = 0.0, False
+            while not done:
+                action, _ = p.predict(obs)
+                obs, r, term, trunc, _ = env.step(action)
+                total += r
+                done = term or trunc
+            rets.append(total)
+        assert rets[0] > rets[1]
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [({"rho": 0}, "rho"), ({"rho": float("nan")}, "rho"), ({"horizon": 0}, "horizon"),
+     ({"horizon": 2.5}, "horizon"), ({"park": 1.5}, "park"), ({"gain": -1}, "gain")],
+)  # fmt: skip
+def test_bad_parameters_name_themselves(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        CoriolisLQR(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "env_id, kwargs",
+    [("beam_env/MovableSupportVibration-v0", {}), (ENV, {"options": PhysicsOptions()}),
+     (ENV, {"n_substeps": 2})],
+)  # fmt: skip
+def test_envs_without_the_input_it_steers_are_refused(env_id, kwargs):
+    env = gym.make(env_id, **kwargs)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="oracle-lqr"):
+        CoriolisLQR().reset(env)
+
+
+def test_predict_before_reset_says_so():
+    with pytest.raises(ValueError, match="reset"):
+        CoriolisLQR().predict(np.zeros(9, np.float32))
+
+
+def test_dagger_rollouts_follow_the_single_env_teacher():
+    """labelled_rollouts with the teacher driving plays what oracle-lqr plays on single envs, and its
+    labels are the teacher's speeds over the student's largest, clipped."""
+    from agents.training.imitation import labelled_rollouts
+
+    kw = {"observe_vibration": True, "horizon": 0.2}
+    rel = 0.03
+    obs, labels = labelled_rollouts(ENV, kw, np.array([30_003, 30_004]), rel, None, 0.0)
+    env = gym.make(ENV, **kw)
+    policy = CoriolisLQR()
+    for b, seed in enumerate((30_003, 30_004)):
+        o, _ = env.reset(seed=seed)
+        policy.reset(env)
+        cfg = env.unwrapped.config
+        top = rel * (cfg.x0_bounds[1] - cfg.x0_bounds[0]) / (2 * cfg.dt)
+        for k in range(cfg.n_steps):
+            np.testing.assert_allclose(obs[2 * k + b], o, rtol=1e-5, atol=1e-6)
+            speed = policy._ctl.speeds(env.unwrapped.get_state()["batch"])[0]
+            assert labels[2 * k + b] == pytest.approx(np.clip(speed / top, -1, 1), rel=1e-5, abs=1e-6)
+            o, *_ = env.step(policy.predict(o)[0])
