@@ -50,9 +50,9 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--env", default="beam_env/SlidingMassBeam-v0", help="environment id")
     p.add_argument(
         "--policies",
-        default="fixed,baseline,ppo,sac",
+        default=None,
         help="comma-separated names or model paths, each optionally as LABEL=NAME_OR_PATH (default: the "
-        "shipped agents against the baseline and the fixed policy)",
+        "fixed policy, the baseline and the agents shipped for the env: ppo, sac, es)",
     )
     p.add_argument("--seeds", default="100-119", help="A-B (inclusive), A,B,C or a mix")
     p.add_argument("--scenario", default=None, help="a registered scenario (default: the env's default)")
@@ -92,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
     import gymnasium as gym
 
     import beam_env  # noqa: F401 - registers the environments
-    from agents.registry import POLICIES, load_policy
+    from agents.registry import POLICIES, load_policy, shipped_agents
     from beam_env.envs.scenarios import SCENARIOS
 
     env_ids = sorted(k for k in gym.registry if k.startswith("beam_env/"))
@@ -116,6 +116,8 @@ def main(argv: list[str] | None = None) -> int:
             check_writable(Path(args.json))
         except ValueError as e:
             parser.error(f"--json: {e}")
+    if args.policies is None:
+        args.policies = ",".join(["fixed", "baseline", *shipped_agents(args.env)])
     entries = [n.strip() for n in args.policies.split(",") if n.strip()]
     # LABEL=SOURCE reports the policy SOURCE (a name or a path) under LABEL
     sources = dict(e.split("=", 1) if "=" in e else (e, e) for e in entries)

@@ -2,7 +2,7 @@
 
     python train.py                                      # PPO on SlidingMassBeam-v0 (configs/ppo.yml)
     python train.py --algo sac --env beam_env/MovableSupportBeam-v0
-    python train.py --env beam_env/SlidingMassVibration-v0   # ES (configs/es.yml), the tier's default
+    python train.py --env beam_env/SlidingMassVibration-v0   # DAgger from oracle-lqr, then ES (es.yml)
     python train.py --timesteps 20000 --out runs/quick   # a short run into a chosen directory
     python train.py --resume runs/quick                  # continue an interrupted (or finished) run
 

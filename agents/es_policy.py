@@ -1,4 +1,4 @@
-"""A deterministic MLP policy trained by evolution strategies, stored as plain JSON.
+"""A deterministic MLP policy trained by evolution strategies (optionally taught first), as plain JSON.
 
 The policy reads the env's own observation and commands the support or block relative to where it
 is: with ``z = clip((obs - mean) / std, -10, 10)``,
@@ -15,7 +15,8 @@ the observation alone, and without it no policy tried found the feedback (the re
 ``obs[2]`` is the achieved x0 scaled exactly as the action, so ``relative`` bounds the command's
 distance from the block's position (in action units; 2 is the whole range). Holding still is an
 output of 0, so small, smooth moves are as easy to express as a position. :mod:`agents.training.es`
-trains it; ``train.py --algo es`` runs that.
+trains it (from random weights, a saved policy, or a student of ``oracle-lqr`` taught by DAgger in
+:mod:`agents.training.imitation`); ``train.py --algo es`` runs that.
 
 The file (:func:`save_es_policy`, :func:`load_es_policy`) is JSON: weights, the observation
 statistics, the env id and keywords the policy was trained on, and its provenance. Loading runs no

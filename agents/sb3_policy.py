@@ -99,7 +99,8 @@ NOT_SHIPPED: dict[tuple[str, str], str] = {
     "constant position on held-out seeds (README, Results)",
     **{
         (algo, "beam_env/SlidingMassVibration-v0"): "not shipped: no PPO or SAC tried on it beats "
-        "best-fixed, the best constant, on the validation seeds; benchmarks/results/tier_agents/README.md"
+        "best-fixed, the best constant, on the validation seeds (the shipped es agent does: "
+        "--policies es); benchmarks/results/tier_agents/README.md"
         for algo in ("ppo", "sac")
     },
     **{

@@ -334,11 +334,13 @@ def phase_fem(env_id: str, command: str, fem_kwargs: dict, prefix: str = "", age
     env = gym.make(env_id)
     inner = env.unwrapped
     for seed, row in src["seeds"].items():
-        if seed in data["seeds"]:
+        out = data["seeds"].get(seed, {})
+        todo = [policy for policy in row if policy not in out]  # a policy added later is replayed too
+        if not todo:
             continue
         env.reset(seed=int(seed))
-        out = {}
-        for policy, rec in row.items():
+        for policy in todo:
+            rec = row[policy]
             t0 = time.perf_counter()
             rep, fem_return = fem_replay(inner, rec, **fem_kwargs)
             out[policy] = {
@@ -351,7 +353,7 @@ def phase_fem(env_id: str, command: str, fem_kwargs: dict, prefix: str = "", age
         _save(path, data)
         print(
             f"{env_name(env_id)} seed {seed} FEM: "
-            + ", ".join(f"{k} {v['return']:.4g} (env {row[k]['return']:.4g})" for k, v in out.items()),
+            + ", ".join(f"{k} {out[k]['return']:.4g} (env {row[k]['return']:.4g})" for k in todo),
             flush=True,
         )
 
@@ -530,9 +532,10 @@ def phase_table(env_ids: list[str], command: str) -> None:
         entry = agents_entry(name)
         if entry is not None:
             summary["agents"][name] = entry
-            agent_lines += entry_lines(f"{name}: learned agents ({', '.join(entry['agents'])})", entry)
+            agent_lines += entry_lines(f"{name}: agents ({', '.join(entry['agents'])})", entry)
     if agent_lines:
-        lines += ["## Learned agents", "", *agent_lines]
+        heading = "## Learned agents and feedback references (oracle-lqr knows the episode)"
+        lines += [heading, "", *agent_lines]
     budget_lines = []
     for name in (env_name(e) for e in env_ids):
         data = _load(OUT / f"{name}_budget.json")

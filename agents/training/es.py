@@ -76,6 +76,17 @@ class ESSettings:
         How the members are ranked: ``"episode-ranks"`` (each member's mean over the episodes of its
         rank among the members on that episode: every episode weighs alike, and one episode with a
         huge gain or loss cannot decide the ranking) or ``"mean-gain"`` (the members' mean gains).
+    init : str
+        An ES policy file (:func:`agents.es_policy.load_es_policy`; a path relative to the working
+        directory) to start the search from: its weights and observation statistics become the first
+        centre. It must have been made for the same env, env keywords, ``hidden`` and ``relative``.
+        ``""`` (the default) starts from random weights.
+    imitate : str
+        A teacher to start from instead: ``"oracle-lqr"`` (:mod:`agents.lqr`) teaches the MLP by
+        DAgger (:mod:`agents.training.imitation`) before the first generation; ``""`` (the default):
+        none.
+    imitate_rounds, imitate_episodes, imitate_epochs, imitate_learning_rate, imitate_batch_size
+        :class:`agents.training.imitation.DaggerSettings` (its fields without the prefix).
     """
 
     population: int = 48
@@ -89,6 +100,13 @@ class ESSettings:
     eval_every: int = 10
     workers: int = 1
     fitness: str = "episode-ranks"
+    init: str = ""
+    imitate: str = ""
+    imitate_rounds: int = 5
+    imitate_episodes: int = 256
+    imitate_epochs: int = 15
+    imitate_learning_rate: float = 1e-3
+    imitate_batch_size: int = 1024
 
     def __post_init__(self) -> None:
         for name in ("population", "episodes", "hidden", "pool", "constants", "eval_every", "workers"):
@@ -111,6 +129,31 @@ class ESSettings:
             raise ValueError(f"fitness must be 'episode-ranks' or 'mean-gain', got {self.fitness!r}")
         if self.relative > 2:
             raise ValueError(f"relative must be at most 2 (the whole action range), got {self.relative}")
+        if not isinstance(self.init, str):
+            raise ValueError(f"init must be a path to an ES policy file or '', got {self.init!r}")
+        if not isinstance(self.imitate, str):
+            raise ValueError(f"imitate must be a teacher's name or '', got {self.imitate!r}")
+        if self.imitate and self.init:
+            raise ValueError("init and imitate both give the first centre: set one of them")
+        self.dagger_settings()  # checks the imitate_* keys
+
+    def dagger_settings(self) -> Any:
+        """The :class:`~agents.training.imitation.DaggerSettings` of ``imitate`` (None without one).
+
+        Raises
+        ------
+        ValueError
+            A bad ``imitate_*`` value (with ``imitate`` set), naming the key.
+        """
+        if not self.imitate:
+            return None
+        from .imitation import DaggerSettings
+
+        return DaggerSettings(
+            teacher=self.imitate, rounds=self.imitate_rounds, episodes=self.imitate_episodes,
+            epochs=self.imitate_epochs, learning_rate=self.imitate_learning_rate,
+            batch_size=self.imitate_batch_size,
+        )  # fmt: skip
 
     @classmethod
     def from_hyperparams(cls, hp: dict[str, Any]) -> ESSettings:
@@ -253,7 +296,7 @@ class ESTrainer:
     def __init__(
         self, env_id: str, env_kwargs: dict[str, Any], settings: ESSettings, train_seeds: list[int],
         eval_seeds: list[int], seed: int = 0, state: dict[str, Any] | None = None,
-        log: Callable[[str], None] = print,
+        log: Callable[[str], None] = print, imitation_seeds: list[int] | None = None,
     ) -> None:  # fmt: skip
         if len(train_seeds) != settings.pool:
             raise ValueError(f"train_seeds must hold pool={settings.pool} seeds, got {len(train_seeds)}")
@@ -264,30 +307,75 @@ class ESTrainer:
         self.train_seeds, self.eval_seeds = [int(x) for x in train_seeds], [int(x) for x in eval_seeds]
         self.log = log
         self._pool: ProcessPoolExecutor | None = None
+        self.imitation: list[dict[str, Any]] = []
+        """The DAgger rounds' record (``imitate``), empty without one."""
         if state is not None:
             self._load(state)
             return
         self.rng = np.random.default_rng(seed)
         t0 = time.perf_counter()
+        initial = self._initial_policy(settings.init) if settings.init else None  # checked first: fails fast
         self.train_reference = self._map_constants(self.train_seeds, settings.constants)
         self.eval_reference = self._map_constants(self.eval_seeds, EVAL_CONSTANTS)
-        stats_seeds = self.train_seeds[: min(64, settings.pool)]
-        self.mean, self.std = observation_statistics(
-            env_id, self._make_kwargs, stats_seeds, settings.relative, self.rng
-        )
-        d, h = self.mean.size, settings.hidden
-        self.theta = np.zeros(MLPParams.n_weights(d, h))
-        self.theta[: 2 * d * h] = self.rng.normal(
-            0.0, 1.0 / math.sqrt(2 * d), 2 * d * h
-        )  # W1; output 0: hold
+        if initial is not None:  # the centre and statistics of a policy made before
+            self.mean, self.std, self.theta = initial
+        elif settings.imitate:  # the centre taught by the teacher
+            from .imitation import dagger
+
+            self.mean, self.std, self.theta, self.imitation = dagger(
+                env_id, self._make_kwargs, settings.dagger_settings(), settings.hidden, settings.relative,
+                list(imitation_seeds or self.train_seeds), seed=seed, pool=self._executor(),
+                workers=settings.workers, log=log,
+            )  # fmt: skip
+        else:
+            stats_seeds = self.train_seeds[: min(64, settings.pool)]
+            self.mean, self.std = observation_statistics(
+                env_id, self._make_kwargs, stats_seeds, settings.relative, self.rng
+            )
+            d, h = self.mean.size, settings.hidden
+            self.theta = np.zeros(MLPParams.n_weights(d, h))
+            self.theta[: 2 * d * h] = self.rng.normal(
+                0.0, 1.0 / math.sqrt(2 * d), 2 * d * h
+            )  # W1; output 0: hold
         self.adam_m = np.zeros_like(self.theta)
         self.adam_v = np.zeros_like(self.theta)
         self.generation = 0
         self.best: dict[str, Any] = {"score": -math.inf, "generation": -1, "theta": self.theta.tolist()}
         self.history: list[dict[str, Any]] = []
         self.wall_s = time.perf_counter() - t0
+        start = "random, with the observation statistics"
+        if settings.imitate or settings.init:
+            start = f"taught by {settings.imitate}" if settings.imitate else f"from {settings.init}"
         self.log(f"best-fixed references of {settings.pool} training and {len(self.eval_seeds)} evaluation "
-                 f"episodes and the observation statistics: {self.wall_s:.0f} s")  # fmt: skip
+                 f"episodes and the first centre ({start}): {self.wall_s:.0f} s")  # fmt: skip
+
+    def _initial_policy(self, path: str) -> tuple[NDArray, NDArray, NDArray]:
+        """The observation statistics and flat weights of the ES policy file ``path`` (ESSettings.init).
+
+        Raises
+        ------
+        ValueError
+            It cannot be read (naming the file and why) or was made for another env, other env
+            keywords, another ``hidden`` or ``relative``.
+        """
+        from agents.es_policy import load_es_policy
+        from agents.safe_files import ModelFileError
+
+        try:
+            policy = load_es_policy(path, name=f"init {path}")
+        except (ModelFileError, OSError) as exc:
+            raise ValueError(f"init: {exc}") from None
+        p, s = policy.params, self.s
+        pairs = {
+            "env id": (policy.env_id, self.env_id),
+            "env keywords": (policy.env_kwargs, self.env_kwargs),
+            "hidden": (p.hidden, s.hidden),
+            "relative": (p.relative, s.relative),
+        }
+        for key, (theirs, mine) in pairs.items():
+            if theirs != mine:
+                raise ValueError(f"init {path}: made with {key} {theirs!r}, this run has {mine!r}")
+        return p.mean.copy(), p.std.copy(), p.flat().copy()
 
     # -------------------------------------------------------------- references, in parallel if asked
     def _executor(self) -> ProcessPoolExecutor | None:
@@ -357,38 +445,45 @@ class ESTrainer:
     def train(self, generations: int, on_evaluation: Callable[[ESTrainer], None] | None = None) -> None:
         """Run up to ``generations`` generations in all (counting those of a resumed state).
 
-        The centre is evaluated every ``eval_every`` generations and after the last;
+        The centre is evaluated every ``eval_every`` generations and after the last, and before the
+        first when it was not random (``init``, ``imitate``): so the best centre may be the start.
         ``on_evaluation(self)`` is called after each (to save a checkpoint).
         """
         t0 = time.perf_counter() - self.wall_s
+        if self.generation == 0 and not self.history and (self.s.init or self.s.imitate):
+            self._record(generations, None, t0, on_evaluation)  # no training step: no train gain
         while self.generation < generations:
             train = self.step()
             if self.generation % self.s.eval_every == 0 or self.generation == generations:
-                ev = self.evaluate()
-                self.wall_s = time.perf_counter() - t0
-                row = {
-                    "generation": self.generation,
-                    "train_centre_gain": train["centre"],
-                    "eval_mean_gain": ev["mean_gain"],
-                    "eval_wins": ev["wins"],
-                    "wall_s": self.wall_s,
-                }
-                self.history.append(row)
-                if ev["mean_gain"] > self.best["score"]:
-                    self.best = {
-                        "score": ev["mean_gain"],
-                        "generation": self.generation,
-                        "theta": self.theta.tolist(),
-                    }
-                self.log(
-                    f"generation {self.generation:4d}/{generations}: evaluation gain over best-fixed "
-                    f"{100 * ev['mean_gain']:+6.1f} % ({ev['wins']}/{ev['n']} seeds won), best "
-                    f"{100 * self.best['score']:+6.1f} % (generation {self.best['generation']}), "
-                    f"{self.wall_s / 60:.1f} min"
-                )
-                if on_evaluation is not None:
-                    on_evaluation(self)
+                self._record(generations, train["centre"], t0, on_evaluation)
         self.wall_s = time.perf_counter() - t0
+
+    def _record(
+        self, generations: int, train_centre: float | None, t0: float,
+        on_evaluation: Callable[[ESTrainer], None] | None,
+    ) -> None:  # fmt: skip
+        """Evaluate the centre, keep it if it is the best so far, log, call ``on_evaluation``."""
+        ev = self.evaluate()
+        self.wall_s = time.perf_counter() - t0
+        row = {
+            "generation": self.generation,
+            "train_centre_gain": train_centre,
+            "eval_mean_gain": ev["mean_gain"],
+            "eval_wins": ev["wins"],
+            "wall_s": self.wall_s,
+        }
+        self.history.append(row)
+        if ev["mean_gain"] > self.best["score"]:
+            theta = self.theta.tolist()
+            self.best = {"score": ev["mean_gain"], "generation": self.generation, "theta": theta}
+        self.log(
+            f"generation {self.generation:4d}/{generations}: evaluation gain over best-fixed "
+            f"{100 * ev['mean_gain']:+6.1f} % ({ev['wins']}/{ev['n']} seeds won), best "
+            f"{100 * self.best['score']:+6.1f} % (generation {self.best['generation']}), "
+            f"{self.wall_s / 60:.1f} min"
+        )
+        if on_evaluation is not None:
+            on_evaluation(self)
 
     # -------------------------------------------------------------- the result and the state
     def policy(
@@ -415,6 +510,7 @@ class ESTrainer:
             "best": self.best,
             "history": self.history,
             "wall_s": self.wall_s,
+            "imitation": self.imitation,
         }
 
     def _load(self, state: dict[str, Any]) -> None:
@@ -434,6 +530,7 @@ class ESTrainer:
             self.best = dict(state["best"])
             self.history = list(state["history"])
             self.wall_s = float(state["wall_s"])
+            self.imitation = list(state.get("imitation", []))
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"not a state of this ES run: {exc}") from None
         n = MLPParams.n_weights(self.mean.size, self.s.hidden)

@@ -24,6 +24,7 @@ import numpy as np
 from agents.atomic_files import atomic_text
 from agents.es_policy import ESPolicy, load_es_policy, save_es_policy
 from agents.run_directory import RunDirectory
+from agents.safe_files import sha256_of
 
 from .errors import UsageError
 from .es import ESSettings, ESTrainer
@@ -59,6 +60,18 @@ def es_generations(cfg: RunConfig) -> tuple[ESSettings, int, int]:
     return settings, generations, per_generation
 
 
+def _init_record(cfg: RunConfig) -> dict[str, str] | None:
+    """The file a search started from (ESSettings.init) and its sha256, or None."""
+    init = cfg.hyperparams.get("init") or ""
+    if not init:
+        return None
+    try:
+        digest = sha256_of(Path(init).read_bytes())
+    except OSError as exc:
+        digest = f"unreadable: {exc}"
+    return {"path": init, "sha256": digest}
+
+
 def _provenance(cfg: RunConfig, trainer: ESTrainer, per_generation: int) -> dict[str, Any]:
     return {
         "algo": "es",
@@ -73,6 +86,8 @@ def _provenance(cfg: RunConfig, trainer: ESTrainer, per_generation: int) -> dict
         "wall_s": trainer.wall_s,
         "versions": cfg.versions,
         "hyperparams": cfg.hyperparams,
+        "init": _init_record(cfg),
+        "imitation": trainer.imitation or None,
     }
 
 
@@ -98,7 +113,8 @@ def learn(run_dir: RunDirectory, cfg: RunConfig, state: dict[str, Any], resuming
             seed=cfg.seed, state=saved, log=print,
         )  # fmt: skip
     except ValueError as exc:
-        raise UsageError(f"--resume {run_dir.path}: {run_dir.es_state.name}: {exc}") from None
+        where = f"--resume {run_dir.path}: {run_dir.es_state.name}" if resuming else "the es hyperparameters"
+        raise UsageError(f"{where}: {exc}") from None
 
     def save(tr: ESTrainer) -> None:
         provenance = _provenance(cfg, tr, per_generation)
@@ -162,7 +178,8 @@ def plot_es_curve(run_dir: RunDirectory, title: str) -> Path | None:
     x = np.array([r["generation"] for r in rows]) * per
     fig, ax = plt.subplots(figsize=(7.5, 4.2))
     ax.plot(x, [100 * r["eval_mean_gain"] for r in rows], "o-", ms=3, label="centre, evaluation seeds")
-    ax.plot(x, [100 * r["train_centre_gain"] for r in rows], color="0.6", lw=1,
+    train = [np.nan if r["train_centre_gain"] is None else 100 * r["train_centre_gain"] for r in rows]
+    ax.plot(x, train, color="0.6", lw=1,
             label=f"centre, the generation's {settings.episodes} training episodes")  # fmt: skip
     ax.axhline(0.0, color="k", lw=0.8, ls="--", label="best-fixed (each episode's best constant)")
     ax.set_xlabel("env steps")

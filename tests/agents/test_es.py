@@ -185,9 +185,7 @@ def test_bad_settings_name_the_field(bad):
         ESSettings(**bad)
 
 
-@pytest.mark.parametrize(
-    "env_id", ["beam_env/SlidingMassVibration-v0", "beam_env/MovableSupportVibration-v0"]
-)
+@pytest.mark.parametrize("env_id", ["beam_env/MovableSupportVibration-v0"])
 def test_unshipped_es_agents_say_why(env_id):
     from agents.registry import NOT_SHIPPED_ES
     from agents.training.es_run import shipped_es_file
@@ -212,3 +210,89 @@ def test_config_style_env_kwargs_make_the_env_and_stay_json():
 
     off = constant_returns(ENV, {**KW, "options": PhysicsOptions()}, [300_000], 2).max()
     assert t.train_reference[0] == off and off != plain  # the options took effect
+
+
+def test_init_starts_the_search_from_a_policy_file(tmp_path):
+    """``init``: the first centre is the file's policy (same actions), the search moves on from it."""
+    a = _trainer()
+    a.train(2)
+    path = save_es_policy(tmp_path / "start.json", a.policy(best=False))
+    b = _trainer(init=str(path))
+    assert b.generation == 0
+    np.testing.assert_array_equal(b.theta, a.theta)
+    np.testing.assert_array_equal(b.mean, a.mean)
+    obs = gym.make(ENV, **KW).reset(seed=7)[0]
+    assert b.policy(best=False).predict(obs)[0] == a.policy(best=False).predict(obs)[0]
+    b.train(2)
+    assert not np.array_equal(b.theta, a.theta)
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [({"hidden": 4}, "hidden 3, this run has 4"), ({"relative": 0.2}, "relative 0.3, this run has 0.2")],
+)
+def test_init_of_another_shape_is_refused(tmp_path, change, message):
+    path = save_es_policy(tmp_path / "start.json", _trainer().policy(best=False))
+    s = ESSettings(
+        **{"population": 4, "episodes": 2, "pool": 4, "constants": 3, "hidden": 3, "eval_every": 2, **change},
+        init=str(path),
+    )
+    with pytest.raises(ValueError, match=message):
+        ESTrainer(ENV, KW, s, [100_000 + i for i in range(4)], [200_000], log=lambda m: None)
+
+
+def test_init_that_is_not_an_es_file_is_refused(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{}")
+    with pytest.raises(ValueError, match="init: .*bad.json"):
+        _trainer(init=str(bad))
+    with pytest.raises(ValueError, match="init: .*missing.json"):
+        _trainer(init=str(tmp_path / "missing.json"))
+    with pytest.raises(ValueError, match="init must be"):
+        ESSettings(init=3)
+
+
+def test_the_shipped_tier_agent_loads_by_name_and_beats_holding_still():
+    """``es`` on SlidingMassVibration-v0: the shipped file, its provenance, its own env; on two
+    held-out seeds it does better than holding the block where it starts."""
+    from agents.training.es_run import shipped_es_file
+
+    env_id = "beam_env/SlidingMassVibration-v0"
+    policy = load_policy("es", env_id)
+    assert policy.env_id == env_id and policy.env_kwargs["observe_modes"]
+    prov = policy.provenance
+    assert prov["command"].startswith("python train.py --algo es") and prov["validation"]["seeds"]
+    assert shipped_es_file(env_id).name == "es-SlidingMassVibration-v0.json"
+    seeds = [100, 101]
+    agent = episode_returns_batch(env_id, policy.env_kwargs, seeds, lambda obs: policy.predict(obs)[0][:, 0])
+    hold = episode_returns_batch(env_id, policy.env_kwargs, seeds, lambda obs: obs[:, 2])
+    assert np.all(agent > hold)
+    from agents.registry import shipped_agents  # what evaluate.py runs by default beside the baselines
+
+    assert shipped_agents(env_id) == ["es"] and shipped_agents("beam_env/MovableSupportVibration-v0") == []
+
+
+def test_imitation_starts_the_search_and_is_deterministic():
+    """``imitate="oracle-lqr"``: DAgger gives the first centre (evaluated as generation 0, so it can
+    be the best), the rounds are recorded in the state, and two runs give the same bits."""
+
+    def run():
+        s = ESSettings(
+            population=2, episodes=1, pool=3, constants=2, hidden=3, eval_every=1, relative=0.03,
+            imitate="oracle-lqr", imitate_rounds=1, imitate_episodes=2, imitate_epochs=2,
+        )  # fmt: skip
+        t = ESTrainer(ENV, KW, s, [400_000, 400_001, 400_002], [400_010], seed=3, log=lambda m: None)
+        t.train(1)
+        return t
+
+    a, b = run(), run()
+    assert [r["round"] for r in a.imitation] == [0, 1] and a.imitation[0]["samples"] == 2 * 20
+    assert [r["generation"] for r in a.history] == [0, 1]
+    np.testing.assert_array_equal(a.theta, b.theta)
+    assert a.state_dict()["imitation"] == a.imitation
+    with pytest.raises(ValueError, match="init and imitate"):
+        ESSettings(init="x.json", imitate="oracle-lqr")
+    with pytest.raises(ValueError, match="imitate must be one of"):
+        ESSettings(imitate="teacher")
+    with pytest.raises(ValueError, match="imitate_rounds"):
+        ESSettings(imitate="oracle-lqr", imitate_rounds=0)

@@ -472,23 +472,27 @@ ES_ENV = "beam_env/SlidingMassVibration-v0"
 
 
 def es_config(tmp_path: Path) -> Path:
-    """The shipped ES config of the tier, shrunk: 20-step episodes, 4 members, 2 episodes each."""
+    """The shipped ES config of the tier, shrunk: 20-step episodes, 4 members, 2 episodes each, and
+    one DAgger round of 2 episodes to start from."""
     hp = yaml.safe_load((ROOT / "configs" / "es.yml").read_text())[ES_ENV]
     hp["env_kwargs"] = {**hp["env_kwargs"], "horizon": 0.1}
     hp.update(population=4, episodes=2, pool=4, constants=3, hidden=3, eval_every=2, workers=1)
+    if hp.get("imitate"):
+        hp.update(imitate_rounds=1, imitate_episodes=2, imitate_epochs=1)
     path = tmp_path / "es-small.yml"
     path.write_text(yaml.safe_dump({ES_ENV: hp}))
     return path
 
 
 def test_es_run_resumes_bit_for_bit_and_loads_as_policy(tmp_path: Path, monkeypatch) -> None:
-    """5 generations (one generation is 5 x 2 x 20 = 200 env steps), then 5 more by --resume, equal
-    to 10 in one go; the run directory loads as a policy and ships to agents/pretrained/es-*.json."""
+    """4 generations (one generation is 5 x 2 x 20 = 200 env steps), then 6 more by --resume, equal
+    to 10 in one go (the first segment ends on an evaluation, so both evaluate the same centres); the
+    run directory loads as a policy and ships to agents/pretrained/es-*.json."""
     from agents.registry import load_policy
 
     cfg = es_config(tmp_path)
     common = ("--algo", "es", "--env", ES_ENV, "--config", cfg, "--eval-episodes", 2)
-    assert run_train(*common, "--timesteps", 1000, "--out", tmp_path / "a", "--compare-episodes", 0) == 0
+    assert run_train(*common, "--timesteps", 800, "--out", tmp_path / "a", "--compare-episodes", 0) == 0
     assert run_train("--resume", tmp_path / "a", "--timesteps", 2000, "--compare-episodes", 1) == 0
     assert run_train(*common, "--timesteps", 2000, "--out", tmp_path / "b", "--compare-episodes", 0) == 0
     a, b = (json.loads((tmp_path / r / "es_state.json").read_text()) for r in "ab")

@@ -1,0 +1,270 @@
+"""DAgger (Ross, Gordon and Bagnell 2011): the ES policy's MLP taught by ``oracle-lqr``.
+
+The vibration tier's feedback reference ``oracle-lqr`` (:mod:`agents.lqr`) reads the exact modal
+state and the arm's coming motion; the student is the MLP of :mod:`agents.es_policy`, which sees only
+the env's observation (with the observation options it was made for: the modal state a modal observer
+estimates and the preview of the arm's planned motion). Round 0 lets the teacher act; in round 1 half
+the episodes are the student's, later rounds all of them, and in every round the teacher labels each
+state the beams visit with the speed it would ask for. The student is fitted by least squares to all
+the labels so far (the aggregate of DAgger), warm-started from the last round.
+
+The label is the teacher's speed before the actuator's limit, divided by the student's largest
+speed ``relative (high - low) / (2 dt)`` and clipped to [-1, 1]: the MLP's ``tanh`` output is that
+fraction (its command is ``x0 + relative tanh(out)``, so a command beyond one step of full-speed
+travel moves the block at full speed, as the teacher's does).
+
+Rollouts run in a native vector env of all the round's episodes (split over worker processes, if
+any), the fit in torch on one thread. With the same seeds the result is the same, bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from agents.es_policy import GATE, OBS_CLIP, MLPParams, mlp_actions
+
+__all__ = ["DaggerSettings", "dagger", "labelled_rollouts"]
+
+TEACHERS = ("oracle-lqr",)
+
+
+@dataclass(frozen=True)
+class DaggerSettings:
+    """How the student is taught (the ``imitate_*`` keys of ``configs/es.yml``).
+
+    Attributes
+    ----------
+    teacher : str
+        The teacher, ``"oracle-lqr"`` (:class:`agents.lqr.CoriolisLQR` with its defaults).
+    rounds : int
+        DAgger rounds after the teacher's own (round 0).
+    episodes : int
+        Episodes played (and labelled) per round.
+    epochs : int
+        Passes over the aggregate data after each round (the first fit: twice as many).
+    learning_rate : float
+        Adam's step size.
+    batch_size : int
+        Samples per gradient step.
+    """
+
+    teacher: str = "oracle-lqr"
+    rounds: int = 5
+    episodes: int = 256
+    epochs: int = 15
+    learning_rate: float = 1e-3
+    batch_size: int = 1024
+
+    def __post_init__(self) -> None:
+        if self.teacher not in TEACHERS:
+            raise ValueError(f"imitate must be one of {TEACHERS} (or '' for none), got {self.teacher!r}")
+        for name in ("rounds", "episodes", "epochs", "batch_size"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"imitate_{name} must be an integer >= 1, got {value!r}")
+        lr = self.learning_rate
+        if isinstance(lr, bool) or not (isinstance(lr, (int, float)) and math.isfinite(lr) and lr > 0):
+            raise ValueError(f"imitate_learning_rate must be a finite number > 0, got {lr!r}")
+
+
+def _student_actions(student: dict[str, Any], obs: NDArray) -> NDArray[np.float64]:
+    p = MLPParams.from_flat(
+        np.asarray(student["theta"]), student["mean"], student["std"], student["hidden"], student["relative"]
+    )  # fmt: skip
+    return mlp_actions(
+        p.w1[None], p.b1[None], p.w2[None], np.array([p.b2]), obs[None], p.mean, p.std, p.relative
+    )[0]  # fmt: skip
+
+
+def labelled_rollouts(
+    env_id: str,
+    env_kwargs: dict[str, Any],
+    seeds: NDArray,
+    relative: float,
+    student: dict[str, Any] | None,
+    student_share: float,
+) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+    """One episode per seed in one native vector env, every state labelled by the teacher.
+
+    Parameters
+    ----------
+    env_id, env_kwargs
+        The env (the student's observation options).
+    seeds
+        One seed per beam.
+    relative
+        The student's largest command offset, action units (the label's scale).
+    student : dict or None
+        ``{"theta", "mean", "std", "hidden", "relative"}`` of the student, or None (the teacher acts).
+    student_share
+        The fraction of the beams (the first ones) the student drives; the teacher drives the rest.
+
+    Returns
+    -------
+    observations : ndarray, shape (steps * beams, d)
+    labels : ndarray, shape (steps * beams,)
+        The teacher's speed over the student's largest, clipped to [-1, 1].
+    """
+    import gymnasium as gym
+
+    from agents.lqr import CoriolisLQR, LQRBatch
+
+    seeds = [int(s) for s in np.asarray(seeds)]
+    env = gym.make_vec(env_id, num_envs=len(seeds), **env_kwargs)
+    inner = getattr(env, "unwrapped", env)
+    cfg = inner.config
+    ref = CoriolisLQR()
+    teacher = LQRBatch(cfg, ref.rho, ref.horizon, ref.park, ref.gain)
+    obs, _ = env.reset(seed=seeds)
+    teacher.start(inner.get_state()["batch"])
+    top = relative * (cfg.x0_bounds[1] - cfg.x0_bounds[0]) / (2.0 * cfg.dt)  # m/s at label 1
+    speed = cfg.actuator_speed
+    driven = np.arange(len(seeds)) < round(student_share * len(seeds)) if student is not None else None
+    xs, ys = [], []
+    for _ in range(cfg.n_steps):
+        state = inner.get_state()["batch"]
+        u = teacher.speeds(state)
+        xs.append(obs.astype(np.float32))
+        ys.append(np.clip(u / top, -1.0, 1.0).astype(np.float32))
+        x = teacher.position(state)
+        action = np.clip(x + np.clip(u, -speed, speed) / speed * teacher.step_travel, -1.0, 1.0)
+        if driven is not None:
+            action = np.where(driven, _student_actions(student, obs), action)
+        obs, *_ = env.step(action[:, None].astype(np.float32))
+    env.close()
+    return np.concatenate(xs), np.concatenate(ys)
+
+
+class _Student:
+    """The MLP of :func:`agents.es_policy.mlp_actions` (its tanh output, before ``relative``) in torch."""
+
+    def __init__(self, mean: NDArray, std: NDArray, hidden: int, seed: int) -> None:
+        import torch
+
+        torch.manual_seed(seed)
+        d = mean.size
+        self.torch = torch
+        self.l1 = torch.nn.Linear(2 * d, hidden).double()
+        self.l2 = torch.nn.Linear(hidden, 1).double()
+        self.mean = torch.tensor(mean, dtype=torch.float64)
+        self.std = torch.tensor(std, dtype=torch.float64)
+
+    def parameters(self) -> list[Any]:
+        return [*self.l1.parameters(), *self.l2.parameters()]
+
+    def __call__(self, obs: Any) -> Any:
+        t = self.torch
+        z = t.clamp((obs - self.mean) / self.std, -OBS_CLIP, OBS_CLIP)
+        z = t.cat([z, obs[:, GATE : GATE + 1] * z], dim=1)
+        return t.tanh(self.l2(t.tanh(self.l1(z))))[:, 0]
+
+    def flat(self) -> NDArray[np.float64]:
+        """The weights in :meth:`agents.es_policy.MLPParams.flat`'s order."""
+        w1 = self.l1.weight.detach().numpy().T
+        b1 = self.l1.bias.detach().numpy()
+        w2 = self.l2.weight.detach().numpy()[0]
+        b2 = self.l2.bias.detach().numpy()
+        return np.concatenate([w1.ravel(), b1, w2, b2]).astype(np.float64)
+
+    def fit(self, x: NDArray, y: NDArray, epochs: int, lr: float, batch: int, seed: int) -> float:
+        """Adam on the mean squared error; returns the last epoch's mean loss."""
+        t = self.torch
+        xt, yt = t.tensor(x, dtype=t.float64), t.tensor(y, dtype=t.float64)
+        opt = t.optim.Adam(self.parameters(), lr=lr)
+        gen = t.Generator().manual_seed(seed)
+        total = 0.0
+        for _ in range(epochs):
+            perm = t.randperm(len(xt), generator=gen)
+            total = 0.0
+            for i in range(0, len(xt), batch):
+                sel = perm[i : i + batch]
+                loss = ((self(xt[sel]) - yt[sel]) ** 2).mean()
+                opt.zero_grad()
+                loss.backward()
+                opt.step()
+                total += loss.item() * len(sel)
+        return total / len(xt)
+
+
+def dagger(
+    env_id: str,
+    env_kwargs: dict[str, Any],
+    settings: DaggerSettings,
+    hidden: int,
+    relative: float,
+    seeds: list[int],
+    seed: int = 0,
+    pool: Executor | None = None,
+    workers: int = 1,
+    log: Callable[[str], None] = print,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], list[dict[str, Any]]]:
+    """Teach the MLP; returns its observation statistics, flat weights and the rounds' record.
+
+    Parameters
+    ----------
+    env_id, env_kwargs
+        The student's env (plain keywords: objects, not config mappings).
+    settings
+        :class:`DaggerSettings`.
+    hidden, relative
+        The MLP's hidden units and largest command offset (the ES settings of the same names).
+    seeds
+        The episodes' seeds, used in order, ``settings.episodes`` per round (cycled if fewer).
+    seed
+        The fit's seed (torch's initial weights and batch order).
+    pool, workers
+        Worker processes the rollouts are split over (None: this process).
+    log
+        Where progress goes.
+
+    Returns
+    -------
+    mean, std, theta, history
+        Shapes (d,), (d,), the flat weights; one row per round (its samples and fit loss).
+    """
+    import torch
+
+    torch.set_num_threads(1)
+    t0 = time.perf_counter()
+    n = settings.episodes
+    seed_array = np.asarray(seeds)
+
+    def round_seeds(r: int) -> NDArray:
+        return seed_array[(np.arange(r * n, (r + 1) * n)) % seed_array.size]
+
+    def rollouts(r: int, student: dict[str, Any] | None, share: float) -> tuple[NDArray, NDArray]:
+        beams = round_seeds(r)
+        if pool is None or workers < 2:
+            return labelled_rollouts(env_id, env_kwargs, beams, relative, student, share)
+        parts = [p for p in np.array_split(beams, workers) if len(p)]
+        futures = [
+            pool.submit(labelled_rollouts, env_id, env_kwargs, p, relative, student, share) for p in parts
+        ]
+        results = [f.result() for f in futures]
+        return np.concatenate([a for a, _ in results]), np.concatenate([b for _, b in results])
+
+    x, y = rollouts(0, None, 0.0)
+    mean = x.mean(axis=0).astype(np.float64)
+    std = np.maximum(x.std(axis=0).astype(np.float64), 1e-6)
+    net = _Student(mean, std, hidden, seed)
+    history: list[dict[str, Any]] = []
+    for r in range(settings.rounds + 1):
+        epochs = settings.epochs * (2 if r == 0 else 1)
+        loss = net.fit(x, y, epochs, settings.learning_rate, settings.batch_size, seed + r)
+        history.append({"round": r, "samples": int(len(y)), "loss": loss, "wall_s": time.perf_counter() - t0})
+        log(f"imitation round {r}/{settings.rounds}: {len(y):,d} labelled states, fit loss {loss:.4f}, "
+            f"{(time.perf_counter() - t0) / 60:.1f} min")  # fmt: skip
+        if r == settings.rounds:
+            break
+        student = {"theta": net.flat(), "mean": mean, "std": std, "hidden": hidden, "relative": relative}
+        x1, y1 = rollouts(r + 1, student, 0.5 if r == 0 else 1.0)
+        x, y = np.concatenate([x, x1]), np.concatenate([y, y1])
+    return mean, std, net.flat(), history
