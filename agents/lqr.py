@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .base import Policy
+from .checks import positive_int, positive_number
 
 __all__ = ["CoriolisLQR", "LQRBatch", "episode_loads", "lqr_speeds"]
 
@@ -217,10 +218,13 @@ class LQRBatch:
         acc, thdd, thd = (x_[:, k:stop] for x_ in self._loads)
         return lqr_speeds(m, tip, gamma, omega, z, acc, thdd, thd, self.rho, self.cfg.y_ref) + pull
 
-    def commands(self, state: dict[str, Any]) -> NDArray[np.float64]:
-        """The actions (shape (N,)): :meth:`speeds` within the actuator's speed, as commands."""
+    def commands(
+        self, state: dict[str, Any], speeds: NDArray[np.float64] | None = None
+    ) -> NDArray[np.float64]:
+        """The actions (shape (N,)): :meth:`speeds` (or ``speeds``, computed for this state) within the
+        actuator's speed, as commands."""
         speed = self.cfg.actuator_speed
-        u = np.clip(self.speeds(state), -speed, speed)
+        u = np.clip(self.speeds(state) if speeds is None else speeds, -speed, speed)
         return np.clip(self.position(state) + u / speed * self.step_travel, -1.0, 1.0)
 
 
@@ -253,10 +257,8 @@ class CoriolisLQR(Policy):
     needs_env = True
 
     def __init__(self, rho: float = 0.01, horizon: int = 80, park: float = 0.0, gain: float = 0.3) -> None:
-        if isinstance(rho, bool) or not (isinstance(rho, (int, float)) and math.isfinite(rho) and rho > 0):
-            raise ValueError(f"rho must be a finite number > 0, got {rho!r}")
-        if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1:
-            raise ValueError(f"horizon must be an integer >= 1, got {horizon!r}")
+        positive_number("rho", rho)
+        positive_int("horizon", horizon)
         if isinstance(park, bool) or not (isinstance(park, (int, float)) and -1.0 <= park <= 1.0):
             raise ValueError(f"park must be a number in [-1, 1] (action units), got {park!r}")
         finite = isinstance(gain, (int, float)) and math.isfinite(gain)

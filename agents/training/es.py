@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from agents.checks import positive_int, positive_number
 from agents.es_policy import ESPolicy, MLPParams, mlp_actions, split_weights
 
 __all__ = [
@@ -110,21 +111,13 @@ class ESSettings:
 
     def __post_init__(self) -> None:
         for name in ("population", "episodes", "hidden", "pool", "constants", "eval_every", "workers"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+            positive_int(name, getattr(self, name))
         if self.population % 2:
             raise ValueError(f"population must be even (antithetic pairs), got {self.population}")
         if self.episodes > self.pool:
             raise ValueError(f"episodes ({self.episodes}) must be at most pool ({self.pool})")
         for name in ("sigma", "learning_rate", "relative"):
-            value = getattr(self, name)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not (value > 0 and math.isfinite(value))
-            ):
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+            positive_number(name, getattr(self, name))
         if self.fitness not in ("episode-ranks", "mean-gain"):
             raise ValueError(f"fitness must be 'episode-ranks' or 'mean-gain', got {self.fitness!r}")
         if self.relative > 2:

@@ -72,7 +72,9 @@ def _init_record(cfg: RunConfig) -> dict[str, str] | None:
     return {"path": init, "sha256": digest}
 
 
-def _provenance(cfg: RunConfig, trainer: ESTrainer, per_generation: int) -> dict[str, Any]:
+def _provenance(
+    cfg: RunConfig, trainer: ESTrainer, per_generation: int, init: dict[str, str] | None
+) -> dict[str, Any]:
     return {
         "algo": "es",
         "command": cfg.command,
@@ -86,7 +88,7 @@ def _provenance(cfg: RunConfig, trainer: ESTrainer, per_generation: int) -> dict
         "wall_s": trainer.wall_s,
         "versions": cfg.versions,
         "hyperparams": cfg.hyperparams,
-        "init": _init_record(cfg),
+        "init": init,
         "imitation": trainer.imitation or None,
     }
 
@@ -116,8 +118,10 @@ def learn(run_dir: RunDirectory, cfg: RunConfig, state: dict[str, Any], resuming
         where = f"--resume {run_dir.path}: {run_dir.es_state.name}" if resuming else "the es hyperparameters"
         raise UsageError(f"{where}: {exc}") from None
 
+    init = _init_record(cfg)  # once, as the search starts from it (not again at every save)
+
     def save(tr: ESTrainer) -> None:
-        provenance = _provenance(cfg, tr, per_generation)
+        provenance = _provenance(cfg, tr, per_generation, init)
         save_es_policy(run_dir.es_model, tr.policy(best=False, provenance=provenance))
         save_es_policy(run_dir.es_best_model, tr.policy(best=True, provenance=provenance))
         atomic_text(run_dir.es_state, json.dumps(tr.state_dict()) + "\n")

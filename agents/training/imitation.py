@@ -19,7 +19,6 @@ any), the fit in torch on one thread. With the same seeds the result is the same
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor
@@ -29,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from agents.checks import positive_int, positive_number
 from agents.es_policy import GATE, OBS_CLIP, MLPParams, mlp_actions
 
 __all__ = ["DaggerSettings", "dagger", "labelled_rollouts"]
@@ -67,21 +67,17 @@ class DaggerSettings:
         if self.teacher not in TEACHERS:
             raise ValueError(f"imitate must be one of {TEACHERS} (or '' for none), got {self.teacher!r}")
         for name in ("rounds", "episodes", "epochs", "batch_size"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError(f"imitate_{name} must be an integer >= 1, got {value!r}")
-        lr = self.learning_rate
-        if isinstance(lr, bool) or not (isinstance(lr, (int, float)) and math.isfinite(lr) and lr > 0):
-            raise ValueError(f"imitate_learning_rate must be a finite number > 0, got {lr!r}")
+            positive_int(f"imitate_{name}", getattr(self, name))
+        positive_number("imitate_learning_rate", self.learning_rate)
 
 
-def _student_actions(student: dict[str, Any], obs: NDArray) -> NDArray[np.float64]:
+def _student_actions(student: dict[str, Any]) -> Callable[[NDArray], NDArray[np.float64]]:
+    """The student's actions as a function of the observations (its MLP built once)."""
     p = MLPParams.from_flat(
         np.asarray(student["theta"]), student["mean"], student["std"], student["hidden"], student["relative"]
     )  # fmt: skip
-    return mlp_actions(
-        p.w1[None], p.b1[None], p.w2[None], np.array([p.b2]), obs[None], p.mean, p.std, p.relative
-    )[0]  # fmt: skip
+    w1, b1, w2, b2 = p.w1[None], p.b1[None], p.w2[None], np.array([p.b2])
+    return lambda obs: mlp_actions(w1, b1, w2, b2, obs[None], p.mean, p.std, p.relative)[0]
 
 
 def labelled_rollouts(
@@ -126,18 +122,17 @@ def labelled_rollouts(
     obs, _ = env.reset(seed=seeds)
     teacher.start(inner.get_state()["batch"])
     top = relative * (cfg.x0_bounds[1] - cfg.x0_bounds[0]) / (2.0 * cfg.dt)  # m/s at label 1
-    speed = cfg.actuator_speed
-    driven = np.arange(len(seeds)) < round(student_share * len(seeds)) if student is not None else None
+    act = _student_actions(student) if student is not None else None
+    driven = np.arange(len(seeds)) < round(student_share * len(seeds))
     xs, ys = [], []
     for _ in range(cfg.n_steps):
         state = inner.get_state()["batch"]
         u = teacher.speeds(state)
         xs.append(obs.astype(np.float32))
         ys.append(np.clip(u / top, -1.0, 1.0).astype(np.float32))
-        x = teacher.position(state)
-        action = np.clip(x + np.clip(u, -speed, speed) / speed * teacher.step_travel, -1.0, 1.0)
-        if driven is not None:
-            action = np.where(driven, _student_actions(student, obs), action)
+        action = teacher.commands(state, u)
+        if act is not None:
+            action = np.where(driven, act(obs), action)
         obs, *_ = env.step(action[:, None].astype(np.float32))
     env.close()
     return np.concatenate(xs), np.concatenate(ys)

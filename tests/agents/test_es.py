@@ -296,3 +296,23 @@ def test_imitation_starts_the_search_and_is_deterministic():
         ESSettings(imitate="teacher")
     with pytest.raises(ValueError, match="imitate_rounds"):
         ESSettings(imitate="oracle-lqr", imitate_rounds=0)
+
+
+def test_the_dagger_students_torch_forward_is_the_policys_numpy_forward():
+    """imitation._Student fits the MLP in torch; its output times relative, added to x0, must be the
+    command agents.es_policy.mlp_actions gives with the same flat weights."""
+    import torch
+
+    from agents.training.imitation import _Student
+
+    d, hidden, rel = 7, 5, 0.3
+    rng = np.random.default_rng(4)
+    obs = rng.normal(0, 2, (11, d))
+    obs[:, 2] = rng.uniform(-0.5, 0.5, 11)  # x0, in action units
+    mean, std = rng.normal(0, 1, d), rng.uniform(0.5, 2, d)
+    net = _Student(mean, std, hidden, seed=3)
+    with torch.no_grad():
+        out = net(torch.tensor(obs, dtype=torch.float64)).numpy()
+    p = MLPParams.from_flat(net.flat(), mean, std, hidden, rel)
+    a = mlp_actions(p.w1[None], p.b1[None], p.w2[None], np.array([p.b2]), obs[None], mean, std, rel)[0]
+    np.testing.assert_allclose(a, np.clip(obs[:, 2] + rel * out, -1, 1), rtol=1e-12, atol=1e-12)
