@@ -3,6 +3,7 @@
     python train.py                                      # PPO on SlidingMassBeam-v0 (configs/ppo.yml)
     python train.py --algo sac --env beam_env/MovableSupportBeam-v0
     python train.py --env beam_env/SlidingMassVibration-v0   # DAgger from oracle-lqr, then ES (es.yml)
+    python train.py --algo ppo --env beam_env/SlidingMassVibration-v0   # DAgger, then PPO (ppo.yml)
     python train.py --timesteps 20000 --out runs/quick   # a short run into a chosen directory
     python train.py --resume runs/quick                  # continue an interrupted (or finished) run
 

@@ -10,9 +10,10 @@ module loads both safely, as torch's ``weights_only`` does:
   optionally checks its sha256;
 * :func:`safe_custom_objects` gives, for every pickled entry of ``data``, the object to use instead
   (SB3's ``custom_objects``): the spaces of the env (or rebuilt from the entry's readable text),
-  the policy class among the algorithm's own, schedules rebuilt from their text, None for the
-  training-only buffers. An entry it cannot replace is refused (:class:`UnsafeFileError`), naming
-  the opt-in ``trust_pickle=True`` (``--trust-pickle``) for files the user trusts;
+  the policy class among the algorithm's own and this project's (:mod:`agents.sb3_gated`),
+  schedules rebuilt from their text, None for the training-only buffers. An entry it cannot
+  replace is refused (:class:`UnsafeFileError`), naming the opt-in ``trust_pickle=True``
+  (``--trust-pickle``) for files the user trusts;
 * VecNormalize statistics are written and read as JSON (:func:`save_vecnormalize_json`,
   :func:`load_vecnormalize_json`); a ``.pkl`` is read only with ``trust_pickle=True``.
 """
@@ -304,16 +305,26 @@ def _schedule_from_entry(entry: dict[str, Any]) -> Any:
     raise ValueError(f"a {kind} (a function or a custom class)")
 
 
+def _own_policy_classes(algorithm: type) -> list[type]:
+    """This project's SB3 policy classes for ``algorithm`` (:mod:`agents.sb3_gated`)."""
+    from .sb3_gated import GatedMlpPolicy, GatedSACPolicy
+
+    return {"PPO": [GatedMlpPolicy], "SAC": [GatedSACPolicy]}.get(algorithm.__name__, [])
+
+
 def _policy_class(algorithm: type, entry: dict[str, Any]) -> type:
-    """The algorithm's own policy class the entry describes (by its module and __init__'s name)."""
+    """The algorithm's own policy class the entry describes (by its module and __init__'s name), or
+    one of this project's (:func:`_own_policy_classes`): code that is installed, not carried by the file."""
     init = entry.get("__init__")
-    for cls in dict.fromkeys(algorithm.policy_aliases.values()):
+    for cls in [*dict.fromkeys(algorithm.policy_aliases.values()), *_own_policy_classes(algorithm)]:
         if entry.get("__module__") == cls.__module__ and isinstance(init, str):
             if init.startswith(f"<function {cls.__name__}.__init__ "):
                 return cls
     raise ValueError(
         f"a policy class that is not one of {algorithm.__name__}'s own "
-        f"({', '.join(sorted(algorithm.policy_aliases))}); module {entry.get('__module__')!r}"
+        f"({', '.join(sorted(algorithm.policy_aliases))}) nor this project's "
+        f"({', '.join(c.__name__ for c in _own_policy_classes(algorithm)) or 'none'}); "
+        f"module {entry.get('__module__')!r}"
     )
 
 
@@ -346,7 +357,7 @@ def safe_custom_objects(
     model : ModelFile
         The zip, read by :func:`read_model_file`.
     algorithm : type
-        PPO or SAC (its policy classes are the only ones accepted).
+        PPO or SAC (its policy classes and this project's for it are the only ones accepted).
     observation_space, action_space : gymnasium.spaces.Space or None, optional
         The env's; the saved ones must match them (:class:`SpaceMismatchError` otherwise). None:
         rebuilt from the saved text.
@@ -438,6 +449,11 @@ def vecnormalize_to_dict(vecnormalize: Any) -> dict[str, Any]:
 
     if getattr(vecnormalize, "norm_obs_keys", None):
         raise ValueError("VecNormalize statistics of dict observations are not supported")
+    obs_rms = vecnormalize.__dict__.get("obs_rms")
+    if obs_rms is None:  # norm_obs=False keeps none: unit statistics of the right shape (never applied)
+        from stable_baselines3.common.running_mean_std import RunningMeanStd
+
+        obs_rms = RunningMeanStd(shape=vecnormalize.observation_space.shape)
     return {
         "format": STATS_FORMAT,
         "version": 1,
@@ -447,7 +463,7 @@ def vecnormalize_to_dict(vecnormalize: Any) -> dict[str, Any]:
         "clip_reward": float(vecnormalize.clip_reward),
         "gamma": float(vecnormalize.gamma),
         "epsilon": float(vecnormalize.epsilon),
-        "obs_rms": rms(vecnormalize.obs_rms),
+        "obs_rms": rms(obs_rms),
         "ret_rms": rms(vecnormalize.ret_rms),
     }
 

@@ -97,17 +97,15 @@ PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 NOT_SHIPPED: dict[tuple[str, str], str] = {
     ("sac", "beam_env/MovableSupportBeam-v0"): "not shipped: every SAC trained on it lost to the best "
     "constant position on held-out seeds (README, Results)",
-    **{
-        (algo, "beam_env/SlidingMassVibration-v0"): "not shipped: no PPO or SAC tried on it beats "
-        "best-fixed, the best constant, on the validation seeds (the shipped es agent does: "
-        "--policies es); benchmarks/results/tier_agents/README.md"
-        for algo in ("ppo", "sac")
-    },
-    **{
-        (algo, "beam_env/MovableSupportVibration-v0"): "not shipped: none trained yet; on "
-        "SlidingMassVibration-v0 none tried beats best-fixed, benchmarks/results/tier_agents/README.md"
-        for algo in ("ppo", "sac")
-    },
+    ("sac", "beam_env/SlidingMassVibration-v0"): "not shipped: SAC started from the DAgger student of "
+    "oracle-lqr loses the student's gain once its actor learns (the shipped ppo and es agents keep "
+    "it: --policies ppo or es); benchmarks/results/tier_agents/README.md",
+    ("ppo", "beam_env/MovableSupportVibration-v0"): "not shipped: nothing trained on it beats best-fixed; "
+    "PPO started from the ES agent trained there scores as that agent, -11 % on the validation seeds "
+    "(benchmarks/results/tier_agents/README.md)",
+    ("sac", "beam_env/MovableSupportVibration-v0"): "not shipped: not trained on it (nothing trained on "
+    "it beats best-fixed, and SAC loses its start on SlidingMassVibration-v0); "
+    "benchmarks/results/tier_agents/README.md",
 }
 """Shipped names deliberately left without an agent for an env, and why."""
 

@@ -43,24 +43,62 @@ beam_env/MovableSupportBeam-v0:
 
 beam_env/SlidingMassVibration-v0:
   # The vibration tier (`python train.py --algo ppo --env ...`; without --algo the tier trains ES,
-  # configs/es.yml). This trains, but does NOT beat best-fixed: on the validation seeds it lands
-  # near the best constant command (-40 to -55 % against best-fixed), as every PPO and SAC variant
-  # tried did (benchmarks/results/tier_agents/README.md, run B). No PPO is shipped for this id.
-  # One decision per 5 ms step; the modal state observed (observe_modes).
+  # configs/es.yml). Not an rl_zoo3 entry: the policy and the start are train.py's own
+  # (agents/training/warm_start.py). The actor is the ES policy's MLP (agents/sb3_gated.py), first
+  # taught by oracle-lqr with DAgger (8 rounds of 256 episodes, as the shipped es agent was), then
+  # PPO: 200 critic-only gradient steps, then small steps (lr 1e-5, clip 0.1). PPO from random
+  # weights never beat best-fixed here; from the student it keeps the student's gain and adds none
+  # (benchmarks/results/tier_agents/README.md, section PPO and SAC from the DAgger student).
+  # Observed, as for es: the modal state (a modal observer), the tip vibration, a 0.4 s preview of
+  # the arm's planned motion every 10 ms, the payload. One decision per 5 ms step.
   env_kwargs:
     observe_modes: true
-  n_timesteps: 1500000
-  policy: MlpPolicy
-  n_envs: 32
+    observe_vibration: true
+    preview: 40
+    preview_stride: 2
+  policy: GatedMlpPolicy
+  imitate: oracle-lqr
+  imitate_rounds: 8
+  imitate_episodes: 256
+  imitate_epochs: 15
+  n_timesteps: 600000
+  n_envs: 16
   n_steps: 256
-  batch_size: 2048
-  n_epochs: 10
+  batch_size: 1024
+  n_epochs: 5
   gamma: 0.99
   gae_lambda: 0.95
-  learning_rate: 0.0003
-  clip_range: 0.2
+  learning_rate: 0.00001
+  clip_range: 0.1
   ent_coef: 0.0
   vf_coef: 0.5
   max_grad_norm: 0.5
-  normalize: "dict(norm_obs=True, norm_reward=True)"
-  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-0.5, ortho_init=False)"
+  # the actor normalizes with the student's fixed statistics: VecNormalize scales the rewards only
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  policy_kwargs: "dict(hidden=256, relative=0.022222222222222223, vf_arch=[64, 64], log_std_init=-5.5, actor_warmup=200)"
+
+beam_env/MovableSupportVibration-v0:
+  # The support tier, as SlidingMassVibration-v0's entry but started from the ES agent trained there
+  # (not shipped: it parks the support at the tip and ties that constant); oracle-lqr has no support
+  # model to teach. The observation of configs/es.yml's support entry (a 0.8 s preview every 50 ms).
+  env_kwargs:
+    observe_modes: true
+    observe_vibration: true
+    preview: 16
+    preview_stride: 10
+  policy: GatedMlpPolicy
+  init: benchmarks/results/tier_agents/es/es-support-s0_best_model.json
+  n_timesteps: 600000
+  n_envs: 16
+  n_steps: 256
+  batch_size: 1024
+  n_epochs: 5
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 0.00001
+  clip_range: 0.1
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  policy_kwargs: "dict(vf_arch=[64, 64], log_std_init=-5.5, actor_warmup=200)"

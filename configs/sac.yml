@@ -43,3 +43,36 @@ beam_env/MovableSupportBeam-v0:
   ent_coef: auto
   normalize: "dict(norm_obs=True, norm_reward=False)"
   policy_kwargs: "dict(net_arch=[128, 128])"
+
+beam_env/SlidingMassVibration-v0:
+  # The vibration tier (`python train.py --algo sac --env ...`). Not an rl_zoo3 entry: the policy and
+  # the start are train.py's own (agents/training/warm_start.py). The actor is the ES policy's MLP
+  # (agents/sb3_gated.py: GatedSACPolicy), taught by oracle-lqr with DAgger as configs/ppo.yml's; then
+  # 10,000 critic-only gradient steps, then the actor at 1/30 of the critics' learning rate. NOT
+  # shipped: once the actor learns, SAC loses the student's gain within 16k steps (eval return -17.7
+  # -> -24.2, run sacB of benchmarks/results/tier_agents/README.md, section PPO and SAC from the
+  # DAgger student), as it did with the full learning rate (sacA).
+  env_kwargs:
+    observe_modes: true
+    observe_vibration: true
+    preview: 40
+    preview_stride: 2
+  policy: GatedMlpPolicy
+  imitate: oracle-lqr
+  imitate_rounds: 8
+  imitate_episodes: 256
+  imitate_epochs: 15
+  n_timesteps: 120000
+  n_envs: 4
+  learning_starts: 4000
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.005
+  learning_rate: 0.0003
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto_0.001
+  target_entropy: -4.0
+  normalize: "dict(norm_obs=False, norm_reward=False)"
+  policy_kwargs: "dict(hidden=256, relative=0.022222222222222223, qf_arch=[256, 256], log_std_init=-5.0, actor_warmup=10000, actor_lr_scale=0.03)"

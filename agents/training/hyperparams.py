@@ -26,6 +26,7 @@ from .errors import UsageError
 __all__ = [
     "OWN_KEYS",
     "SCHEDULE_KEYS",
+    "START_KEYS",
     "UNSUPPORTED_KEYS",
     "algo_kwargs",
     "check_hyperparams",
@@ -36,8 +37,15 @@ __all__ = [
     "zoo_eval",
 ]
 
-OWN_KEYS = ("n_timesteps", "n_envs", "policy", "normalize", "env_kwargs", "env_wrapper", "policy_kwargs")
-"""Zoo keys train.py handles itself (every other key goes to the algorithm's constructor)."""
+START_KEYS = (
+    "init", "imitate", "imitate_rounds", "imitate_episodes", "imitate_epochs", "imitate_learning_rate",
+    "imitate_batch_size", "imitate_pool", "imitate_workers",
+)  # fmt: skip
+"""The start of a ``GatedMlpPolicy`` (:mod:`agents.training.warm_start`; not zoo keys)."""
+
+OWN_KEYS = ("n_timesteps", "n_envs", "policy", "normalize", "env_kwargs", "env_wrapper", "policy_kwargs",
+            *START_KEYS)  # fmt: skip
+"""Keys train.py handles itself (every other key goes to the algorithm's constructor)."""
 
 UNSUPPORTED_KEYS = (
     "frame_stack",

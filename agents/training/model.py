@@ -14,6 +14,7 @@ from .envs import make_train_env
 from .errors import UsageError
 from .hyperparams import SCHEDULE_KEYS, algo_kwargs, normalize_kwargs, resume_kwargs
 from .run_config import RunConfig
+from .warm_start import GATED_POLICY, StartPolicy, start_policy
 
 __all__ = ["build_model", "make_logger"]
 
@@ -61,14 +62,16 @@ def build_model(
     if not resuming:
         if nkw is not None:
             venv = VecNormalize(venv, **nkw)
-        model = algorithm(
-            hp.get("policy", "MlpPolicy"),
-            venv,
-            seed=cfg.seed,
-            device=cfg.device,
-            verbose=0,
-            **algo_kwargs(hp),
-        )
+        kwargs = algo_kwargs(hp)
+        policy = hp.get("policy", "MlpPolicy")
+        start = None
+        if policy == GATED_POLICY:  # the ES policy's network, started from a taught or saved MLP
+            policy, start = _gated_start(cfg, run_dir, kwargs)
+        model = algorithm(policy, venv, seed=cfg.seed, device=cfg.device, verbose=0, **kwargs)
+        if start is not None:
+            from agents.sb3_gated import copy_es_weights
+
+            copy_es_weights(model.policy, start.params)
         return model, venv
     ckpt = state["checkpoint"]
     old = [ckpt[k] for k in ("vecnormalize", "replay_buffer") if str(ckpt.get(k, "")).endswith(".pkl")]
@@ -98,6 +101,18 @@ def build_model(
     for i, rng in enumerate(ckpt.get("env_rng") or []):
         venv.env_method("set_rng_state", rng, indices=[i])
     return model, venv
+
+
+def _gated_start(cfg: RunConfig, run_dir: RunDirectory, kwargs: dict[str, Any]) -> tuple[type, StartPolicy]:
+    """The algorithm's gated policy class (PPO: GatedMlpPolicy, SAC: GatedSACPolicy) and its starting MLP;
+    fills ``kwargs["policy_kwargs"]`` with the MLP's statistics, size and command range."""
+    from agents.sb3_gated import GatedMlpPolicy, GatedSACPolicy, gated_policy_kwargs
+
+    given = dict(kwargs.get("policy_kwargs") or {})
+    start = start_policy(cfg.hyperparams, given, cfg.env_id, cfg.env_kwargs, cfg.seed, run_dir.path)
+    extra = {k: v for k, v in given.items() if k not in ("hidden", "relative")}
+    kwargs["policy_kwargs"] = gated_policy_kwargs(start.params, **extra)
+    return {"ppo": GatedMlpPolicy, "sac": GatedSACPolicy}[cfg.algo], start
 
 
 def make_logger(run_dir: RunDirectory, segment: int) -> tuple[Any, list[str]]:

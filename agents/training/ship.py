@@ -23,6 +23,25 @@ from .run_config import RunConfig
 __all__ = ["ship"]
 
 
+def _start_record(run_dir: RunDirectory) -> dict[str, Any] | None:
+    """Where a GatedMlpPolicy's actor started (the run's ``student.json``; None for other runs)."""
+    from agents.es_policy import load_es_policy
+    from agents.safe_files import ModelFileError
+
+    from .warm_start import STUDENT_FILE
+
+    path = run_dir.path / STUDENT_FILE
+    if not path.is_file():
+        return None
+    try:
+        start = load_es_policy(path).provenance.get("start")
+    except ModelFileError as exc:
+        raise UsageError(f"--ship: {exc}") from None
+    record = dict(start) if isinstance(start, dict) else {}
+    record["student_sha256"] = hashlib.sha256(path.read_bytes()).hexdigest()
+    return record
+
+
 def ship(
     run_dir: RunDirectory, cfg: RunConfig, state: dict[str, Any], resumed_with: str | None
 ) -> list[Path]:
@@ -94,6 +113,7 @@ def ship(
         if SHIPPED[name]["normalize"]
         else None,
         "run_dir": run_dir.path.name,
+        "start": _start_record(run_dir),
     }
     meta = model_dst.with_suffix(".json")
     atomic_text(meta, json.dumps(provenance, indent=1) + "\n")

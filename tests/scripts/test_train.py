@@ -395,7 +395,7 @@ def test_shipped_agents_load_and_act(name: str, env_id: str) -> None:
     meta = json.loads(model_path.with_suffix(".json").read_text())
     assert meta["algo"] == name and meta["env_id"] == env_id and meta["command"].startswith("python train.py")
     policy = load_sb3_policy(name, env_id)
-    env = gym.make(env_id)
+    env = gym.make(env_id, **policy.env_kwargs)  # the observation options it was trained with
     obs, _ = env.reset(seed=3)
     policy.reset(env)
     for _ in range(3):

@@ -1,0 +1,164 @@
+"""PPO and SAC started from a taught MLP: the ``policy: GatedMlpPolicy`` entries of ``configs/ppo.yml``
+and ``configs/sac.yml``.
+
+With ``policy: GatedMlpPolicy`` the actor is the ES policy's network (:mod:`agents.sb3_gated`:
+``GatedMlpPolicy`` for PPO, ``GatedSACPolicy`` for SAC, as SB3's ``MlpPolicy`` names each
+algorithm's own class) and starts from one of
+
+* ``init: PATH``: a saved ES policy file (``agents/pretrained/es-*.json`` or a run's
+  ``es_best_model.json``), made for the same env id and env keywords (a relative path that does not
+  exist from the working directory is read from the repository);
+* ``imitate: oracle-lqr``: a DAgger student of the teacher (:func:`agents.training.imitation.dagger`),
+  taught here with the ``imitate_*`` keys (the fields of
+  :class:`~agents.training.imitation.DaggerSettings`) on the run's training seeds
+  ``train_seed(S, i)``, ``i < imitate_pool``, as ES's ``imitate`` does.
+
+The actor's size and command range are the policy keywords ``hidden`` and ``relative`` (with
+``init``, the file's; if the keywords give them too they must agree). The student is written to the
+run directory as ``student.json`` (an ES policy file: ``evaluate.py`` scores it
+alone: ``--policies RUN/student.json``), so what PPO added can be measured.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from pathlib import Path
+from typing import Any
+
+from agents.es_policy import ESPolicy, MLPParams, load_es_policy, save_es_policy
+from agents.safe_files import ModelFileError
+
+from .errors import UsageError
+from .hyperparams import START_KEYS
+from .seeds import train_seed
+
+__all__ = ["GATED_POLICY", "START_KEYS", "STUDENT_FILE", "StartPolicy", "start_policy"]
+
+GATED_POLICY = "GatedMlpPolicy"
+"""The ``policy`` value that selects the gated policy of the run's algorithm (:mod:`agents.sb3_gated`)."""
+
+STUDENT_FILE = "student.json"
+ROOT = Path(__file__).resolve().parents[2]
+
+
+class StartPolicy:
+    """The MLP the actor starts from, with the record of where it came from.
+
+    Attributes
+    ----------
+    params : MLPParams
+    record : dict
+        ``{"init": path, "sha256": ...}`` or ``{"imitate": teacher, "rounds": [...], ...}``.
+    """
+
+    def __init__(self, params: MLPParams, record: dict[str, Any]) -> None:
+        self.params, self.record = params, record
+
+
+def _policy_keyword(policy_kwargs: dict[str, Any], key: str, default: Any) -> Any:
+    value = policy_kwargs.get(key, default)
+    if value is None:
+        raise UsageError(f"policy_kwargs: GatedMlpPolicy with imitate needs {key}")
+    return value
+
+
+def _resolve(path: str) -> str:
+    """``path`` as given if it exists (relative to the working directory), else relative to the
+    repository (the shipped configs name committed files that way)."""
+    if Path(path).exists() or Path(path).is_absolute():
+        return path
+    in_repo = ROOT / path
+    return str(in_repo) if in_repo.exists() else path
+
+
+def start_policy(
+    hp: dict[str, Any], policy_kwargs: dict[str, Any], env_id: str, env_kwargs: dict[str, Any], seed: int,
+    run_path: Path, log: Any = print,
+) -> StartPolicy:  # fmt: skip
+    """The actor's starting MLP for a new run (reads ``init`` or teaches by ``imitate``).
+
+    Parameters
+    ----------
+    hp
+        The run's hyperparameters (its ``init`` / ``imitate*`` keys).
+    policy_kwargs
+        The config's policy keywords (``hidden``, ``relative``).
+    env_id, env_kwargs
+        The run's env and its keywords (as the config gives them).
+    seed
+        The run seed (the DAgger fit's seed and its episodes' seeds).
+    run_path
+        The run directory (the student is saved there as ``student.json``).
+    log
+        Where progress goes.
+
+    Raises
+    ------
+    UsageError
+        Neither or both of ``init`` and ``imitate``, an unreadable or foreign ``init`` file, bad
+        ``imitate_*`` values, or policy keywords that disagree with the file.
+    """
+    init, teacher = hp.get("init") or "", hp.get("imitate") or ""
+    if bool(init) == bool(teacher):
+        raise UsageError("policy GatedMlpPolicy needs exactly one of init (an ES policy file) and imitate")
+    if init:
+        init = _resolve(init)
+        try:
+            policy = load_es_policy(init, name=f"init {init}")
+        except ModelFileError as exc:
+            raise UsageError(f"init: {exc}") from None
+        p = policy.params
+        pairs = {
+            "env id": (policy.env_id, env_id),
+            "env keywords": (policy.env_kwargs, dict(env_kwargs)),
+            "hidden": (p.hidden, policy_kwargs.get("hidden", p.hidden)),
+            "relative": (p.relative, policy_kwargs.get("relative", p.relative)),
+        }
+        for key, (theirs, mine) in pairs.items():
+            if theirs != mine:
+                raise UsageError(f"init {init}: made with {key} {theirs!r}, this run has {mine!r}")
+        digest = hashlib.sha256(Path(init).read_bytes()).hexdigest()
+        record: dict[str, Any] = {"init": str(init), "sha256": digest}
+    else:
+        from agents.evaluation_envs import plain_env_kwargs
+
+        from .imitation import DaggerSettings, dagger
+
+        try:
+            settings = DaggerSettings(
+                teacher=teacher, rounds=hp.get("imitate_rounds", 5), episodes=hp.get("imitate_episodes", 256),
+                epochs=hp.get("imitate_epochs", 15), learning_rate=hp.get("imitate_learning_rate", 1e-3),
+                batch_size=hp.get("imitate_batch_size", 1024),
+            )  # fmt: skip
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
+        hidden = int(_policy_keyword(policy_kwargs, "hidden", None))
+        relative = float(_policy_keyword(policy_kwargs, "relative", None))
+        pool, workers = int(hp.get("imitate_pool", 1000)), int(hp.get("imitate_workers", 1))
+        if pool < 1 or workers < 1:
+            raise UsageError(f"imitate_pool and imitate_workers must be >= 1, got {pool} and {workers}")
+        seeds = [train_seed(seed, i) for i in range(pool)]
+        t0 = time.perf_counter()
+        executor = None
+        if workers > 1:
+            from concurrent.futures import ProcessPoolExecutor
+
+            executor = ProcessPoolExecutor(workers)
+        try:
+            mean, std, theta, rounds = dagger(
+                env_id, plain_env_kwargs(env_kwargs), settings, hidden, relative, seeds, seed=seed,
+                pool=executor, workers=workers, log=log,
+            )  # fmt: skip
+        finally:
+            if executor is not None:
+                executor.shutdown()
+        p = MLPParams.from_flat(theta, mean, std, hidden, relative)
+        record = {
+            "imitate": teacher, "settings": dict(vars(settings)),
+            "seeds": f"train_seed({seed}, i), i < {pool}", "rounds": rounds,
+            "wall_s": time.perf_counter() - t0,
+        }  # fmt: skip
+    student = ESPolicy(p, env_id, dict(env_kwargs), name="student", provenance={"start": record})
+    save_es_policy(run_path / STUDENT_FILE, student)
+    return StartPolicy(p, record)
