@@ -103,9 +103,9 @@ NOT_SHIPPED: dict[tuple[str, str], str] = {
     ("ppo", "beam_env/MovableSupportVibration-v0"): "not shipped: nothing trained on it beats best-fixed; "
     "PPO started from the ES agent trained there scores as that agent, -11 % on the validation seeds "
     "(benchmarks/results/tier_agents/README.md)",
-    ("sac", "beam_env/MovableSupportVibration-v0"): "not shipped: not trained on it (nothing trained on "
-    "it beats best-fixed, and SAC loses its start on SlidingMassVibration-v0); "
-    "benchmarks/results/tier_agents/README.md",
+    ("sac", "beam_env/MovableSupportVibration-v0"): "not shipped: nothing trained on it beats best-fixed; "
+    "SAC started from the ES agent trained there loses even that agent's score once its actor learns "
+    "(benchmarks/results/tier_agents/README.md)",
 }
 """Shipped names deliberately left without an agent for an env, and why."""
 
