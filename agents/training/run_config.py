@@ -54,10 +54,15 @@ def default_algo(env_id: str) -> str:
     return "es" if env_id in VIBRATION_ENV_IDS else "ppo"
 
 
-def _check_algo_hyperparams(algo: str, hp: dict[str, Any]) -> None:
-    """Check what train.py interprets in ``hp`` for ``algo`` (UsageError naming the key)."""
+def _check_algo_hyperparams(algo: str, hp: dict[str, Any], new: bool = True) -> None:
+    """Check what train.py interprets in ``hp`` for ``algo`` (UsageError naming the key); ``new``: a
+    new run (a GatedMlpPolicy's ``init`` file must be readable)."""
     if algo != "es":
         check_hyperparams(hp)
+        from .hyperparams import algo_kwargs
+        from .warm_start import check_start
+
+        check_start(hp, algo_kwargs(hp).get("policy_kwargs") or {}, read_init=new)
         return
     from .es import ESSettings
 
@@ -326,7 +331,7 @@ class RunConfig:
                 f"{where}: {path} is damaged or not train.py's (missing or bad: {missing}); restore it, or "
                 f"start a new run with another --out"
             )
-        _check_algo_hyperparams(cfg["algo"], cfg["hyperparams"])
+        _check_algo_hyperparams(cfg["algo"], cfg["hyperparams"], new=False)
         return cls(**known, extra={k: v for k, v in cfg.items() if k not in names})
 
     def check_unchanged(self, given: dict[str, Any], run_dir: Path) -> None:

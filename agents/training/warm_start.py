@@ -33,7 +33,7 @@ from .errors import UsageError
 from .hyperparams import START_KEYS
 from .seeds import train_seed
 
-__all__ = ["GATED_POLICY", "START_KEYS", "STUDENT_FILE", "StartPolicy", "start_policy"]
+__all__ = ["GATED_POLICY", "START_KEYS", "STUDENT_FILE", "StartPolicy", "check_start", "start_policy"]
 
 GATED_POLICY = "GatedMlpPolicy"
 """The ``policy`` value that selects the gated policy of the run's algorithm (:mod:`agents.sb3_gated`)."""
@@ -56,13 +56,6 @@ class StartPolicy:
         self.params, self.record = params, record
 
 
-def _policy_keyword(policy_kwargs: dict[str, Any], key: str, default: Any) -> Any:
-    value = policy_kwargs.get(key, default)
-    if value is None:
-        raise UsageError(f"policy_kwargs: GatedMlpPolicy with imitate needs {key}")
-    return value
-
-
 def _resolve(path: str) -> str:
     """``path`` as given if it exists (relative to the working directory), else relative to the
     repository (the shipped configs name committed files that way)."""
@@ -70,6 +63,58 @@ def _resolve(path: str) -> str:
         return path
     in_repo = ROOT / path
     return str(in_repo) if in_repo.exists() else path
+
+
+def check_start(hp: dict[str, Any], policy_kwargs: dict[str, Any], read_init: bool = True) -> None:
+    """Check the start keys of a config before a run directory is made (UsageError naming the key).
+
+    Parameters
+    ----------
+    hp
+        The hyperparameters.
+    policy_kwargs
+        Its policy keywords (evaluated).
+    read_init
+        Also check that the ``init`` file can be read as an ES policy (a new run; a resumed one
+        takes its weights from its checkpoint).
+    """
+    given = [k for k in START_KEYS if k in hp]
+    if hp.get("policy") != GATED_POLICY:
+        if given:
+            raise UsageError(f"{given} set the start of policy {GATED_POLICY}; this config's policy is "
+                             f"{hp.get('policy', 'MlpPolicy')!r}")  # fmt: skip
+        return
+    init, teacher = hp.get("init") or "", hp.get("imitate") or ""
+    if bool(init) == bool(teacher):
+        raise UsageError("policy GatedMlpPolicy needs exactly one of init (an ES policy file) and imitate")
+    if init and read_init:
+        try:
+            load_es_policy(_resolve(str(init)), name=f"init {init}")
+        except ModelFileError as exc:
+            raise UsageError(f"init: {exc}") from None
+    if teacher:
+        _dagger_settings(hp)
+        for key in ("hidden", "relative"):
+            if policy_kwargs.get(key) is None:
+                raise UsageError(f"policy_kwargs: GatedMlpPolicy with imitate needs {key}")
+        for key in ("imitate_pool", "imitate_workers"):
+            value = hp.get(key, 1)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise UsageError(f"{key} must be an integer >= 1, got {value!r}")
+
+
+def _dagger_settings(hp: dict[str, Any]) -> Any:
+    from .imitation import DaggerSettings
+
+    try:
+        return DaggerSettings(
+            teacher=hp["imitate"], rounds=hp.get("imitate_rounds", 5),
+            episodes=hp.get("imitate_episodes", 256), epochs=hp.get("imitate_epochs", 15),
+            learning_rate=hp.get("imitate_learning_rate", 1e-3),
+            batch_size=hp.get("imitate_batch_size", 1024),
+        )  # fmt: skip
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def start_policy(
@@ -99,11 +144,10 @@ def start_policy(
         Neither or both of ``init`` and ``imitate``, an unreadable or foreign ``init`` file, bad
         ``imitate_*`` values, or policy keywords that disagree with the file.
     """
-    init, teacher = hp.get("init") or "", hp.get("imitate") or ""
-    if bool(init) == bool(teacher):
-        raise UsageError("policy GatedMlpPolicy needs exactly one of init (an ES policy file) and imitate")
-    if init:
-        init = _resolve(init)
+    check_start({**hp, "policy": GATED_POLICY}, policy_kwargs, read_init=False)
+    given, teacher = str(hp.get("init") or ""), hp.get("imitate") or ""
+    if given:
+        init = _resolve(given)
         try:
             policy = load_es_policy(init, name=f"init {init}")
         except ModelFileError as exc:
@@ -119,25 +163,15 @@ def start_policy(
             if theirs != mine:
                 raise UsageError(f"init {init}: made with {key} {theirs!r}, this run has {mine!r}")
         digest = hashlib.sha256(Path(init).read_bytes()).hexdigest()
-        record: dict[str, Any] = {"init": str(init), "sha256": digest}
+        record: dict[str, Any] = {"init": given, "sha256": digest}
     else:
         from agents.evaluation_envs import plain_env_kwargs
 
-        from .imitation import DaggerSettings, dagger
+        from .imitation import dagger
 
-        try:
-            settings = DaggerSettings(
-                teacher=teacher, rounds=hp.get("imitate_rounds", 5), episodes=hp.get("imitate_episodes", 256),
-                epochs=hp.get("imitate_epochs", 15), learning_rate=hp.get("imitate_learning_rate", 1e-3),
-                batch_size=hp.get("imitate_batch_size", 1024),
-            )  # fmt: skip
-        except ValueError as exc:
-            raise UsageError(str(exc)) from None
-        hidden = int(_policy_keyword(policy_kwargs, "hidden", None))
-        relative = float(_policy_keyword(policy_kwargs, "relative", None))
+        settings = _dagger_settings(hp)
+        hidden, relative = int(policy_kwargs["hidden"]), float(policy_kwargs["relative"])
         pool, workers = int(hp.get("imitate_pool", 1000)), int(hp.get("imitate_workers", 1))
-        if pool < 1 or workers < 1:
-            raise UsageError(f"imitate_pool and imitate_workers must be >= 1, got {pool} and {workers}")
         seeds = [train_seed(seed, i) for i in range(pool)]
         t0 = time.perf_counter()
         executor = None

@@ -12,6 +12,7 @@ import pytest
 import yaml
 
 from agents.es_policy import ESPolicy, MLPParams, save_es_policy
+from agents.run_directory import RunDirectory
 from agents.safe_files import UnsafeFileError
 from agents.sb3_gated import GatedMlpPolicy, copy_es_weights, gated_policy_kwargs
 from agents.sb3_policy import load_model, load_sb3_policy
@@ -152,6 +153,8 @@ def test_train_py_starts_ppo_from_an_es_file_and_from_dagger(tmp_path):
     agent = load_sb3_policy(str(tmp_path / "a" / "model.zip"), ENV)
     obs = _observations(es, 16)
     np.testing.assert_allclose(agent.predict(obs)[0], es.predict(obs)[0], atol=2e-6)  # lr 0: unchanged
+    assert _train("--resume", str(tmp_path / "a"), "--timesteps", "128") == 0  # resumes without pickles
+    assert RunDirectory(tmp_path / "a").read_state()["num_timesteps"] == 128
 
     cfg = _gated_config(
         tmp_path, imitate="oracle-lqr", imitate_rounds=1, imitate_episodes=2, imitate_epochs=1,
@@ -171,12 +174,18 @@ def test_train_py_starts_ppo_from_an_es_file_and_from_dagger(tmp_path):
         ({"init": "missing.json"}, "init: .*missing.json"),
         ({"imitate": "oracle-lqr"}, "needs hidden"),
         ({"imitate": "teacher", "policy_kwargs": "dict(hidden=3, relative=0.03)"}, "imitate must be one of"),
+        ({"imitate": "oracle-lqr", "imitate_pool": 0, "policy_kwargs": "dict(hidden=3, relative=0.03)"},
+         "imitate_pool must be"),
+        ({"policy": "MlpPolicy", "init": "x.json"}, r"\['init'\] set the start of policy GatedMlpPolicy"),
     ],
-)
-def test_bad_starts_are_usage_errors(tmp_path, capsys, start, message):
+)  # fmt: skip
+def test_bad_starts_are_usage_errors_before_the_run_starts(tmp_path, capsys, start, message):
+    import re
+
     cfg = _gated_config(tmp_path, **start)
     assert _train("--algo", "ppo", "--env", ENV, "--config", str(cfg), "--out", str(tmp_path / "r")) == 2
-    assert __import__("re").search(message, capsys.readouterr().err)
+    assert re.search(message, capsys.readouterr().err)
+    assert not (tmp_path / "r").exists()  # refused before the run directory is made
 
 
 def test_init_for_other_env_keywords_is_refused(tmp_path, capsys):
