@@ -44,6 +44,7 @@ __all__ = [
     "ESPolicy",
     "MLPParams",
     "load_es_policy",
+    "load_start_policy",
     "mlp_actions",
     "save_es_policy",
     "split_weights",
@@ -339,3 +340,40 @@ def load_es_policy(path: str | Path, name: str = "es", sha256: str | None = None
     )  # fmt: skip
     provenance = data.get("provenance") if isinstance(data.get("provenance"), dict) else {}
     return ESPolicy(params, env_id, env_kwargs, name=name, provenance=provenance)
+
+
+def load_start_policy(
+    path: str | Path, env_id: str, env_kwargs: dict[str, Any], hidden: int | None = None,
+    relative: float | None = None,
+) -> ESPolicy:  # fmt: skip
+    """The ES policy file a training run starts from (the ``init`` key of ES, PPO and SAC), checked
+    against the run.
+
+    Parameters
+    ----------
+    path
+        The file.
+    env_id, env_kwargs
+        The run's env and env keywords: the file's must be the same.
+    hidden, relative
+        The run's MLP size and command range, when it sets them: the file's must be the same.
+
+    Raises
+    ------
+    ModelFileError
+        The file cannot be read as an ES policy (naming it and why).
+    ValueError
+        It was made for another env id, other env keywords, another ``hidden`` or ``relative``.
+    """
+    policy = load_es_policy(path, name=f"init {path}")
+    p = policy.params
+    pairs = {
+        "env id": (policy.env_id, env_id),
+        "env keywords": (policy.env_kwargs, dict(env_kwargs)),
+        "hidden": (p.hidden, p.hidden if hidden is None else hidden),
+        "relative": (p.relative, p.relative if relative is None else relative),
+    }
+    for key, (theirs, mine) in pairs.items():
+        if theirs != mine:
+            raise ValueError(f"init {path}: made with {key} {theirs!r}, this run has {mine!r}")
+    return policy

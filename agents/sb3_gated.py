@@ -108,7 +108,7 @@ _OWN_LAYOUT = ("net_arch", "activation_fn", "features_extractor_class", "feature
 
 def _check_layout(
     cls: str, observation_space: spaces.Space, action_space: spaces.Space, relative: float, hidden: int,
-    layers: Any, kwargs: dict[str, Any],
+    layers: Any, actor_warmup: int, kwargs: dict[str, Any],
 ) -> None:  # fmt: skip
     if not isinstance(action_space, spaces.Box) or action_space.shape != (1,):
         raise ValueError(f"{cls} needs a Box action of shape (1,), got {action_space}")
@@ -118,6 +118,8 @@ def _check_layout(
         raise ValueError(f"relative must be in (0, 2], got {relative!r}")
     if int(hidden) < 1 or any(int(u) < 1 for u in layers):
         raise ValueError(f"hidden and the critic's layers must be positive, got {hidden!r} and {layers!r}")
+    if int(actor_warmup) < 0:
+        raise ValueError(f"actor_warmup must be >= 0, got {actor_warmup!r}")
     for key in _OWN_LAYOUT:
         if key in kwargs:
             raise ValueError(f"{cls} sets {key} itself (use hidden and the critic's layers)")
@@ -160,9 +162,10 @@ class GatedMlpPolicy(ActorCriticPolicy):
         actor_warmup: int = 0,
         **kwargs: Any,
     ) -> None:
-        _check_layout(type(self).__name__, observation_space, action_space, relative, hidden, vf_arch, kwargs)
-        if int(actor_warmup) < 0:
-            raise ValueError(f"actor_warmup must be >= 0, got {actor_warmup!r}")
+        _check_layout(
+            type(self).__name__, observation_space, action_space, relative, hidden, vf_arch, actor_warmup,
+            kwargs,
+        )  # fmt: skip
         self.relative, self.hidden, self.vf_arch = float(relative), int(hidden), [int(u) for u in vf_arch]
         self.actor_warmup = int(actor_warmup)
         super().__init__(
@@ -301,9 +304,10 @@ class GatedSACPolicy(SACPolicy):
         actor_lr_scale: float = 1.0,
         **kwargs: Any,
     ) -> None:
-        _check_layout(type(self).__name__, observation_space, action_space, relative, hidden, qf_arch, kwargs)
-        if int(actor_warmup) < 0:
-            raise ValueError(f"actor_warmup must be >= 0, got {actor_warmup!r}")
+        _check_layout(
+            type(self).__name__, observation_space, action_space, relative, hidden, qf_arch, actor_warmup,
+            kwargs,
+        )  # fmt: skip
         if not (0 < float(actor_lr_scale) <= 1):
             raise ValueError(f"actor_lr_scale must be in (0, 1], got {actor_lr_scale!r}")
         self.relative, self.hidden, self.qf_arch = float(relative), int(hidden), [int(u) for u in qf_arch]

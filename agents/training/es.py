@@ -351,23 +351,14 @@ class ESTrainer:
             It cannot be read (naming the file and why) or was made for another env, other env
             keywords, another ``hidden`` or ``relative``.
         """
-        from agents.es_policy import load_es_policy
+        from agents.es_policy import load_start_policy
         from agents.safe_files import ModelFileError
 
         try:
-            policy = load_es_policy(path, name=f"init {path}")
-        except (ModelFileError, OSError) as exc:
+            policy = load_start_policy(path, self.env_id, self.env_kwargs, self.s.hidden, self.s.relative)
+        except ModelFileError as exc:  # unreadable; a file made for another run is a ValueError as it is
             raise ValueError(f"init: {exc}") from None
-        p, s = policy.params, self.s
-        pairs = {
-            "env id": (policy.env_id, self.env_id),
-            "env keywords": (policy.env_kwargs, self.env_kwargs),
-            "hidden": (p.hidden, s.hidden),
-            "relative": (p.relative, s.relative),
-        }
-        for key, (theirs, mine) in pairs.items():
-            if theirs != mine:
-                raise ValueError(f"init {path}: made with {key} {theirs!r}, this run has {mine!r}")
+        p = policy.params
         return p.mean.copy(), p.std.copy(), p.flat().copy()
 
     # -------------------------------------------------------------- references, in parallel if asked

@@ -22,7 +22,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -62,6 +62,19 @@ class DaggerSettings:
     epochs: int = 15
     learning_rate: float = 1e-3
     batch_size: int = 1024
+
+    @classmethod
+    def from_hyperparams(cls, hp: dict[str, Any]) -> DaggerSettings:
+        """The settings of a config's ``imitate`` and ``imitate_<field>`` keys (a field's default
+        where its key is absent).
+
+        Raises
+        ------
+        ValueError
+            A bad value, naming its key.
+        """
+        given = {f.name: hp[f"imitate_{f.name}"] for f in fields(cls) if f"imitate_{f.name}" in hp}
+        return cls(teacher=hp["imitate"], **given)
 
     def __post_init__(self) -> None:
         if self.teacher not in TEACHERS:

@@ -21,13 +21,12 @@ alone: ``--policies RUN/student.json``), so what PPO added can be measured.
 
 from __future__ import annotations
 
-import hashlib
 import time
 from pathlib import Path
 from typing import Any
 
-from agents.es_policy import ESPolicy, MLPParams, load_es_policy, save_es_policy
-from agents.safe_files import ModelFileError
+from agents.es_policy import ESPolicy, MLPParams, load_es_policy, load_start_policy, save_es_policy
+from agents.safe_files import ModelFileError, sha256_of
 
 from .errors import UsageError
 from .hyperparams import START_KEYS
@@ -107,12 +106,7 @@ def _dagger_settings(hp: dict[str, Any]) -> Any:
     from .imitation import DaggerSettings
 
     try:
-        return DaggerSettings(
-            teacher=hp["imitate"], rounds=hp.get("imitate_rounds", 5),
-            episodes=hp.get("imitate_episodes", 256), epochs=hp.get("imitate_epochs", 15),
-            learning_rate=hp.get("imitate_learning_rate", 1e-3),
-            batch_size=hp.get("imitate_batch_size", 1024),
-        )  # fmt: skip
+        return DaggerSettings.from_hyperparams(hp)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
 
@@ -149,21 +143,15 @@ def start_policy(
     if given:
         init = _resolve(given)
         try:
-            policy = load_es_policy(init, name=f"init {init}")
+            policy = load_start_policy(
+                init, env_id, env_kwargs, policy_kwargs.get("hidden"), policy_kwargs.get("relative")
+            )  # fmt: skip
         except ModelFileError as exc:
             raise UsageError(f"init: {exc}") from None
+        except ValueError as exc:  # made for another run
+            raise UsageError(str(exc)) from None
         p = policy.params
-        pairs = {
-            "env id": (policy.env_id, env_id),
-            "env keywords": (policy.env_kwargs, dict(env_kwargs)),
-            "hidden": (p.hidden, policy_kwargs.get("hidden", p.hidden)),
-            "relative": (p.relative, policy_kwargs.get("relative", p.relative)),
-        }
-        for key, (theirs, mine) in pairs.items():
-            if theirs != mine:
-                raise UsageError(f"init {init}: made with {key} {theirs!r}, this run has {mine!r}")
-        digest = hashlib.sha256(Path(init).read_bytes()).hexdigest()
-        record: dict[str, Any] = {"init": given, "sha256": digest}
+        record: dict[str, Any] = {"init": given, "sha256": sha256_of(Path(init).read_bytes())}
     else:
         from agents.evaluation_envs import plain_env_kwargs
 
