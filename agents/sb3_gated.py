@@ -16,6 +16,11 @@ In both, the first ``actor_warmup`` gradient steps train the critics only: a tau
 pushed around by critics that know nothing yet (the count is in the policy's state, so a resumed run
 goes on from it).
 
+SAC's actor can also be held near the MLP it started from (``anchor``): its loss gains
+``anchor * mean(((u - u_start) / relative)^2)`` over the batch's observations, a behaviour-cloning
+term toward the start as in TD3+BC (Fujimoto and Gu 2021), so that the critics' action-gradient
+moves the actor only where it outweighs the pull. The start's weights are kept in the actor's state.
+
 The observation statistics are fixed (those of the MLP the run starts from), so the runs train
 without VecNormalize's observation statistics (``norm_obs=False``).
 
@@ -217,19 +222,45 @@ class GatedActor(Actor):
 
     EDGE = 1e-4
 
-    def __init__(self, *args: Any, hidden: int, relative: float, warmup: int, **kwargs: Any) -> None:
+    def __init__(
+        self, *args: Any, hidden: int, relative: float, warmup: int, anchor: float = 0.0, **kwargs: Any
+    ) -> None:  # fmt: skip
         super().__init__(*args, **kwargs)
         del self.mu, self.log_std  # SB3's linear heads: replaced by the MLP and one parameter
-        self.hidden, self.relative = int(hidden), float(relative)
+        self.hidden, self.relative, self.anchor = int(hidden), float(relative), float(anchor)
         self.pi = nn.Sequential(nn.Linear(self.features_dim - 1, self.hidden), nn.Tanh())
         self.out = nn.Linear(self.hidden, 1)
         self.log_std_param = nn.Parameter(torch.full((1,), float(self.log_std_init)))
         self.register_buffer("warmup_left", torch.tensor(int(warmup), dtype=torch.long))
+        for name, value in self._mlp_weights().items():  # the start the anchor pulls toward
+            self.register_buffer(f"start_{name}", value.detach().clone())
+        self.anchor_obs: Any = None  # the observations of the last actor loss (set by action_log_prob)
 
-    def command(self, obs: Any) -> torch.Tensor:
-        """``u``, the ES policy's command (before SB3's clip to the action bounds)."""
+    def _mlp_weights(self) -> dict[str, torch.Tensor]:
+        layer = self.pi[0]
+        return {"w1": layer.weight, "b1": layer.bias, "w2": self.out.weight, "b2": self.out.bias}
+
+    def keep_start(self) -> None:
+        """Make the actor's present weights the start that ``anchor`` pulls toward."""
+        with torch.no_grad():
+            for name, value in self._mlp_weights().items():
+                getattr(self, f"start_{name}").copy_(value)
+
+    def command(self, obs: Any, start: bool = False) -> torch.Tensor:
+        """``u``, the ES policy's command (before SB3's clip to the action bounds); ``start``: the
+        command of the weights the actor started from."""
         f = self.extract_features(obs, self.features_extractor)
+        if start:
+            h = torch.tanh(nn.functional.linear(f[:, :-1], self.start_w1, self.start_b1))
+            out = nn.functional.linear(h, self.start_w2, self.start_b2)
+            return f[:, -1:] + self.relative * torch.tanh(out)
         return f[:, -1:] + self.relative * torch.tanh(self.out(self.pi(f[:, :-1])))
+
+    def anchor_loss(self) -> torch.Tensor:
+        """``anchor * mean(((u - u_start) / relative)^2)`` on the last actor loss's observations."""
+        with torch.no_grad():
+            target = self.command(self.anchor_obs, start=True)
+        return self.anchor * torch.mean(((self.command(self.anchor_obs) - target) / self.relative) ** 2)
 
     def get_action_dist_params(self, obs: Any) -> tuple[torch.Tensor, torch.Tensor, dict[str, torch.Tensor]]:
         u = torch.clamp(self.command(obs), -1 + self.EDGE, 1 - self.EDGE)
@@ -242,18 +273,27 @@ class GatedActor(Actor):
             with torch.no_grad():
                 mean, log_std, _ = self.get_action_dist_params(obs)
             return self.action_dist.log_prob_from_params(mean, log_std)
+        if torch.is_grad_enabled() and self.anchor > 0:  # SAC's actor loss: its optimizer adds the anchor
+            self.anchor_obs = obs
         return super().action_log_prob(obs)
 
 
 class _ScaledAdam(torch.optim.Adam):
-    """Adam whose steps use ``scale`` times the learning rate its param groups hold."""
+    """Adam whose steps use ``scale`` times the learning rate its param groups hold and, for an actor
+    with an ``anchor``, add the gradient of its :meth:`GatedActor.anchor_loss` to the loss's."""
 
-    def __init__(self, params: Any, scale: float, **kwargs: Any) -> None:
+    def __init__(self, params: Any, scale: float, actor: GatedActor | None = None, **kwargs: Any) -> None:
         super().__init__(params, **kwargs)
         self.scale = float(scale)
+        self.actor = [actor] if actor is not None else []  # a list: not a submodule, not in state_dict
 
     @torch.no_grad()
     def step(self, closure: Any = None) -> Any:
+        for actor in self.actor:
+            if actor.anchor_obs is not None:
+                with torch.enable_grad():
+                    actor.anchor_loss().backward()
+                actor.anchor_obs = None
         held = [group["lr"] for group in self.param_groups]
         for group in self.param_groups:
             group["lr"] = group["lr"] * self.scale
@@ -285,6 +325,9 @@ class GatedSACPolicy(SACPolicy):
         Gradient steps at the start that update the critics (and the entropy coefficient) only.
     actor_lr_scale : float
         The actor's learning rate as a fraction of the critics' (SAC has one ``learning_rate``).
+    anchor : float
+        The weight (>= 0) of the actor's pull toward the MLP it started from (see the module
+        docstring); 0 turns it off.
     **kwargs
         Passed to ``SACPolicy`` (optimizer settings, ``n_critics``).
     """
@@ -302,6 +345,7 @@ class GatedSACPolicy(SACPolicy):
         log_std_init: float = -5.0,
         actor_warmup: int = 0,
         actor_lr_scale: float = 1.0,
+        anchor: float = 0.0,
         **kwargs: Any,
     ) -> None:
         _check_layout(
@@ -310,8 +354,11 @@ class GatedSACPolicy(SACPolicy):
         )  # fmt: skip
         if not (0 < float(actor_lr_scale) <= 1):
             raise ValueError(f"actor_lr_scale must be in (0, 1], got {actor_lr_scale!r}")
+        if not (float(anchor) >= 0 and np.isfinite(float(anchor))):
+            raise ValueError(f"anchor must be a finite number >= 0, got {anchor!r}")
         self.relative, self.hidden, self.qf_arch = float(relative), int(hidden), [int(u) for u in qf_arch]
         self.actor_warmup, self.actor_lr_scale = int(actor_warmup), float(actor_lr_scale)
+        self.anchor = float(anchor)
         super().__init__(
             observation_space,
             action_space,
@@ -325,9 +372,10 @@ class GatedSACPolicy(SACPolicy):
 
     def _build(self, lr_schedule: Any) -> None:
         super()._build(lr_schedule)
-        if self.actor_lr_scale != 1.0:  # the same Adam, its steps scaled (SAC resets the lr every update)
-            self.actor.optimizer = _ScaledAdam(
-                self.actor.parameters(), self.actor_lr_scale, lr=lr_schedule(1), **self.optimizer_kwargs
+        if self.actor_lr_scale != 1.0 or self.anchor > 0:  # the same Adam, its steps scaled (SAC resets
+            self.actor.optimizer = _ScaledAdam(  # the lr every update) and the anchor's gradient added
+                self.actor.parameters(), self.actor_lr_scale, actor=self.actor, lr=lr_schedule(1),
+                **self.optimizer_kwargs,
             )  # fmt: skip
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
@@ -338,13 +386,15 @@ class GatedSACPolicy(SACPolicy):
         data.update(
             obs_mean=fe.mean.tolist(), obs_std=fe.std.tolist(), relative=self.relative, hidden=self.hidden,
             qf_arch=self.qf_arch, actor_warmup=self.actor_warmup, actor_lr_scale=self.actor_lr_scale,
+            anchor=self.anchor,
         )  # fmt: skip
         return data
 
     def make_actor(self, features_extractor: BaseFeaturesExtractor | None = None) -> GatedActor:
         actor_kwargs = self._update_features_extractor(self.actor_kwargs, features_extractor)
         return GatedActor(
-            **actor_kwargs, hidden=self.hidden, relative=self.relative, warmup=self.actor_warmup
+            **actor_kwargs, hidden=self.hidden, relative=self.relative, warmup=self.actor_warmup,
+            anchor=self.anchor,
         ).to(self.device)  # fmt: skip
 
 
@@ -386,3 +436,5 @@ def copy_es_weights(policy: GatedMlpPolicy | GatedSACPolicy, params: MLPParams) 
         layer.bias.copy_(torch.as_tensor(params.b1, dtype=torch.float32))
         out.weight.copy_(torch.as_tensor(params.w2[None, :], dtype=torch.float32))
         out.bias.fill_(float(params.b2))
+    if isinstance(policy, GatedSACPolicy):
+        policy.actor.keep_start()

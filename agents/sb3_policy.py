@@ -97,9 +97,6 @@ PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 NOT_SHIPPED: dict[tuple[str, str], str] = {
     ("sac", "beam_env/MovableSupportBeam-v0"): "not shipped: every SAC trained on it lost to the best "
     "constant position on held-out seeds (README, Results)",
-    ("sac", "beam_env/SlidingMassVibration-v0"): "not shipped: SAC started from the DAgger student of "
-    "oracle-lqr loses the student's gain once its actor learns (the shipped ppo and es agents keep "
-    "it: --policies ppo or es); benchmarks/results/tier_agents/README.md",
     ("ppo", "beam_env/MovableSupportVibration-v0"): "not shipped: nothing trained on it beats best-fixed; "
     "PPO started from the ES agent trained there scores as that agent, -11 % on the validation seeds "
     "(benchmarks/results/tier_agents/README.md)",

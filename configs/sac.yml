@@ -47,21 +47,19 @@ beam_env/MovableSupportBeam-v0:
 beam_env/SlidingMassVibration-v0:
   # The vibration tier (`python train.py --algo sac --env ...`). Not an rl_zoo3 entry: the policy and
   # the start are train.py's own (agents/training/warm_start.py). The actor is the ES policy's MLP
-  # (agents/sb3_gated.py: GatedSACPolicy), taught by oracle-lqr with DAgger as configs/ppo.yml's; then
-  # 10,000 critic-only gradient steps, then the actor at 1/30 of the critics' learning rate. NOT
-  # shipped: once the actor learns, SAC loses the student's gain within 16k steps (eval return -17.7
-  # -> -24.2, run sacB of benchmarks/results/tier_agents/README.md, section PPO and SAC from the
-  # DAgger student), as it did with the full learning rate (sacA).
+  # (agents/sb3_gated.py: GatedSACPolicy), started from the DAgger student of configs/ppo.yml's run
+  # (oracle-lqr, 8 rounds of 256 episodes, 256 units, seed 1; the same weights as the shipped ppo's
+  # start); 10,000 critic-only gradient steps, then the actor at 1/10 of the critics' learning rate,
+  # held near the student by a behaviour-cloning term (anchor=10). Without the anchor SAC lost the
+  # student's gain within 16k steps; with it, it keeps the gain and adds none (run sacD of
+  # benchmarks/results/tier_agents/README.md, section PPO and SAC from the DAgger student). Shipped.
   env_kwargs:
     observe_modes: true
     observe_vibration: true
     preview: 40
     preview_stride: 2
   policy: GatedMlpPolicy
-  imitate: oracle-lqr
-  imitate_rounds: 8
-  imitate_episodes: 256
-  imitate_epochs: 15
+  init: benchmarks/results/tier_agents/ppo/student256-s1.json
   n_timesteps: 120000
   n_envs: 4
   learning_starts: 4000
@@ -75,7 +73,7 @@ beam_env/SlidingMassVibration-v0:
   ent_coef: auto_0.001
   target_entropy: -4.0
   normalize: "dict(norm_obs=False, norm_reward=False)"
-  policy_kwargs: "dict(hidden=256, relative=0.022222222222222223, qf_arch=[256, 256], log_std_init=-5.0, actor_warmup=10000, actor_lr_scale=0.03)"
+  policy_kwargs: "dict(qf_arch=[256, 256], log_std_init=-5.0, actor_warmup=10000, actor_lr_scale=0.1, anchor=10.0)"
 
 beam_env/MovableSupportVibration-v0:
   # The support tier: SlidingMassVibration-v0's SAC settings, started from the ES agent trained on the

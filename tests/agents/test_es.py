@@ -269,7 +269,7 @@ def test_the_shipped_tier_agent_loads_by_name_and_beats_holding_still():
     assert np.all(agent > hold)
     from agents.registry import shipped_agents  # what evaluate.py runs by default beside the baselines
 
-    assert shipped_agents(env_id) == ["ppo", "es"]
+    assert shipped_agents(env_id) == ["ppo", "sac", "es"]
     assert shipped_agents("beam_env/MovableSupportVibration-v0") == []
 
 

@@ -247,6 +247,76 @@ def test_sac_actor_warmup_trains_the_critics_only():
     assert not all(torch.equal(a, b) for a, b in zip(actor0, model.policy.actor.parameters(), strict=True))
 
 
+def _move_actor(model, scale: float = 0.3, seed: int = 3) -> None:
+    import torch
+
+    g = torch.Generator().manual_seed(seed)
+    actor = model.policy.actor
+    with torch.no_grad():
+        for w in (actor.pi[0].weight, actor.out.weight, actor.out.bias):
+            w.add_(scale * torch.randn(w.shape, generator=g))
+
+
+def test_sac_anchor_loss_is_the_distance_to_the_es_start_and_pulls_toward_it():
+    """With ``anchor`` the actor keeps the ES start (numpy ES policy here) and its loss term is
+    ``anchor * mean(((u - u_start) / relative)^2)``; an optimizer step on that term alone moves the
+    command toward the start's."""
+    import torch
+
+    es = _es()
+    model, _ = _sac(es, anchor=2.0)
+    actor = model.policy.actor
+    obs = _observations(es)
+    _move_actor(model)
+    start = es.predict(obs)[0][:, 0]
+    moved = model.predict(obs, deterministic=True)[0][:, 0]
+    inside = (np.abs(start) < 0.999) & (np.abs(moved) < 0.999)
+    assert inside.mean() > 0.5
+    actor.anchor_obs = torch.as_tensor(obs[inside])
+    want = 2.0 * np.mean(((moved[inside] - start[inside]) / es.params.relative) ** 2)
+    np.testing.assert_allclose(actor.anchor_loss().item(), want, rtol=1e-4)
+    before = actor.anchor_loss().item()
+    actor.optimizer.zero_grad()
+    actor.optimizer.step()  # no loss gradient: the anchor's alone
+    assert actor.anchor_obs is None
+    actor.anchor_obs = torch.as_tensor(obs[inside])
+    assert actor.anchor_loss().item() < before
+
+
+def test_sac_anchor_is_in_the_actors_loss_during_training_and_survives_saving(tmp_path):
+    """After the warm-up, SAC's updates pass the batch to the anchor; the start is in the saved model,
+    so a loaded model still knows it (a resumed run pulls toward the same start)."""
+    import torch
+
+    es = _es()
+    model, env = _sac(es, anchor=1.0, actor_warmup=2)
+    seen = []
+    step = model.policy.actor.optimizer.step
+
+    def spy(*args, **kwargs):
+        seen.append(model.policy.actor.anchor_obs is not None)
+        return step(*args, **kwargs)
+
+    model.policy.actor.optimizer.step = spy
+    model.learn(30)  # 10 gradient steps, 2 of them the warm-up
+    assert seen == [False] * 2 + [True] * 8
+    model.save(tmp_path / "a.zip")
+    back = load_model(tmp_path / "a.zip", "sac", observation_space=env.observation_space,
+                      action_space=env.action_space)  # fmt: skip
+    assert back.policy.anchor == 1.0
+    obs = torch.as_tensor(_observations(es, 16))
+    with torch.no_grad():
+        start = np.clip(back.policy.actor.command(obs, start=True).numpy()[:, 0], -1, 1)  # as ES clips
+        np.testing.assert_allclose(start, es.predict(obs.numpy())[0][:, 0], atol=2e-6)
+        assert not torch.allclose(back.policy.actor.command(obs), back.policy.actor.command(obs, start=True))
+
+
+@pytest.mark.parametrize("anchor", [-1.0, float("nan"), float("inf")])
+def test_sac_bad_anchor_names_the_keyword(anchor):
+    with pytest.raises(ValueError, match="anchor must be a finite number >= 0"):
+        _sac(_es(), anchor=anchor)
+
+
 def test_train_py_starts_sac_from_an_es_file(tmp_path):
     """configs/sac.yml's GatedMlpPolicy is SAC's GatedSACPolicy; with the actor warm-up longer than the
     run, the trained model still acts as the file's MLP."""
@@ -323,4 +393,32 @@ def test_the_shipped_tier_ppo_is_a_gated_policy_that_beats_holding_still():
     seeds = [100, 101]
     agent = episode_returns_batch(env_id, policy.env_kwargs, seeds, lambda obs: policy.predict(obs)[0][:, 0])
     hold = episode_returns_batch(env_id, policy.env_kwargs, seeds, lambda obs: obs[:, 2])
+    assert np.all(agent > hold)
+
+
+def test_the_shipped_tier_sac_is_an_anchored_gated_policy_that_beats_holding_still():
+    """``sac`` on SlidingMassVibration-v0 loads safely by name, keeps the student it started from (the
+    file its provenance names, by sha256) as its anchor, and does better than holding the block still."""
+    import hashlib
+
+    import torch
+
+    from agents.es_policy import load_es_policy
+    from agents.sb3_gated import GatedSACPolicy
+    from agents.training.es import episode_returns_batch
+
+    env_id = "beam_env/SlidingMassVibration-v0"
+    policy = load_sb3_policy("sac", env_id)
+    sac = policy.model.policy
+    assert isinstance(sac, GatedSACPolicy) and sac.anchor > 0
+    student_file = ROOT / "benchmarks" / "results" / "tier_agents" / "ppo" / "student256-s1.json"
+    assert policy.config["start"]["sha256"] == hashlib.sha256(student_file.read_bytes()).hexdigest()
+    student = load_es_policy(student_file)
+    obs = _observations(student, 32)
+    with torch.no_grad():
+        kept = sac.actor.command(torch.as_tensor(obs), start=True).numpy()[:, 0]
+    np.testing.assert_allclose(np.clip(kept, -1, 1), student.predict(obs)[0][:, 0], atol=2e-6)
+    seeds = [100, 101]
+    agent = episode_returns_batch(env_id, policy.env_kwargs, seeds, lambda o: policy.predict(o)[0][:, 0])
+    hold = episode_returns_batch(env_id, policy.env_kwargs, seeds, lambda o: o[:, 2])
     assert np.all(agent > hold)
