@@ -19,6 +19,9 @@ name                   policy
                        Coriolis load (model 2), knowing the episode: a feedback reference
 ``oracle-mpc``         receding-horizon CEM over fast actuator motions (30 steps ahead), knowing
                        the episode: a probe of what fast block motions can add
+``oracle-rollout``     one step of policy improvement over "park at the high bound and hold" (three
+                       first moves, 40 steps simulated), knowing the episode: the support's
+                       feedback reference and DAgger teacher
 ``es``                 the shipped evolution-strategies agent of the env
                        (``agents/pretrained/es-{EnvName}.json``; :mod:`agents.es_policy`)
 =====================  =====================================================================
@@ -48,6 +51,7 @@ from .base import Policy
 from .fixed import BestFixedPolicy, FixedPolicy
 from .lqr import CoriolisLQR
 from .oracle import VIBRATION_BUDGET, CEMOracle, RecedingHorizonOracle
+from .rollout import RolloutOracle
 from .sb3_policy import SHIPPED, load_sb3_policy, path_loader
 from .stepwise import StepwiseOptimizer
 
@@ -217,6 +221,12 @@ register_policy(
     lambda env_id, **kw: RecedingHorizonOracle(**kw),
     "receding-horizon CEM over fast actuator motions, knowing the episode",
 )
+register_policy(
+    "oracle-rollout",
+    lambda env_id, **kw: RolloutOracle(**kw),
+    "the best of three first moves, each followed by parking at the high bound (40 steps simulated), "
+    "knowing the episode",
+)
 
 # the shipped Stable-Baselines3 agents (agents/pretrained/) and paths to model zips or run directories
 for _name in SHIPPED:
@@ -228,12 +238,8 @@ for _name in SHIPPED:
 register_path_loader(path_loader)
 
 
-NOT_SHIPPED_ES: dict[str, str] = {
-    "beam_env/MovableSupportVibration-v0": "not shipped: the ES agent trained parks the support at the tip; "
-    "on the held-out seeds it ties that constant (+1.2 % [-0.5, +3.0]) and loses to it on 37 of 40 "
-    "(benchmarks/results/tier_agents/README.md)",
-}
-"""Env ids deliberately left without a shipped ES agent, and why."""
+NOT_SHIPPED_ES: dict[str, str] = {}
+"""Env ids deliberately left without a shipped ES agent, and why (none at present)."""
 
 
 def _shipped_es(env_id: str | None, **kwargs: Any) -> Policy:

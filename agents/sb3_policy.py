@@ -97,12 +97,6 @@ PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 NOT_SHIPPED: dict[tuple[str, str], str] = {
     ("sac", "beam_env/MovableSupportBeam-v0"): "not shipped: every SAC trained on it lost to the best "
     "constant position on held-out seeds (README, Results)",
-    ("ppo", "beam_env/MovableSupportVibration-v0"): "not shipped: nothing trained on it beats best-fixed; "
-    "PPO started from the ES agent trained there scores as that agent, -11 % on the validation seeds "
-    "(benchmarks/results/tier_agents/README.md)",
-    ("sac", "beam_env/MovableSupportVibration-v0"): "not shipped: nothing trained on it beats best-fixed; "
-    "SAC started from the ES agent trained there loses even that agent's score once its actor learns "
-    "(benchmarks/results/tier_agents/README.md)",
 }
 """Shipped names deliberately left without an agent for an env, and why."""
 

@@ -32,22 +32,31 @@ beam_env/SlidingMassVibration-v0:
   imitate_epochs: 15
 
 beam_env/MovableSupportVibration-v0:
-  # The same observation and search as SlidingMassVibration-v0's, for 150 generations: the support
-  # env (8 substeps) steps about 1.7x slower.
+  # The support tier. The MLP is first taught by oracle-rollout (agents/rollout.py: the best of three
+  # first moves, each followed by parking the support at its high bound, 0.5 l, 40 steps simulated) with DAgger:
+  # 6 rounds of 128 episodes, a 256-unit student. The student alone loses to best-fixed; 60 ES
+  # generations then fine-tune it on the tier's own score. Observed: the modal state (a modal observer), the tip vibration, a 0.4 s
+  # preview of the arm's planned motion every 10 ms, the payload. Its command is at most two steps
+  # of full-speed travel from where the support is (relative = 2 x 0.005 m / 0.4 m). ES from random
+  # weights (benchmarks/results/tier_agents/es/es-support.yml) only found the high-bound constant.
   env_kwargs:
     observe_modes: true
     observe_vibration: true
-    preview: 16
-    preview_stride: 10
-  n_timesteps: 70560000   # 150 generations of 49 x 32 episodes of 300 steps
+    preview: 40
+    preview_stride: 2
+  n_timesteps: 28224000   # 60 generations of 49 x 32 episodes of 300 steps
   population: 48
   episodes: 32
-  sigma: 0.05
-  learning_rate: 0.01
-  hidden: 32
-  relative: 0.3
-  pool: 512
+  sigma: 0.02
+  learning_rate: 0.003
+  hidden: 256
+  relative: 0.05
+  pool: 1000
   constants: 21
-  eval_every: 10
-  workers: 2
+  eval_every: 5
+  workers: 1   # the DAgger student depends on how its rollouts are split over processes
   fitness: episode-ranks
+  imitate: oracle-rollout
+  imitate_rounds: 6
+  imitate_episodes: 128
+  imitate_epochs: 15

@@ -78,16 +78,17 @@ beam_env/SlidingMassVibration-v0:
   policy_kwargs: "dict(hidden=256, relative=0.022222222222222223, vf_arch=[64, 64], log_std_init=-5.5, actor_warmup=200)"
 
 beam_env/MovableSupportVibration-v0:
-  # The support tier, as SlidingMassVibration-v0's entry but started from the ES agent trained there
-  # (not shipped: it parks the support at the tip and ties that constant); oracle-lqr has no support
-  # model to teach. The observation of configs/es.yml's support entry (a 0.8 s preview every 50 ms).
+  # The support tier, as SlidingMassVibration-v0's entry (critic-only start, small steps) but started
+  # from the shipped es agent of the support (taught by oracle-rollout with DAgger, then ES), with its
+  # observation: the modal state, the tip vibration, a 0.4 s preview every 10 ms, the payload.
+  # Shipped (benchmarks/results/tier_agents/README.md, section The support).
   env_kwargs:
     observe_modes: true
     observe_vibration: true
-    preview: 16
-    preview_stride: 10
+    preview: 40
+    preview_stride: 2
   policy: GatedMlpPolicy
-  init: benchmarks/results/tier_agents/es/es-support-s0_best_model.json
+  init: agents/pretrained/es-MovableSupportVibration-v0.json
   n_timesteps: 600000
   n_envs: 16
   n_steps: 256

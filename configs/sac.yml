@@ -76,18 +76,18 @@ beam_env/SlidingMassVibration-v0:
   policy_kwargs: "dict(qf_arch=[256, 256], log_std_init=-5.0, actor_warmup=10000, actor_lr_scale=0.1, anchor=10.0)"
 
 beam_env/MovableSupportVibration-v0:
-  # The support tier: SlidingMassVibration-v0's SAC settings, started from the ES agent trained on the
-  # support (no teacher exists there), 5,000 critic-only gradient steps. NOT shipped: once the actor
-  # learns, the eval return falls from the start's -0.08 to -0.56 within 36k steps (98 steps/s;
-  # benchmarks/results/tier_agents/ppo/sac-support-s0.log).
+  # The support tier: SlidingMassVibration-v0's anchored SAC, started from the shipped es agent of the
+  # support (taught by oracle-rollout with DAgger, then ES), 80k steps (the support env, 8 substeps
+  # a step, trains at about 80 steps/s). Shipped (benchmarks/results/tier_agents/README.md, section
+  # The support).
   env_kwargs:
     observe_modes: true
     observe_vibration: true
-    preview: 16
-    preview_stride: 10
+    preview: 40
+    preview_stride: 2
   policy: GatedMlpPolicy
-  init: benchmarks/results/tier_agents/es/es-support-s0_best_model.json
-  n_timesteps: 60000
+  init: agents/pretrained/es-MovableSupportVibration-v0.json
+  n_timesteps: 80000
   n_envs: 4
   learning_starts: 4000
   buffer_size: 300000
@@ -100,4 +100,4 @@ beam_env/MovableSupportVibration-v0:
   ent_coef: auto_0.001
   target_entropy: -4.0
   normalize: "dict(norm_obs=False, norm_reward=False)"
-  policy_kwargs: "dict(qf_arch=[256, 256], log_std_init=-5.0, actor_warmup=5000, actor_lr_scale=0.03)"
+  policy_kwargs: "dict(qf_arch=[256, 256], log_std_init=-5.0, actor_warmup=10000, actor_lr_scale=0.1, anchor=10.0)"

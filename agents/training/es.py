@@ -83,9 +83,9 @@ class ESSettings:
         centre. It must have been made for the same env, env keywords, ``hidden`` and ``relative``.
         ``""`` (the default) starts from random weights.
     imitate : str
-        A teacher to start from instead: ``"oracle-lqr"`` (:mod:`agents.lqr`) teaches the MLP by
-        DAgger (:mod:`agents.training.imitation`) before the first generation; ``""`` (the default):
-        none.
+        A teacher to start from instead: ``"oracle-lqr"`` (:mod:`agents.lqr`, the block) or
+        ``"oracle-rollout"`` (:mod:`agents.rollout`, the support) teaches the MLP by DAgger
+        (:mod:`agents.training.imitation`) before the first generation; ``""`` (the default): none.
     imitate_rounds, imitate_episodes, imitate_epochs, imitate_learning_rate, imitate_batch_size
         :class:`agents.training.imitation.DaggerSettings` (its fields without the prefix).
     """

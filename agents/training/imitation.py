@@ -1,7 +1,8 @@
-"""DAgger (Ross, Gordon and Bagnell 2011): the ES policy's MLP taught by ``oracle-lqr``.
+"""DAgger (Ross, Gordon and Bagnell 2011): the ES policy's MLP taught by ``oracle-lqr`` or ``oracle-rollout``.
 
-The vibration tier's feedback reference ``oracle-lqr`` (:mod:`agents.lqr`) reads the exact modal
-state and the arm's coming motion; the student is the MLP of :mod:`agents.es_policy`, which sees only
+The vibration tier's feedback references, ``oracle-lqr`` for the block (:mod:`agents.lqr`) and
+``oracle-rollout`` for the support (:mod:`agents.rollout`), read the exact state and the arm's
+coming motion; the student is the MLP of :mod:`agents.es_policy`, which sees only
 the env's observation (with the observation options it was made for: the modal state a modal observer
 estimates and the preview of the arm's planned motion). Round 0 lets the teacher act; in round 1 half
 the episodes are the student's, later rounds all of them, and in every round the teacher labels each
@@ -33,7 +34,7 @@ from agents.es_policy import GATE, OBS_CLIP, MLPParams, mlp_actions
 
 __all__ = ["DaggerSettings", "dagger", "labelled_rollouts"]
 
-TEACHERS = ("oracle-lqr",)
+TEACHERS = ("oracle-lqr", "oracle-rollout")
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,8 @@ class DaggerSettings:
     Attributes
     ----------
     teacher : str
-        The teacher, ``"oracle-lqr"`` (:class:`agents.lqr.CoriolisLQR` with its defaults).
+        The teacher, ``"oracle-lqr"`` (:class:`agents.lqr.CoriolisLQR` with its defaults; the block)
+        or ``"oracle-rollout"`` (:class:`agents.rollout.RolloutOracle` with its defaults; the support).
     rounds : int
         DAgger rounds after the teacher's own (round 0).
     episodes : int
@@ -93,6 +95,19 @@ def _student_actions(student: dict[str, Any]) -> Callable[[NDArray], NDArray[np.
     return lambda obs: mlp_actions(w1, b1, w2, b2, obs[None], p.mean, p.std, p.relative)[0]
 
 
+def _teacher(name: str, config: Any, n: int) -> Any:
+    """The batch controller of the teacher ``name`` for ``n`` beams (``start``, ``speeds``, ``commands``)."""
+    if name == "oracle-rollout":
+        from agents.rollout import RolloutBatch, RolloutOracle
+
+        ref = RolloutOracle()
+        return RolloutBatch(config, n, ref.horizon, ref.park)
+    from agents.lqr import CoriolisLQR, LQRBatch
+
+    lqr = CoriolisLQR()
+    return LQRBatch(config, lqr.rho, lqr.horizon, lqr.park, lqr.gain)
+
+
 def labelled_rollouts(
     env_id: str,
     env_kwargs: dict[str, Any],
@@ -100,6 +115,7 @@ def labelled_rollouts(
     relative: float,
     student: dict[str, Any] | None,
     student_share: float,
+    teacher: str = "oracle-lqr",
 ) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
     """One episode per seed in one native vector env, every state labelled by the teacher.
 
@@ -115,6 +131,8 @@ def labelled_rollouts(
         ``{"theta", "mean", "std", "hidden", "relative"}`` of the student, or None (the teacher acts).
     student_share
         The fraction of the beams (the first ones) the student drives; the teacher drives the rest.
+    teacher
+        One of :data:`TEACHERS`.
 
     Returns
     -------
@@ -124,26 +142,23 @@ def labelled_rollouts(
     """
     import gymnasium as gym
 
-    from agents.lqr import CoriolisLQR, LQRBatch
-
     seeds = [int(s) for s in np.asarray(seeds)]
     env = gym.make_vec(env_id, num_envs=len(seeds), **env_kwargs)
     inner = getattr(env, "unwrapped", env)
     cfg = inner.config
-    ref = CoriolisLQR()
-    teacher = LQRBatch(cfg, ref.rho, ref.horizon, ref.park, ref.gain)
+    ctl = _teacher(teacher, cfg, len(seeds))
     obs, _ = env.reset(seed=seeds)
-    teacher.start(inner.get_state()["batch"])
+    ctl.start(inner.get_state()["batch"])
     top = relative * (cfg.x0_bounds[1] - cfg.x0_bounds[0]) / (2.0 * cfg.dt)  # m/s at label 1
     act = _student_actions(student) if student is not None else None
     driven = np.arange(len(seeds)) < round(student_share * len(seeds))
     xs, ys = [], []
     for _ in range(cfg.n_steps):
         state = inner.get_state()["batch"]
-        u = teacher.speeds(state)
+        u = ctl.speeds(state)
         xs.append(obs.astype(np.float32))
         ys.append(np.clip(u / top, -1.0, 1.0).astype(np.float32))
-        action = teacher.commands(state, u)
+        action = ctl.commands(state, u)
         if act is not None:
             action = np.where(driven, act(obs), action)
         obs, *_ = env.step(action[:, None].astype(np.float32))
@@ -249,12 +264,13 @@ def dagger(
         return seed_array[(np.arange(r * n, (r + 1) * n)) % seed_array.size]
 
     def rollouts(r: int, student: dict[str, Any] | None, share: float) -> tuple[NDArray, NDArray]:
-        beams = round_seeds(r)
+        beams, teacher = round_seeds(r), settings.teacher
         if pool is None or workers < 2:
-            return labelled_rollouts(env_id, env_kwargs, beams, relative, student, share)
+            return labelled_rollouts(env_id, env_kwargs, beams, relative, student, share, teacher)
         parts = [p for p in np.array_split(beams, workers) if len(p)]
         futures = [
-            pool.submit(labelled_rollouts, env_id, env_kwargs, p, relative, student, share) for p in parts
+            pool.submit(labelled_rollouts, env_id, env_kwargs, p, relative, student, share, teacher)
+            for p in parts
         ]
         results = [f.result() for f in futures]
         return np.concatenate([a for a, _ in results]), np.concatenate([b for _, b in results])

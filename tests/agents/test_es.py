@@ -185,15 +185,18 @@ def test_bad_settings_name_the_field(bad):
         ESSettings(**bad)
 
 
-@pytest.mark.parametrize("env_id", ["beam_env/MovableSupportVibration-v0"])
-def test_unshipped_es_agents_say_why(env_id):
-    from agents.registry import NOT_SHIPPED_ES
+def test_envs_without_an_es_agent_say_so_and_why(monkeypatch):
+    """No file: a clear error; an env deliberately left without one (NOT_SHIPPED_ES) gives its reason."""
+    import agents.registry as registry
     from agents.training.es_run import shipped_es_file
 
+    env_id = "beam_env/SlidingMassBeam-v0"
     assert not shipped_es_file(env_id).exists()
-    with pytest.raises(ValueError, match="not shipped: ") as raised:
+    with pytest.raises(ValueError, match="no shipped es agent for .*none trained for it"):
         load_policy("es", env_id)
-    assert NOT_SHIPPED_ES[env_id] in str(raised.value)
+    monkeypatch.setitem(registry.NOT_SHIPPED_ES, env_id, "not shipped: a reason")
+    with pytest.raises(ValueError, match="not shipped: a reason"):
+        load_policy("es", env_id)
 
 
 def test_config_style_env_kwargs_make_the_env_and_stay_json():
@@ -270,7 +273,7 @@ def test_the_shipped_tier_agent_loads_by_name_and_beats_holding_still():
     from agents.registry import shipped_agents  # what evaluate.py runs by default beside the baselines
 
     assert shipped_agents(env_id) == ["ppo", "sac", "es"]
-    assert shipped_agents("beam_env/MovableSupportVibration-v0") == []
+    assert shipped_agents("beam_env/MovableSupportVibration-v0") == ["ppo", "sac", "es"]
 
 
 def test_imitation_starts_the_search_and_is_deterministic():
@@ -317,3 +320,21 @@ def test_the_dagger_students_torch_forward_is_the_policys_numpy_forward():
     p = MLPParams.from_flat(net.flat(), mean, std, hidden, rel)
     a = mlp_actions(p.w1[None], p.b1[None], p.w2[None], np.array([p.b2]), obs[None], mean, std, rel)[0]
     np.testing.assert_allclose(a, np.clip(obs[:, 2] + rel * out, -1, 1), rtol=1e-12, atol=1e-12)
+
+
+def test_the_shipped_support_agent_started_from_the_committed_student_and_beats_holding_still():
+    """``es`` on MovableSupportVibration-v0: taught by oracle-rollout (the committed student, named by
+    its sha256 in the provenance), then ES; on two held-out seeds it does better than holding still."""
+    import hashlib
+    from pathlib import Path
+
+    env_id = "beam_env/MovableSupportVibration-v0"
+    policy = load_policy("es", env_id)
+    results = Path(__file__).resolve().parents[2] / "benchmarks" / "results" / "tier_agents"
+    student = results / "support" / "student-s0.json"
+    assert policy.provenance["init"]["sha256"] == hashlib.sha256(student.read_bytes()).hexdigest()
+    assert load_es_policy(student).provenance["made_by"] == "DAgger from oracle-rollout"
+    seeds = [100, 101]
+    agent = episode_returns_batch(env_id, policy.env_kwargs, seeds, lambda obs: policy.predict(obs)[0][:, 0])
+    hold = episode_returns_batch(env_id, policy.env_kwargs, seeds, lambda obs: obs[:, 2])
+    assert np.all(agent > hold)
