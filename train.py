@@ -57,7 +57,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--algo",
         choices=ALGOS,
         default=None,
-        help="algorithm (default: es on the vibration tier's ids, where PPO and SAC do worse; else ppo)",
+        help="algorithm (default: es on the vibration tier's ids, else ppo)",
     )
     p.add_argument("--env", default=None, help=f"env id (default: {DEFAULT_ENV})")
     p.add_argument(

@@ -46,9 +46,9 @@ _NEEDED = {"algo": str, "env_id": str, "seed": int, "n_envs": int, "n_timesteps"
 
 def default_algo(env_id: str) -> str:
     """The algorithm ``train.py`` uses when ``--algo`` is not given: ``"es"`` on the vibration tier's ids
-    (on SlidingMassVibration-v0 its config starts from a DAgger student of oracle-lqr; PPO from the
-    same start also beats best-fixed there but scores lower, benchmarks/results/tier_agents/README.md),
-    else ``"ppo"``."""
+    (their configs start from a DAgger student of oracle-lqr on SlidingMassVibration-v0 and of
+    oracle-rollout on MovableSupportVibration-v0; PPO and SAC from the same starts also beat best-fixed,
+    by about as much, benchmarks/results/tier_agents/README.md), else ``"ppo"``."""
     from beam_env import VIBRATION_ENV_IDS
 
     return "es" if env_id in VIBRATION_ENV_IDS else "ppo"

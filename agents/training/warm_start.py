@@ -8,7 +8,8 @@ algorithm's own class) and starts from one of
 * ``init: PATH``: a saved ES policy file (``agents/pretrained/es-*.json`` or a run's
   ``es_best_model.json``), made for the same env id and env keywords (a relative path that does not
   exist from the working directory is read from the repository);
-* ``imitate: oracle-lqr``: a DAgger student of the teacher (:func:`agents.training.imitation.dagger`),
+* ``imitate: oracle-lqr`` (the block) or ``imitate: oracle-rollout`` (the support): a DAgger student
+  of the teacher (:func:`agents.training.imitation.dagger`),
   taught here with the ``imitate_*`` keys (the fields of
   :class:`~agents.training.imitation.DaggerSettings`) on the run's training seeds
   ``train_seed(S, i)``, ``i < imitate_pool``, as ES's ``imitate`` does.
