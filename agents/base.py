@@ -35,7 +35,15 @@ from numpy.typing import NDArray
 
 from beam_env.envs.base import BeamBatch, BeamConfig, BeamEnv
 
-__all__ = ["CONFIG_KEYWORDS", "Lookahead", "Policy", "beam_env_of", "clip_action", "clone_env"]
+__all__ = [
+    "CONFIG_KEYWORDS",
+    "Lookahead",
+    "Policy",
+    "beam_env_of",
+    "clip_action",
+    "clone_env",
+    "repeat_state",
+]
 
 
 def beam_env_of(env: gym.Env | Any) -> BeamEnv:
@@ -87,6 +95,20 @@ def clone_env(env: gym.Env | Any, state: dict[str, Any] | None = None) -> BeamEn
     clone = type(inner)(**cfg.keywords())
     clone.set_state(inner.get_state() if state is None else state)
     return clone
+
+
+def repeat_state(state: dict[str, Any], k: int) -> dict[str, Any]:
+    """A batch state (``BeamBatch.get_state()``) with every beam repeated ``k`` times in a row: beam i
+    of the state is beams ``i k ... i k + k - 1`` of the result (the planners' copies)."""
+    out: dict[str, Any] = {}
+    for key, value in state.items():
+        if isinstance(value, np.ndarray):
+            out[key] = np.repeat(value, k, axis=0)
+        elif key == "episodes":
+            out[key] = [ep for ep in value for _ in range(k)]
+        else:
+            out[key] = value
+    return out
 
 
 def clip_action(x0: float | NDArray[np.float64], x0_bounds: tuple[float, float]) -> NDArray[np.float32]:
@@ -177,16 +199,7 @@ class Lookahead:
         """Copy the env's state (or a saved ``env.unwrapped.get_state()``) into all K copies."""
         if state is None:
             state = self.env.get_state()
-        single = state["batch"]
-        tiled: dict[str, Any] = {}
-        for key, value in single.items():
-            if isinstance(value, np.ndarray):
-                tiled[key] = np.repeat(value, self.k, axis=0)
-            elif key == "episodes":
-                tiled[key] = list(value) * self.k
-            else:
-                tiled[key] = value
-        self.batch.set_state(tiled)
+        self.batch.set_state(repeat_state(state["batch"], self.k))
 
     @property
     def steps(self) -> int:

@@ -30,7 +30,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from .base import Policy, clip_action
+from .base import Policy, clip_action, repeat_state
 from .checks import positive_int
 
 __all__ = ["MOVES", "RolloutBatch", "RolloutOracle"]
@@ -73,17 +73,12 @@ class RolloutBatch:
         self.cfg, self.n, self.horizon, self.park = config, int(n), int(horizon), _check_park(park)
         self._sim = BeamBatch(config, len(MOVES) * self.n)
         lo, hi = config.x0_bounds
-        self._lo, self._range = lo, hi - lo
-        self._park_m = lo + (self.park + 1.0) / 2.0 * self._range
+        self._park_m = lo + (self.park + 1.0) / 2.0 * (hi - lo)
         self._reach = config.actuator_speed * config.dt
         """Full-speed travel in one control step, m."""
 
     def start(self, state: dict[str, Any]) -> None:
         """Nothing to read at a reset (the teacher interface of :class:`agents.lqr.LQRBatch`)."""
-
-    def position(self, state: dict[str, Any]) -> NDArray[np.float64]:
-        """The achieved positions in action units, shape (N,)."""
-        return 2.0 * (np.asarray(state["x0"], dtype=np.float64) - self._lo) / self._range - 1.0
 
     def targets(self, state: dict[str, Any]) -> NDArray[np.float64]:
         """The x0 command (m, shape (N,)) of the best first move for the batch state ``state``.
@@ -99,19 +94,13 @@ class RolloutBatch:
             raise ValueError("oracle-rollout steps its beams in lockstep: all must be at the same step")
         if steps.shape != (self.n,):
             raise ValueError(f"the state has {steps.size} beams, the controller {self.n}")
-        c = len(MOVES)
         x0 = np.asarray(state["x0"], dtype=np.float64)
-        first = (x0[:, None] + np.asarray(MOVES)[None, :] * self._reach).ravel()
         if k >= self.cfg.n_steps:
             return x0
-        tiled = {
-            key: np.repeat(value, c, axis=0) if isinstance(value, np.ndarray) else value
-            for key, value in state.items()
-            if key != "episodes"
-        }
-        tiled["episodes"] = [ep for ep in state["episodes"] for _ in range(c)]
+        c = len(MOVES)
+        first = (x0[:, None] + np.asarray(MOVES)[None, :] * self._reach).ravel()
         sim = self._sim
-        sim.set_state(tiled)
+        sim.set_state(repeat_state(state, c))
         bounds = self.cfg.x0_bounds
         first_cmd = sim.command(clip_action(first, bounds).astype(np.float64))
         park_cmd = sim.command(clip_action(np.full(c * self.n, self._park_m), bounds).astype(np.float64))
@@ -133,7 +122,7 @@ class RolloutBatch:
         this state)."""
         u = self.speeds(state) if speeds is None else np.asarray(speeds, dtype=np.float64)
         x = np.asarray(state["x0"], dtype=np.float64) + u * self.cfg.dt
-        return np.clip(2.0 * (x - self._lo) / self._range - 1.0, -1.0, 1.0)
+        return clip_action(x, self.cfg.x0_bounds).astype(np.float64)
 
 
 class RolloutOracle(Policy):

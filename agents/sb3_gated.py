@@ -236,7 +236,10 @@ class GatedActor(Actor):
             self.register_buffer(f"start_{name}", value.detach().clone())
         self.anchor_obs: Any = None  # the observations of the last actor loss (set by action_log_prob)
 
-    def _mlp_weights(self) -> dict[str, torch.Tensor]:
+    def _mlp_weights(self, start: bool = False) -> dict[str, torch.Tensor]:
+        """The MLP's weights (``start``: those it started from, the anchor's buffers)."""
+        if start:
+            return {name: getattr(self, f"start_{name}") for name in ("w1", "b1", "w2", "b2")}
         layer = self.pi[0]
         return {"w1": layer.weight, "b1": layer.bias, "w2": self.out.weight, "b2": self.out.bias}
 
@@ -250,11 +253,9 @@ class GatedActor(Actor):
         """``u``, the ES policy's command (before SB3's clip to the action bounds); ``start``: the
         command of the weights the actor started from."""
         f = self.extract_features(obs, self.features_extractor)
-        if start:
-            h = torch.tanh(nn.functional.linear(f[:, :-1], self.start_w1, self.start_b1))
-            out = nn.functional.linear(h, self.start_w2, self.start_b2)
-            return f[:, -1:] + self.relative * torch.tanh(out)
-        return f[:, -1:] + self.relative * torch.tanh(self.out(self.pi(f[:, :-1])))
+        w = self._mlp_weights(start)
+        h = torch.tanh(nn.functional.linear(f[:, :-1], w["w1"], w["b1"]))
+        return f[:, -1:] + self.relative * torch.tanh(nn.functional.linear(h, w["w2"], w["b2"]))
 
     def anchor_loss(self) -> torch.Tensor:
         """``anchor * mean(((u - u_start) / relative)^2)`` on the last actor loss's observations."""
