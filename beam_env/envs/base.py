@@ -177,6 +177,16 @@ class BeamEnv(ConfigProperties, gym.Env):
             self._renderer.close()
             self._renderer = None
 
+    # ------------------------------------------------------------------ pickling
+    def __getstate__(self) -> dict[str, Any]:
+        """The env's attributes with its batch as its state (:meth:`BeamBatch.get_state`), not its
+        mode tables: a pickle (``AsyncVectorEnv``'s spawn, Ray's workers) is small, and its load
+        rebuilds the tables from the in-process memo or the disk cache."""
+        return _pickled(self)
+
+    def __setstate__(self, data: dict[str, Any]) -> None:
+        _unpickled(self, data)
+
     # ------------------------------------------------------------------ state
     def get_state(self) -> dict[str, Any]:
         """Everything needed to continue bit for bit.
@@ -226,6 +236,24 @@ class BeamEnv(ConfigProperties, gym.Env):
         self.np_random.bit_generator.state = rng  # copied in, not referenced
         self._trace.clear()
         self._trace.extend(trace)
+
+
+def _pickled(env: Any) -> dict[str, Any]:
+    """A single or vector env's ``__dict__`` for pickling: the batch replaced by its state, no renderer."""
+    data = dict(env.__dict__)
+    batch = data.pop("_batch")
+    data["_batch_state"] = batch.get_state()
+    data["_renderer"] = None
+    return data
+
+
+def _unpickled(env: Any, data: dict[str, Any]) -> None:
+    """Restore :func:`_pickled`'s ``data`` into ``env``: the batch rebuilt from its config, then its state."""
+    data = dict(data)
+    state = data.pop("_batch_state")
+    env.__dict__.update(data)
+    env._batch = BeamBatch(env.config, env.num_envs if hasattr(env, "num_envs") else 1)
+    env._batch._restore(state)
 
 
 def check_rng_state(value: Any, like: np.random.BitGenerator, field: str) -> dict[str, Any]:

@@ -20,7 +20,16 @@ from beam_env.physics.modes import x0_limits
 from .scenarios import DEFAULT_SCENARIO, Scenario, get_scenario, reference_deflection
 from .uncertainty import check_randomize
 
-__all__ = ["DEFAULT_STRAIN_GAUGES", "OBJECTIVES", "OBS_BOUND", "OBS_NAMES", "BeamConfig", "sensor_names"]
+__all__ = [
+    "DEFAULT_STRAIN_GAUGES",
+    "OBJECTIVES",
+    "OBS_BOUND",
+    "OBS_NAMES",
+    "BeamConfig",
+    "UnknownKeywordError",
+    "env_config",
+    "sensor_names",
+]
 
 OBJECTIVES = ("tip", "beam", "vibration")
 """What the reward scores (the ``objective`` keyword); a step's reward is minus its value at the step's end:
@@ -55,6 +64,12 @@ _TIME_LEFT = 8
 
 DEFAULT_STRAIN_GAUGES = (0.05, 0.55)
 """Default strain gauge positions (``strain_gauges``), fractions of l: one near the root, one outboard."""
+
+
+class UnknownKeywordError(TypeError, ValueError):
+    """A keyword the env does not take. A ``TypeError``, as Python's own "got an unexpected keyword
+    argument" is (libraries that probe for optional keywords catch that: TorchRL's ``GymEnv`` retries
+    without ``frameskip``), and a ``ValueError``, as the project's other bad input is."""
 
 
 def sensor_names(n_gauges: int) -> tuple[str, ...]:
@@ -160,6 +175,11 @@ class BeamConfig:
     observation_delay, action_delay : int
         Latency in control steps: the measured entries are that many steps old; the command acts
         that many steps late (realworldrl_suite's definitions).
+    history : int
+        With ``sensors``: the instruments' readings of the ``history`` control steps before the
+        observed one (accelerometer, gauges, encoder, drive speed) and the last ``history`` commands,
+        appended to the observation (:meth:`history_names`): a digital controller's memory of its
+        own inputs and outputs, so that a memoryless policy can filter and predict over the latency.
     randomize : Randomization or False
         Per-episode plant parameters (:mod:`.uncertainty`); False: the nominal plant.
     default_x0_bounds : tuple[float, float]
@@ -193,6 +213,7 @@ class BeamConfig:
     strain_gauges: tuple[float, ...] | None = None
     observation_delay: int = 0
     action_delay: int = 0
+    history: int = 0
     randomize: Any = False
     default_x0_bounds: tuple[float, float] = (0.1, 0.95)
 
@@ -295,6 +316,11 @@ class BeamConfig:
         put("strain_gauges", gauges)
         put("observation_delay", _count("observation_delay", self.observation_delay, 0))
         put("action_delay", _count("action_delay", self.action_delay, 0))
+        put("history", _count("history", self.history, 0))
+        if self.history and not self.sensors:
+            raise ValueError(
+                f"history={self.history!r} needs sensors=True (it stacks the instruments' readings)"
+            )
         randomize = check_randomize(self.randomize)
         if randomize is not None and sc.pick_and_release:
             raise ValueError(
@@ -323,15 +349,16 @@ class BeamConfig:
 
         Raises
         ------
+        UnknownKeywordError
+            For an unknown keyword (a ValueError and a TypeError; the message lists the valid ones).
         ValueError
-            For an unknown keyword (the message lists the valid ones) or an invalid value (naming
-            the field).
+            For an invalid value (naming the field).
         """
         unknown = sorted(set(kwargs) - set(cls.ENV_KEYWORDS))
         if unknown:
-            raise ValueError(
-                f"unknown keyword(s) {unknown} for {env_class.__name__}; valid: {list(cls.ENV_KEYWORDS)} "
-                "and render_mode"
+            raise UnknownKeywordError(
+                f"{env_class.__name__} got an unexpected keyword argument {unknown[0]!r} (unknown keyword(s) "
+                f"{unknown}; valid: {list(cls.ENV_KEYWORDS)} and render_mode)"
             )
         if kwargs.get("scenario") is None:
             kwargs["scenario"] = env_class.default_scenario
@@ -360,9 +387,10 @@ class BeamConfig:
         """Length of the observation: the entries of :data:`OBS_NAMES`, then the optional ones.
 
         In this order: the modal state (``2 n_modes`` with ``observe_modes``), the tip vibration (1
-        with ``observe_vibration``), the preview and the payload (``preview + 1`` if ``preview``).
+        with ``observe_vibration``), the preview and the payload (``preview + 1`` if ``preview``),
+        the readings and commands of the past (:meth:`history_names`, with ``history``).
         """
-        return len(self.base_observation_names()) + len(self.extra_observation_names())
+        return len(self.observation_names())
 
     def base_observation_names(self) -> tuple[str, ...]:
         """The observation's first entries: :data:`OBS_NAMES`, or with ``sensors`` the instruments'
@@ -371,7 +399,24 @@ class BeamConfig:
 
     def observation_names(self) -> tuple[str, ...]:
         """Every entry of the observation, in order."""
-        return self.base_observation_names() + self.extra_observation_names()
+        return self.base_observation_names() + self.extra_observation_names() + self.history_names()
+
+    def history_names(self) -> tuple[str, ...]:
+        """The entries ``history`` appends: ``{reading}_lag{j}``, the reading j control steps before
+        the observed one (for the accelerometer, the gauges, the encoder and the drive's speed), for
+        j = 1..history, then ``command_lag{j}``, the command given j steps ago (the last action is
+        ``command_lag1``), in the action's units."""
+        if not self.history:
+            return ()
+        measured = sensor_names(len(self.strain_gauges))[: self.n_history_readings]  # type: ignore[arg-type]
+        names = [f"{nm}_lag{j}" for j in range(1, self.history + 1) for nm in measured]
+        return (*names, *(f"command_lag{j}" for j in range(1, self.history + 1)))
+
+    @property
+    def n_history_readings(self) -> int:
+        """Readings per past step in :meth:`history_names`: the accelerometer, the gauges, the
+        encoder and the drive's speed."""
+        return 3 + len(self.strain_gauges)  # type: ignore[arg-type]
 
     def extra_observation_names(self) -> tuple[str, ...]:
         """The names of the optional observation entries, in their order (after :data:`OBS_NAMES`)."""
@@ -395,6 +440,12 @@ class BeamConfig:
         else:
             bounded, time_left = _BOUNDED, _TIME_LEFT
         high[list(bounded)] = 1.0
+        if self.history:  # the past encoder and speed readings and the commands are bounded too
+            h, m = self.history, self.n_history_readings
+            start = self.obs_size - h * (m + 1)
+            for j in range(h):
+                high[start + j * m + m - 2 : start + j * m + m] = 1.0
+            high[start + h * m :] = 1.0
         low = -high
         low[time_left] = 0.0
         return spaces.Box(low, high, dtype=np.float32)
@@ -407,3 +458,29 @@ class BeamConfig:
 BeamConfig.ENV_KEYWORDS = tuple(
     f.name for f in dataclasses.fields(BeamConfig) if f.name not in ("kind", "default_x0_bounds")
 )
+
+
+def env_config(env_id: str, **kwargs: Any) -> BeamConfig:
+    """The config ``gym.make(env_id, **kwargs)`` would make, without building the env (no tables).
+
+    Parameters
+    ----------
+    env_id : str
+        A registered beam_env id (``beam_env/...``; the ``beam_env:`` prefix is accepted).
+    **kwargs
+        The env's keywords.
+
+    Raises
+    ------
+    ValueError
+        An id that is not a beam_env env, or bad keywords (naming them).
+    """
+    from gymnasium.envs.registration import load_env_creator, registry
+
+    name = env_id.split(":", 1)[-1]
+    spec = registry.get(name)
+    entry = getattr(spec, "entry_point", None)
+    if not isinstance(entry, str) or not entry.startswith("beam_env."):
+        raise ValueError(f"env_id must be a registered beam_env id, got {env_id!r}")
+    env_class = load_env_creator(entry)
+    return BeamConfig.for_env(env_class, **{**spec.kwargs, **kwargs})

@@ -131,7 +131,9 @@ def _plant_stepper(
     options: PhysicsOptions,
 ) -> TabulatedStepper:
     table = plant_table(params, kind, x0_bounds, n_modes, n_grid, ei_scale, damping_ratio)
-    return TabulatedStepper(table, h, options=options)
+    # the plants of one payload have the same modes: they share the move products of its nominal stepper
+    like = _stepper(params, kind, x0_bounds, n_modes, n_grid, h, options)
+    return TabulatedStepper(table, h, options=options, like=like)
 
 
 def _payload_static_state(
@@ -224,7 +226,8 @@ class BeamBatch:
         if c.kind == "mass":
             total_mass += c.params.block_mass
         self._q_ref = c.y_ref * math.sqrt(total_mass)
-        state_space = dataclasses.replace(c, sensors=False).observation_space()  # the state observation's
+        state_config = dataclasses.replace(c, sensors=False, history=0)  # the state observation's
+        state_space = state_config.observation_space()
         self._obs_low = np.asarray(state_space.low, dtype=np.float64)
         self._obs_size = len(OBS_NAMES) + len(c.extra_observation_names())  # the state observation
         # observation = raw * scale + offset (see the env docstrings for the table)
@@ -362,14 +365,16 @@ class BeamBatch:
         if self.randomization is None:
             return ep.initial_index
         g = self._plant_index(ep)
-        self._ensure_group(g)
+        self.ensure_group(g)
         return g
 
     def _plant_index(self, ep: Episode) -> int:
         """The group of a randomized episode's plant at its start (nothing built)."""
         return int(np.ravel_multi_index((ep.initial_index, *ep.plant.levels), self._plant_shape))  # type: ignore[union-attr]
 
-    def _ensure_group(self, g: int) -> None:
+    def ensure_group(self, g: int) -> None:
+        """Build group g's table and stepper if they are not yet (randomized plants are built on
+        first use; a no-op for the nominal groups, which exist from the start)."""
         if self.steppers[g] is not None:
             return
         c = self.cfg
@@ -1174,7 +1179,7 @@ class BeamBatch:
         self.episodes = list(state["episodes"])
         if self.randomization is not None:
             for g in np.unique(self.group):
-                self._ensure_group(int(g))
+                self.ensure_group(int(g))
         self._regroup()
 
     def _plant_fits(self, plant: Any) -> bool:
@@ -1259,7 +1264,7 @@ class ScalarPath:
         """
         b = self.b
         c = b.cfg
-        if b.loop is not None and b.loop.action_delay:
+        if b.loop is not None and (b.loop.action_delay or b.loop.history):
             command = float(b.loop.delay_command(np.array([command]), None)[0])
         ns, inv_h, nm, cs = c.n_substeps, self._inv_h, c.n_modes, b.chunk_steps
         grid0, inv_spacing, actuate = self._grid0, self._inv_spacing, self.actuate

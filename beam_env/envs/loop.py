@@ -5,10 +5,13 @@ A :class:`~.engine.BeamBatch` whose config turns on any of ``sensors``, ``observ
 the -v0 ids own none and step exactly as before. The loop's per-beam arrays live on the batch (so
 ``get_state`` copies them with the rest, :data:`LOOP_ARRAYS`):
 
-* ``sensed``, (N, D + 1, d): the raw observation vectors of the last D + 1 control steps, oldest
-  first (D = ``observation_delay``). The observation's measured entries are the oldest, its
-  planned ones (the robot controller's own plan and clock) the newest: a measurement taken at the
-  end of step k reaches the policy after step k + D.
+* ``sensed``, (N, H + D + 1, d): the raw observation vectors of the last H + D + 1 control steps,
+  oldest first (D = ``observation_delay``, H = ``history``). The observation's measured entries are
+  D steps old, its planned ones (the robot controller's own plan and clock) the newest: a
+  measurement taken at the end of step k reaches the policy after step k + D. With ``history``, the
+  H readings before the measured ones follow the observation's own entries.
+* ``command_history``, (N, H): the last H commands (x0, m), oldest first; a reset fills it with
+  the start x0.
 * ``command_queue``, (N, A): the commands not yet applied (A = ``action_delay``), oldest first; a
   step applies the oldest and queues the new one. A reset fills it with the start x0 (hold).
 * ``sensor_noise_table``, (N, steps + 1, 1 + S): standard normal draws of the episode's
@@ -34,7 +37,7 @@ from .instruments import GAUGE_HALF_DEPTH, INSTRUMENTS, noise_sigma
 
 __all__ = ["LOOP_ARRAYS", "ControlLoop", "strain_reference"]
 
-LOOP_ARRAYS = ("sensed", "command_queue", "sensor_noise_table", "encoder_prev")
+LOOP_ARRAYS = ("sensed", "command_queue", "sensor_noise_table", "encoder_prev", "command_history")
 """The batch arrays a :class:`ControlLoop` keeps (part of the batch's state)."""
 
 
@@ -65,13 +68,14 @@ class ControlLoop:
         n = batch.n
         self.delay = c.observation_delay
         self.action_delay = c.action_delay
+        self.history = c.history
         self.sensors = c.sensors
         self.observes = c.sensors or c.observation_delay > 0
         """Whether the loop makes the observation (else the engine's own is returned)."""
         self.sense = sense
         self.exact = c.sensor_noise == 0.0
         self.n_gauges = len(c.strain_gauges)
-        names = c.observation_names()
+        names = c.base_observation_names() + c.extra_observation_names()  # what one reading holds
         d = len(names)
         self._d = d
         # what is measured (noisy where the instrument is, and delayed) and what is planned (neither)
@@ -106,8 +110,12 @@ class ControlLoop:
         )
         self._strain: dict[int, StrainTable] = {}
         n_noise = 1 + self.n_gauges
-        batch.sensed = np.zeros((n, self.delay + 1, d))
+        batch.sensed = np.zeros((n, self.history + self.delay + 1, d))
         batch.command_queue = np.zeros((n, self.action_delay))
+        batch.command_history = np.zeros((n, self.history))
+        lo, hi = c.x0_bounds
+        self._cmd_scale, self._cmd_offset = 2.0 / (hi - lo), -2.0 * lo / (hi - lo) - 1.0
+        self._n_readings = c.n_history_readings if self.history else 0
         batch.sensor_noise_table = (
             np.zeros((n, c.n_steps + 1, n_noise)) if c.sensors and not self.exact else None
         )
@@ -117,7 +125,8 @@ class ControlLoop:
     def delay_command(
         self, command: NDArray[np.float64], active: NDArray[np.bool_] | None
     ) -> NDArray[np.float64]:
-        """The commands to apply now (the oldest queued) and the queue with ``command`` added.
+        """The commands to apply now (the oldest queued) and the queue with ``command`` added (and
+        ``command`` taken into the command history, with ``history``).
 
         Parameters
         ----------
@@ -126,9 +135,13 @@ class ControlLoop:
         active : ndarray of bool, shape (N,), optional
             The beams that step (None: all); the others' queues are kept.
         """
+        b = self.b
+        if self.history:
+            hist = b.command_history
+            new_h = np.concatenate([hist[:, 1:], np.asarray(command, dtype=np.float64)[:, None]], axis=1)
+            b.command_history = new_h if active is None else np.where(active[:, None], new_h, hist)
         if not self.action_delay:
             return command
-        b = self.b
         queue = b.command_queue
         out = queue[:, 0].copy()
         new = np.concatenate([queue[:, 1:], np.asarray(command, dtype=np.float64)[:, None]], axis=1)
@@ -153,6 +166,8 @@ class ControlLoop:
             )
         if self.action_delay:
             b.command_queue[i] = b.x0[i]
+        if self.history:
+            b.command_history[i] = b.x0[i]
         sel = np.array([i])
         if c.sensors:
             b.encoder_prev[i] = self._encoder(b.x0[sel])[0]
@@ -168,23 +183,31 @@ class ControlLoop:
         raw = self._raw(sel)
         ring = b.sensed
         if active is None:
-            if self.delay:
+            if ring.shape[1] > 1:
                 ring = np.concatenate([ring[:, 1:], raw[:, None, :]], axis=1)
             else:
                 ring = raw[:, None, :]
             b.sensed = ring
         else:
             ring = ring.copy()
-            if self.delay:
+            if ring.shape[1] > 1:
                 ring[sel, :-1] = ring[sel, 1:]
             ring[sel, -1] = raw
             b.sensed = ring
 
     def observation(self) -> NDArray[np.float32]:
-        """The observations: the measured entries D steps old, the planned ones now; scaled, clipped."""
-        ring = self.b.sensed
-        obs = np.where(self.delayed, ring[:, 0], ring[:, -1])
+        """The observations: the measured entries D steps old, the planned ones now, then the
+        history's readings and commands; scaled, clipped."""
+        b = self.b
+        ring = b.sensed
+        h = self.history
+        obs = np.where(self.delayed, ring[:, h], ring[:, -1])
         obs = obs * self.scale + self.offset
+        if h:
+            m = self._n_readings
+            past = ring[:, h - 1 :: -1, :m] * self.scale[:m] + self.offset[:m]  # lag 1 first
+            cmd = b.command_history[:, ::-1] * self._cmd_scale + self._cmd_offset  # the last first
+            obs = np.concatenate([obs, past.reshape(len(obs), h * m), cmd], axis=1)
         np.minimum(obs, self.high, out=obs)
         np.maximum(obs, self.low, out=obs)
         return obs.astype(np.float32)

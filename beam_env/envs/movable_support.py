@@ -156,13 +156,18 @@ class MovableSupportBeamEnv(BeamEnv):
       :mod:`beam_env.envs.instruments`), ``sensor_noise`` (1.0: factor on every instrument's stated
       noise; 0: exact readings), ``strain_gauges`` (positions in m; default 0.05 l and 0.55 l),
       ``observation_delay`` and ``action_delay`` (0: latency in control steps; the measured entries
-      are that old, the command acts that late), ``randomize`` (False: the nominal plant; True, a
+      are that old, the command acts that late), ``history`` (0; with ``sensors``: the readings
+      of that many steps before the observed one and the last that many commands appended, the
+      memory a digital controller has of its inputs and outputs), ``randomize`` (False: the nominal
+      plant; True, a
       :class:`~beam_env.envs.uncertainty.Randomization` or a mapping of its fields: EI, damping ratio
       and payload drawn per episode, :mod:`beam_env.envs.uncertainty`).
 
-    Bad keywords raise ``ValueError`` naming the keyword. ``env.unwrapped.dt`` is the step;
-    ``get_state()`` / ``set_state(state)`` save and restore everything needed to continue bit for
-    bit (modal state, actuator, time, the episode draw and its loads, the rng state).
+    Bad keywords raise ``ValueError`` naming the keyword (an unknown one
+    :class:`~beam_env.envs.config.UnknownKeywordError`, also a ``TypeError``). ``env.unwrapped.dt``
+    is the step; ``get_state()`` / ``set_state(state)`` save and restore everything needed to
+    continue bit for bit (modal state, actuator, time, the episode draw and its loads, the rng
+    state).
 
     ## Vectorized
 

@@ -7,11 +7,16 @@ env is accepted. The beams run the same code as the single env (a
 vector env gives exactly (bit for bit) what N single envs give: ``reset(seed=s)`` seeds beam i with
 ``s + i`` (a list of seeds seeds them one by one), as :class:`gymnasium.vector.SyncVectorEnv` does.
 
-Autoreset: ``metadata["autoreset_mode"] = AutoresetMode.NEXT_STEP``, Gymnasium's default and that of
-``SyncVectorEnv``: the step that ends a beam's episode returns its last observation with
-``truncated=True``; the next ``step`` resets that beam (ignoring its action) and returns the first
-observation of the new episode with reward 0 and both flags False. ``reset(options=...)`` accepts
-``"x0"`` (a number or one per beam, m) and ``"reset_mask"`` ((N,) bool: reset only those beams).
+Autoreset (Gymnasium 1.x's modes, the ``autoreset_mode`` keyword and attribute, also in
+``metadata``): ``AutoresetMode.NEXT_STEP`` (the default, Gymnasium's and ``SyncVectorEnv``'s): the
+step that ends a beam's episode returns its last observation with ``truncated=True``; the next
+``step`` resets that beam (ignoring its action) and returns the first observation of the new episode
+with reward 0 and both flags False. ``AutoresetMode.SAME_STEP``: the step that ends a beam's
+episode resets it at once and returns the new episode's first observation with that step's reward
+and ``truncated=True``; the last observation and info are in ``infos["final_obs"]`` (an object
+array, None for the beams that did not end) and ``infos["final_info"]``, as ``SyncVectorEnv`` does.
+``reset(options=...)`` accepts ``"x0"`` (a number or one per beam, m) and ``"reset_mask"`` ((N,)
+bool: reset only those beams).
 
 Infos follow the vector convention: a dict of (N,) arrays, each key ``k`` with a boolean mask
 ``"_k"`` (always all True here: every beam reports every key every step).
@@ -35,7 +40,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
-from .base import ConfigProperties, _check_action, check_rng_state, check_trace
+from .base import ConfigProperties, _check_action, _pickled, _unpickled, check_rng_state, check_trace
 from .config import BeamConfig, _count
 from .engine import BeamBatch
 from .movable_support import MovableSupportBeamEnv, MovableSupportVibrationEnv, MovableSupportVibrationV1Env
@@ -62,6 +67,8 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
         Number of beams, >= 1.
     render_mode : str or None, optional
         None or ``"rgb_array"`` (one frame per beam).
+    autoreset_mode : AutoresetMode or str, optional
+        ``NEXT_STEP`` (the default) or ``SAME_STEP`` (see the module docstring).
     **kwargs
         Every keyword of the single env (:class:`~beam_env.envs.config.BeamConfig`'s fields).
 
@@ -78,8 +85,25 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
     }
     single_env_class: ClassVar[type] = MovableSupportBeamEnv
 
-    def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        num_envs: int = 1,
+        render_mode: str | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        **kwargs: Any,
+    ) -> None:
         num_envs = _count("num_envs", num_envs, 1)
+        by_name = {m.name.lower(): m for m in AutoresetMode}  # 'next_step' as well as 'NextStep'
+        try:
+            mode = by_name.get(str(autoreset_mode).lower()) or AutoresetMode(autoreset_mode)
+        except ValueError:
+            mode = None
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ValueError(
+                "autoreset_mode must be AutoresetMode.NEXT_STEP or SAME_STEP ('NextStep', 'SameStep'), "
+                f"got {autoreset_mode!r}"
+            )
+        self.autoreset_mode = mode
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
@@ -87,7 +111,8 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
         self.config = BeamConfig.for_env(self.single_env_class, **kwargs)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
-        self.metadata = dict(self.metadata, render_fps=max(1, int(round(1.0 / self.config.dt / 4))))
+        fps = max(1, int(round(1.0 / self.config.dt / 4)))
+        self.metadata = dict(self.metadata, render_fps=fps, autoreset_mode=mode)
         self.single_action_space = self.config.action_space()
         self.single_observation_space = self.config.observation_space()
         self.action_space = batch_space(self.single_action_space, self.num_envs)
@@ -162,6 +187,8 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
         n = self.num_envs
         a = _check_action(actions, (n, 1))[:, 0]  # refuses strings (np.asarray(x, float) converts them)
         b = self._batch
+        if self.autoreset_mode is AutoresetMode.SAME_STEP:
+            return self._step_same(a)
         resets = self._autoreset
         if resets.any():
             for i in np.flatnonzero(resets):
@@ -175,10 +202,58 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
         truncated = b.truncated() & ~resets
         rewards = np.where(resets, 0.0, b.reward())
         self._autoreset = truncated.copy()
-        if self._traces is not None:
-            for i in range(n):
-                self._traces[i].append((float(b.steps[i] * self.config.dt), float(b.tip[i])))
+        self._trace_step()
         return b.observation(), rewards, np.zeros(n, dtype=bool), truncated, self._infos()
+
+    def __getstate__(self) -> dict[str, Any]:
+        """As :meth:`BeamEnv.__getstate__ <beam_env.envs.base.BeamEnv.__getstate__>`: the batch as its
+        state, not its tables."""
+        return _pickled(self)
+
+    def __setstate__(self, data: dict[str, Any]) -> None:
+        _unpickled(self, data)
+
+    def _step_same(
+        self, a: NDArray[np.float64]
+    ) -> tuple[
+        NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]
+    ]:
+        """:meth:`step` in ``SAME_STEP`` mode: the beams whose episode ends are reset in the same step."""
+        b, n = self._batch, self.num_envs
+        b.step(b.command(a))
+        truncated = b.truncated()
+        rewards = b.reward()
+        self._trace_step()
+        if not truncated.any():
+            return b.observation(), rewards, np.zeros(n, dtype=bool), truncated, self._infos()
+        ended = np.flatnonzero(truncated)
+        last_obs, last = b.observation(), self._infos()
+        final_obs = np.full(n, None, dtype=object)
+        for i in ended:
+            final_obs[i] = last_obs[i]
+        final_info: dict[str, Any] = {}
+        for key, value in last.items():
+            if key.startswith("_"):
+                continue
+            kept = np.zeros_like(value)
+            kept[ended] = value[ended]
+            final_info[key], final_info[f"_{key}"] = kept, truncated.copy()
+        for i in ended:
+            b.reset_beam(int(i), self._rngs[i], None)  # type: ignore[arg-type]
+            if self._traces is not None:
+                self._traces[i].clear()
+                self._traces[i].append((0.0, float(b.tip[i])))
+        b.finish_reset()
+        infos = {"final_obs": final_obs, "_final_obs": truncated.copy(), "final_info": final_info}
+        infos["_final_info"] = truncated.copy()
+        return b.observation(), rewards, np.zeros(n, dtype=bool), truncated, {**infos, **self._infos()}
+
+    def _trace_step(self) -> None:
+        if self._traces is not None:
+            for i in range(self.num_envs):
+                self._traces[i].append(
+                    (float(self._batch.steps[i] * self.config.dt), float(self._batch.tip[i]))
+                )
 
     def _infos(self) -> dict[str, Any]:
         infos: dict[str, Any] = {}
@@ -298,41 +373,46 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
                 t.extend(saved_trace)
 
 
+# The registered classes name gymnasium's VectorEnv among their direct bases (it is already one of
+# BeamVectorEnv's): libraries that tell an env's kind from its class's direct bases (skrl's
+# ``wrap_env(env)``, wrapper="auto") then see a Gymnasium vector env.
+
+
 def _is_seed(value: Any) -> bool:
     return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)) and value >= 0
 
 
-class MovableSupportBeamVectorEnv(BeamVectorEnv):
+class MovableSupportBeamVectorEnv(BeamVectorEnv, VectorEnv):
     """N beams of :class:`~beam_env.envs.movable_support.MovableSupportBeamEnv` (model 1) as arrays."""
 
     single_env_class: ClassVar[type] = MovableSupportBeamEnv
 
 
-class SlidingMassBeamVectorEnv(BeamVectorEnv):
+class SlidingMassBeamVectorEnv(BeamVectorEnv, VectorEnv):
     """N beams of :class:`~beam_env.envs.sliding_mass.SlidingMassBeamEnv` (model 2) as arrays."""
 
     single_env_class: ClassVar[type] = SlidingMassBeamEnv
 
 
-class MovableSupportVibrationVectorEnv(BeamVectorEnv):
+class MovableSupportVibrationVectorEnv(BeamVectorEnv, VectorEnv):
     """N beams of :class:`~beam_env.envs.movable_support.MovableSupportVibrationEnv` (vibration tier)."""
 
     single_env_class: ClassVar[type] = MovableSupportVibrationEnv
 
 
-class SlidingMassVibrationVectorEnv(BeamVectorEnv):
+class SlidingMassVibrationVectorEnv(BeamVectorEnv, VectorEnv):
     """N beams of :class:`~beam_env.envs.sliding_mass.SlidingMassVibrationEnv` (vibration tier)."""
 
     single_env_class: ClassVar[type] = SlidingMassVibrationEnv
 
 
-class MovableSupportVibrationV1VectorEnv(BeamVectorEnv):
+class MovableSupportVibrationV1VectorEnv(BeamVectorEnv, VectorEnv):
     """N beams of :class:`~beam_env.envs.movable_support.MovableSupportVibrationV1Env` (the -v1 loop)."""
 
     single_env_class: ClassVar[type] = MovableSupportVibrationV1Env
 
 
-class SlidingMassVibrationV1VectorEnv(BeamVectorEnv):
+class SlidingMassVibrationV1VectorEnv(BeamVectorEnv, VectorEnv):
     """N beams of :class:`~beam_env.envs.sliding_mass.SlidingMassVibrationV1Env` (the -v1 loop)."""
 
     single_env_class: ClassVar[type] = SlidingMassVibrationV1Env

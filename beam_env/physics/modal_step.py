@@ -122,24 +122,31 @@ def oscillator_step(
     # augmented with the force's Taylor chain (Van Loan), which is accurate there.
     small = omega * h < 1.0
     if np.any(small):
-        g[small] = [_van_loan_g(w, z, h, p) for w, z in zip(omega[small], zeta[small], strict=True)]
+        g[small] = _van_loan_g(omega[small], zeta[small], h, p)
     return phi, g
 
 
-def _van_loan_g(omega: float, zeta: float, h: float, p: int) -> NDArray[np.float64]:
+def _van_loan_g(
+    omega: NDArray[np.float64], zeta: NDArray[np.float64], h: float, p: int
+) -> NDArray[np.float64]:
+    """The force matrices g of k oscillators (shape (k, 2, p + 1)) from the exponentials of their
+    systems augmented with the force's Taylor chain, all in one batched ``expm`` (SciPy's batched
+    call gives each matrix's exponential bit for bit as its own call does, without k calls' overhead
+    and BLAS threads' contention on 5 x 5 matrices)."""
     n = p + 3
-    a = np.zeros((n, n))
-    a[0, 1] = 1.0
-    a[1, 0] = -omega * omega
-    a[1, 1] = -2.0 * zeta * omega
-    a[1, 2] = 1.0
+    a = np.zeros((omega.size, n, n))
+    a[:, 0, 1] = 1.0
+    a[:, 1, 0] = -omega * omega
+    a[:, 1, 1] = -2.0 * zeta * omega
+    a[:, 1, 2] = 1.0
     for j in range(p):
-        a[2 + j, 3 + j] = 1.0
+        a[:, 2 + j, 3 + j] = 1.0
     e = scipy.linalg.expm(a * h)
     # s^m = (m! / h^m) tau^m / m!: Taylor coefficients of the monomials in s = tau / h
     taylor = np.diag([math.factorial(m) / h**m for m in range(p + 1)])
     vander = lobatto_nodes(p)[:, None] ** np.arange(p + 1)[None, :]
-    return e[:2, 2:] @ taylor @ np.linalg.inv(vander)
+    inv = np.linalg.inv(vander)
+    return np.stack([ek[:2, 2:] @ taylor @ inv for ek in e])  # one product per matrix, as before
 
 
 def propagate(

@@ -654,6 +654,11 @@ def _modal_energy(
     return 0.5 * (qdot**2 + (omega * q) ** 2).sum(axis=1)
 
 
+def _mode_source(table: ModeTable) -> ModeTable:
+    """The table whose modes ``table`` has (itself, or the source of :meth:`ModeTable.with_stiffness`)."""
+    return getattr(table, "_shape_source", table)
+
+
 def _slice(ms, sl: slice):
     from .modes import MemberChain, ModeSet
 
@@ -678,18 +683,31 @@ class TabulatedStepper:
     options : PhysicsOptions, optional
         Optional physics (:class:`~beam_env.physics.params.PhysicsOptions`). The centrifugal and
         moving-mass options recompute the step matrices every substep (slower).
+    like : TabulatedStepper, optional
+        A stepper of a table with the same modes (the same source table, one of them made by
+        :meth:`ModeTable.with_stiffness`): its move products, which depend on the modes only, are
+        shared instead of computed again (the same arrays, so the same numbers; 9 MB less for each
+        randomized plant of a payload).
 
     Raises
     ------
     ValueError
-        If ``h`` is not a finite number > 0, or the Coriolis or moving-mass option is asked of
-        model 1.
+        If ``h`` is not a finite number > 0, the Coriolis or moving-mass option is asked of model 1,
+        or ``like``'s table has other modes.
     """
 
     MAX_JUMP = 8
     """Moves of up to this many grid cells are applied as one precomputed product."""
 
-    def __init__(self, table: ModeTable, h: float, options: PhysicsOptions | None = None) -> None:
+    def __init__(
+        self,
+        table: ModeTable,
+        h: float,
+        options: PhysicsOptions | None = None,
+        like: TabulatedStepper | None = None,
+    ) -> None:
+        if like is not None and _mode_source(like.table) is not _mode_source(table):
+            raise ValueError("like must be a stepper of a table with the same modes (the same source table)")
         if not (np.isfinite(h) and h > 0):
             raise ValueError(f"h must be a finite number > 0, got {h!r}")
         self.table = table
@@ -718,23 +736,10 @@ class TabulatedStepper:
         if self.options.coriolis:  # 2 B_c: the factor 2 is exact in floating point
             blocks.append(-2.0 * np.einsum("gkrj,gk->grkj", g, table.block_gamma).reshape(g_pts, 2 * n, -1))
         self._m = np.ascontiguousarray(np.concatenate(blocks, axis=2))
-        # jump[k][i]: the product of the k neighbouring projections from grid point i to i + k
-        # (up) and from i + k to i (down), so a move of up to MAX_JUMP cells is one product
-        jump_up = [np.zeros((0, n, n)), table.p_up]
-        jump_down = [np.zeros((0, n, n)), table.p_down]
-        for k in range(2, min(self.MAX_JUMP, g_pts - 1) + 1):
-            jump_up.append(table.p_up[k - 1 :] @ jump_up[k - 1][: g_pts - k])
-            jump_down.append(jump_down[k - 1][: g_pts - k] @ table.p_down[k - 1 :])
-        # all of them in one array, jumps[MAX_JUMP + k, i] = from i to i + k (identity for k = 0,
-        # zeros where i + k is off the grid), so a batched move is one gather and one product
-        kmax = len(jump_up) - 1
-        self._kmax = kmax
-        jumps = np.zeros((2 * kmax + 1, g_pts, n, n))
-        jumps[kmax] = np.eye(n)
-        for k in range(1, kmax + 1):
-            jumps[kmax + k, : g_pts - k] = jump_up[k]
-            jumps[kmax - k, k:] = jump_down[k]
-        self._jumps = jumps
+        if like is not None:  # the same projections: the same products
+            self._kmax, self._jumps = like._kmax, like._jumps
+        else:
+            self._kmax, self._jumps = self._jump_products(table)
         self._block_first = self._block_second = None
         if self.options.moving_mass:
             self._block_first, self._block_second = table.block_matrices()
@@ -745,6 +750,26 @@ class TabulatedStepper:
         w2 = table.omega**2
         self._static_tip = table.residual - np.einsum("gn,gnc->gc", table.tip, table.gamma / w2[:, :, None])
         self._static_coriolis = -(table.tip * table.block_gamma / w2).sum(axis=1)
+
+    def _jump_products(self, table: ModeTable) -> tuple[int, NDArray[np.float64]]:
+        """(kmax, jumps): the products of up to ``MAX_JUMP`` neighbouring projections."""
+        n, g_pts = table.n_modes, table.x0.size
+        # jump[k][i]: the product of the k neighbouring projections from grid point i to i + k
+        # (up) and from i + k to i (down), so a move of up to MAX_JUMP cells is one product
+        jump_up = [np.zeros((0, n, n)), table.p_up]
+        jump_down = [np.zeros((0, n, n)), table.p_down]
+        for k in range(2, min(self.MAX_JUMP, g_pts - 1) + 1):
+            jump_up.append(table.p_up[k - 1 :] @ jump_up[k - 1][: g_pts - k])
+            jump_down.append(jump_down[k - 1][: g_pts - k] @ table.p_down[k - 1 :])
+        # all of them in one array, jumps[MAX_JUMP + k, i] = from i to i + k (identity for k = 0,
+        # zeros where i + k is off the grid), so a batched move is one gather and one product
+        kmax = len(jump_up) - 1
+        jumps = np.zeros((2 * kmax + 1, g_pts, n, n))
+        jumps[kmax] = np.eye(n)
+        for k in range(1, kmax + 1):
+            jumps[kmax + k, : g_pts - k] = jump_up[k]
+            jumps[kmax - k, k:] = jump_down[k]
+        return kmax, jumps
 
     # ------------------------------------------------------------------ state changes
     def move(

@@ -92,7 +92,9 @@ def test_registration_and_native_vector_env():
         expected = [f"{env_id} is out of date"] if env_id in beam_env.VIBRATION_ENV_IDS else []
         assert [str(w.message) for w in caught if not any(e in str(w.message) for e in expected)] == []
         assert isinstance(vec.unwrapped, cls)
-        assert vec.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+        assert vec.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP == vec.autoreset_mode
+        # libraries that tell an env's kind from its class's direct bases (skrl's wrap_env "auto")
+        assert gym.vector.VectorEnv in cls.__bases__
         obs, info = vec.reset(seed=1)
         assert obs.shape == (3, 51 if v1 else 9) and obs.dtype == np.float32
         obs, r, term, trunc, info = vec.step(vec.action_space.sample())

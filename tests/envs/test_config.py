@@ -25,6 +25,11 @@ def test_a_config_is_resolved_once_and_for_all(env_id):
 def test_unknown_keywords_are_named(env_id):
     with pytest.raises(ValueError, match=r"unknown keyword\(s\) \['n_gird'\]"):
         gym.make(env_id, n_gird=11)
+    # also a TypeError, as Python's own: libraries that probe for optional keywords catch that
+    with pytest.raises(TypeError, match="unexpected keyword argument 'frameskip'"):
+        gym.make(env_id, frameskip=4)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'frameskip'"):
+        gym.make_vec(env_id, num_envs=2, frameskip=4)
 
 
 @pytest.mark.parametrize("cls", [MovableSupportBeamEnv, SlidingMassBeamEnv])

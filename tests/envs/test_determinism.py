@@ -165,3 +165,43 @@ def test_vector_reset_options(env_id):
         vec.step(np.zeros((2, 1), dtype=np.float32))
     with pytest.raises(ValueError):
         vec.step(np.full((3, 1), math.nan, dtype=np.float32))
+
+
+@pytest.mark.parametrize("mode", ["NextStep", "SameStep"])
+def test_vector_env_equals_sync_vector_env_in_each_autoreset_mode(env_id, mode):
+    """Gymnasium 1.x's autoreset modes: the native vector env equals SyncVectorEnv over single envs,
+    beam for beam (observations, rewards, flags, infos, and SAME_STEP's final_obs and final_info)."""
+    from gymnasium.vector import AutoresetMode
+
+    kw = {"horizon": 0.1, "n_grid": 101}
+    native = gym.make_vec(env_id, num_envs=3, autoreset_mode=mode, **kw)
+    sync = gym.make_vec(
+        env_id,
+        num_envs=3,
+        vectorization_mode="sync",
+        vector_kwargs={"autoreset_mode": AutoresetMode(mode)},
+        **kw,
+    )
+    assert native.autoreset_mode is AutoresetMode(mode) == native.metadata["autoreset_mode"]
+    o1, _ = native.reset(seed=4)
+    o2, _ = sync.reset(seed=4)
+    assert np.array_equal(o1, o2)
+    actions = np.random.default_rng(2).uniform(-1, 1, (50, 3, 1)).astype(np.float32)
+    ended = 0
+    for a in actions:
+        o1, r1, t1, u1, i1 = native.step(a)
+        o2, r2, t2, u2, i2 = sync.step(a)
+        assert np.array_equal(o1, o2) and np.array_equal(r1, r2) and np.array_equal(u1, u2)
+        assert np.array_equal(t1, t2)
+        ended += int(u1.sum())
+        for key in ("x0", "tip_deflection", "_x0"):
+            assert np.array_equal(i1[key], i2[key]), key
+        assert ("final_obs" in i1) == ("final_obs" in i2)
+        if "final_obs" in i2:
+            assert np.array_equal(i1["_final_obs"], i2["_final_obs"])
+            for j in np.flatnonzero(i2["_final_obs"]):
+                assert np.array_equal(i1["final_obs"][j], i2["final_obs"][j])
+                assert i1["final_info"]["tip_deflection"][j] == i2["final_info"]["tip_deflection"][j]
+    assert ended >= 3
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        gym.make_vec(env_id, num_envs=2, autoreset_mode="Disabled", **kw)

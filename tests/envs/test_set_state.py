@@ -10,7 +10,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import beam_env  # noqa: F401 - registers the environments
+import beam_env
 
 MASS = "beam_env/SlidingMassBeam-v0"
 KWARGS = dict(n_grid=101, scenario="pick-and-place")
@@ -148,3 +148,29 @@ def test_every_tampered_vector_state_is_a_value_error_naming_the_field() -> None
     for _ in range(3):
         a, b = venv.step(np.full((3, 1), 0.5, np.float32)), twin.step(np.full((3, 1), 0.5, np.float32))
         assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+
+
+@pytest.mark.filterwarnings("ignore:.*is out of date:DeprecationWarning")
+@pytest.mark.parametrize("env_id", beam_env.ENV_IDS)
+def test_a_pickled_env_holds_its_state_not_its_tables_and_continues_bit_for_bit(env_id):
+    """pickle (AsyncVectorEnv's spawn, Ray) carries the config and the state (well under 1 MB), and
+    the loaded env, single or vector, steps exactly as the original."""
+    import pickle
+
+    env = gym.make(env_id, n_grid=101)
+    env.reset(seed=5)
+    env.step(np.array([0.4], np.float32))
+    data = pickle.dumps(env)
+    assert len(data) < 1_000_000
+    loaded = pickle.loads(data)
+    for a in np.random.default_rng(1).uniform(-1, 1, (30, 1)).astype(np.float32):
+        o1, r1, _, u1, i1 = env.step(a)
+        o2, r2, _, u2, i2 = loaded.step(a)
+        assert np.array_equal(o1, o2) and r1 == r2 and u1 == u2 and i1 == i2
+    vec = gym.make_vec(env_id, num_envs=3, n_grid=101)
+    vec.reset(seed=2)
+    data = pickle.dumps(vec)
+    assert len(data) < 1_000_000
+    vcopy = pickle.loads(data)
+    for a in np.random.default_rng(2).uniform(-1, 1, (20, 3, 1)).astype(np.float32):
+        assert all(np.array_equal(x, y) for x, y in zip(vec.step(a)[:4], vcopy.step(a)[:4], strict=True))

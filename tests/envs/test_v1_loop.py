@@ -227,8 +227,42 @@ def test_noise_figures_and_quantization(kind):
         ({"randomize": "yes"}, "randomize"),
         ({"randomize": True, "scenario": "pick-and-release"}, "pick-and-release"),
         ({"sensors": 1}, "sensors"),
+        ({"history": -2}, "history"),
+        ({"history": 3, "sensors": False}, "history=3 needs sensors=True"),
     ],
 )
 def test_bad_loop_keywords_name_the_keyword(kwargs, match):
     with pytest.raises(ValueError, match=match):
         gym.make(V1["mass"], **SMALL, **kwargs)
+
+
+def test_history_appends_the_past_readings_and_commands(kind):
+    """history=H: the observation without it, then each measured reading 1..H steps before the
+    observed one (from the run without history, bit for bit), then the last H commands."""
+    h = 3
+    actions = [np.array([a], dtype=np.float32) for a in np.random.default_rng(4).uniform(-1, 1, 30)]
+    env = gym.make(V1[kind], history=h, **SMALL)
+    cfg = env.unwrapped.config
+    plain = _run(gym.make(V1[kind], **SMALL), actions, seed=11)
+    stacked = _run(env, actions, seed=11)
+    d, m = 51, cfg.n_history_readings
+    assert cfg.observation_names()[d:d + m] == ("tip_acceleration_lag1", "strain_1_lag1", "strain_2_lag1",
+                                                "x0_lag1", "x0_dot_lag1")  # fmt: skip
+    assert cfg.observation_names()[-1] == f"command_lag{h}" and env.observation_space.shape == (
+        d + h * (m + 1),
+    )
+    for k, (obs, r, _info) in enumerate(stacked):
+        assert np.array_equal(obs[:d], plain[k][0]) and r == plain[k][1]
+        assert env.observation_space.contains(obs)
+        for j in range(1, h + 1):  # before the episode: the reading at rest
+            assert np.array_equal(obs[d + (j - 1) * m : d + j * m], plain[max(k - j, 0)][0][:m])
+        lo, hi = cfg.x0_bounds
+        start = 2.0 * (plain[0][2]["x0"] - lo) / (hi - lo) - 1.0  # the start x0, scaled as the action
+        past = [actions[k - j][0] if k - j >= 0 else start for j in range(1, h + 1)]
+        np.testing.assert_allclose(obs[d + h * m :], past, atol=1e-6)
+    check_env(env.unwrapped)
+    vec = gym.make_vec(V1[kind], num_envs=2, history=h, **SMALL)
+    ov, _ = vec.reset(seed=[11, 12])
+    for a in actions[:10]:
+        ov, *_ = vec.step(np.repeat(a[None], 2, axis=0))
+    assert np.array_equal(ov[0], stacked[10][0])

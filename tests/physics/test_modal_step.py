@@ -33,6 +33,20 @@ def test_step_matrices_match_van_loan(omega, zeta, h):
     np.testing.assert_allclose(g[0], ref_g, rtol=1e-7, atol=1e-9 * np.abs(ref_g).max())
 
 
+def test_many_small_oscillators_at_once_equal_each_alone():
+    """The oscillators with omega h < 1 go through one batched expm: each g is bit for bit the one
+    its own expm gives (the van Loan reference above with the env's force degree)."""
+    from beam_env.physics.modal_step import LOBATTO_DEGREE
+
+    rng = np.random.default_rng(3)
+    h = 0.005 / 8
+    omega = rng.uniform(5.0, 1500.0, 60)  # omega h from 0.003 to 0.94: every one takes the batch
+    zeta = rng.uniform(0.0, 0.2, 60)
+    _, g = oscillator_step(omega, zeta, h)
+    for k in range(omega.size):
+        assert np.array_equal(g[k], van_loan(float(omega[k]), float(zeta[k]), h, LOBATTO_DEGREE)[1])
+
+
 def test_harmonic_forcing_matches_closed_form():
     """q'' + w^2 q = cos(W t) from rest: q = (cos W t - cos w t) / (w^2 - W^2)."""
     w, big_w, h, n = 170.0, 2 * np.pi * 2.0, 0.005, 400
