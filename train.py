@@ -279,7 +279,7 @@ def report(run_dir: RunDirectory, cfg: RunConfig, state: dict) -> None:
     --resume if they were interrupted)."""
     from agents.training.comparison import final_comparison, print_comparison
     from agents.training.learning_curve import plot_learning_curve
-    from beam_env import VIBRATION_ENV_IDS
+    from beam_env import V1_ENV_IDS, VIBRATION_ENV_IDS
 
     reference = None
     if cfg.compare_episodes > 0:
@@ -300,7 +300,9 @@ def report(run_dir: RunDirectory, cfg: RunConfig, state: dict) -> None:
     print(f"  {files}" + (f", {png.name}" if png else ""))
     # the vibration tier's study compares with best-fixed on seeds 100-139; the -v0 results use 100-119
     others, seeds = (
-        ("best-fixed,baseline", "100-139") if cfg.env_id in VIBRATION_ENV_IDS else ("baseline", "100-119")
+        ("best-fixed,baseline", "100-139")
+        if cfg.env_id in (*VIBRATION_ENV_IDS, *V1_ENV_IDS)
+        else ("baseline", "100-119")
     )
     print(
         f"held-out results: python evaluate.py --env {cfg.env_id} "

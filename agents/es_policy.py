@@ -5,14 +5,16 @@ is: with ``z = clip((obs - mean) / std, -10, 10)``,
 
     action = clip(obs[2] + relative * tanh(w2 . tanh(W1 [z, g z] + b1) + b2), -1, 1)
 
-where ``g = obs[6]`` is the arm's angular rate theta_dot (scaled): the input layer sees the
+where ``g = obs[6]`` is the arm's angular rate theta_dot (scaled; its entry ``gate_index`` of the
+observation, 7 with the -v1 instruments' two gauges): the input layer sees the
 observation and its products with theta_dot. Why: during the arm's moves the block's strongest
 force on the beam is its Coriolis force ``2 m_b theta_dot x0_dot``, so what a move of the block does
 to the vibration changes sign with theta_dot; a small tanh network cannot form that product from
 the observation alone, and without it no policy tried found the feedback (the record:
 ``benchmarks/results/tier_agents/README.md``).
 
-``obs[2]`` is the achieved x0 scaled exactly as the action, so ``relative`` bounds the command's
+``obs[2]`` (entry ``x0_index``, 3 on -v1) is the achieved x0 scaled exactly as the action (on -v1:
+the linear encoder's reading, one step old), so ``relative`` bounds the command's
 distance from the block's position (in action units; 2 is the whole range). Holding still is an
 output of 0, so small, smooth moves are as easy to express as a position. :mod:`agents.training.es`
 trains it (from random weights, a saved policy, or a student of ``oracle-lqr`` taught by DAgger in
@@ -46,6 +48,7 @@ __all__ = [
     "load_es_policy",
     "load_start_policy",
     "mlp_actions",
+    "obs_layout",
     "save_es_policy",
     "split_weights",
 ]
@@ -53,9 +56,27 @@ __all__ = [
 ES_FORMAT = "beam_env-es-mlp-v1"
 """The ``format`` entry of an ES policy file."""
 
-X0 = 2  # the observation entry of the achieved x0, scaled as the action is
+X0 = 2  # the observation entry of the achieved x0, scaled as the action is (-v0 observations)
 GATE = 6  # the observation entry of theta_dot (scaled), whose products with the others the MLP sees
 OBS_CLIP = 10.0
+
+
+def obs_layout(env_id: str, env_kwargs: dict[str, Any]) -> tuple[int, int]:
+    """The entries of the achieved x0 and of theta_dot in the observation of ``env_id`` made with
+    ``env_kwargs`` (JSON values as in a config file): ``(2, 6)`` on the state observation, ``(3, 7)``
+    with the -v1 instruments and their two gauges.
+
+    Raises
+    ------
+    ValueError
+        The env observes no x0 or theta_dot entry (not a beam_env id).
+    """
+    from beam_env.envs.config import env_config
+
+    from .evaluation_envs import plain_env_kwargs
+
+    names = env_config(env_id, **plain_env_kwargs(env_kwargs)).observation_names()
+    return names.index("x0"), names.index("theta_dot")
 
 
 @dataclass(frozen=True)
@@ -73,6 +94,8 @@ class MLPParams:
         The observation statistics (``std > 0``).
     relative : float
         The largest command offset from the achieved x0, in action units (> 0).
+    x0_index, gate_index : int
+        The observation's entries of the achieved x0 and of theta_dot (:func:`obs_layout`).
     """
 
     w1: NDArray[np.float64]
@@ -82,6 +105,8 @@ class MLPParams:
     mean: NDArray[np.float64]
     std: NDArray[np.float64]
     relative: float
+    x0_index: int = X0
+    gate_index: int = GATE
 
     @property
     def obs_size(self) -> int:
@@ -103,7 +128,7 @@ class MLPParams:
     @classmethod
     def from_flat(
         cls, theta: NDArray[np.float64], mean: NDArray[np.float64], std: NDArray[np.float64], hidden: int,
-        relative: float,
+        relative: float, x0_index: int = X0, gate_index: int = GATE,
     ) -> MLPParams:  # fmt: skip
         """The parameters from a flat weight vector (:meth:`flat`'s order)."""
         d = int(np.asarray(mean).size)
@@ -119,6 +144,8 @@ class MLPParams:
             mean=np.asarray(mean, dtype=np.float64).copy(),
             std=np.asarray(std, dtype=np.float64).copy(),
             relative=float(relative),
+            x0_index=int(x0_index),
+            gate_index=int(gate_index),
         )
 
 
@@ -155,6 +182,8 @@ def mlp_actions(
     mean: NDArray,
     std: NDArray,
     relative: float,
+    x0_index: int = X0,
+    gate_index: int = GATE,
 ) -> NDArray[np.float64]:
     """The actions of a population of MLPs, each on its own observations.
 
@@ -166,6 +195,8 @@ def mlp_actions(
         E observations for each member.
     mean, std : ndarray, shape (d,)
     relative : float
+    x0_index, gate_index : int
+        The observation's entries of the achieved x0 and of theta_dot (:func:`obs_layout`).
 
     Returns
     -------
@@ -173,10 +204,10 @@ def mlp_actions(
         The actions in [-1, 1].
     """
     z = np.clip((obs - mean) / std, -OBS_CLIP, OBS_CLIP)
-    z = np.concatenate([z, obs[..., GATE : GATE + 1] * z], axis=-1)
+    z = np.concatenate([z, obs[..., gate_index : gate_index + 1] * z], axis=-1)
     h = np.tanh(np.einsum("ped,pdh->peh", z, w1) + b1[:, None, :])
     out = np.einsum("peh,ph->pe", h, w2) + b2[:, None]
-    return np.clip(obs[..., X0] + relative * np.tanh(out), -1.0, 1.0)
+    return np.clip(obs[..., x0_index] + relative * np.tanh(out), -1.0, 1.0)
 
 
 class ESPolicy(Policy):
@@ -227,7 +258,8 @@ class ESPolicy(Policy):
             )
         batch = obs.reshape(1, -1, p.obs_size)
         a = mlp_actions(
-            p.w1[None], p.b1[None], p.w2[None], np.array([p.b2]), batch, p.mean, p.std, p.relative
+            p.w1[None], p.b1[None], p.w2[None], np.array([p.b2]), batch, p.mean, p.std, p.relative,
+            p.x0_index, p.gate_index,
         )  # fmt: skip
         return a.reshape(obs.shape[:-1] + (1,)).astype(np.float32), state
 
@@ -274,6 +306,8 @@ def save_es_policy(path: str | Path, policy: ESPolicy) -> Path:
         "b2": p.b2,
         "provenance": policy.provenance,
     }
+    if (p.x0_index, p.gate_index) != (X0, GATE):  # written only where they differ (-v0 files as before)
+        record["x0_index"], record["gate_index"] = p.x0_index, p.gate_index
     text = json.dumps(record, indent=1, allow_nan=False) + "\n"
     path = Path(path)
     atomic_text(path, text)
@@ -334,9 +368,15 @@ def load_es_policy(path: str | Path, name: str = "es", sha256: str | None = None
     std = r.array("obs_std", (d,))
     if not (std > 0).all():
         raise r.error("'obs_std' must be > 0")
+    index = {}
+    for key, default in (("x0_index", X0), ("gate_index", GATE)):
+        v = data.get(key, default)
+        if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v < d:
+            raise r.error(f"{key!r} must be an observation entry, an integer in [0, {d}), got {v!r}")
+        index[key] = v
     params = MLPParams(
         w1=r.array("w1", (2 * d, h)), b1=r.array("b1", (h,)), w2=r.array("w2", (h,)), b2=float(b2),
-        mean=r.array("obs_mean", (d,)), std=std, relative=float(relative),
+        mean=r.array("obs_mean", (d,)), std=std, relative=float(relative), **index,
     )  # fmt: skip
     provenance = data.get("provenance") if isinstance(data.get("provenance"), dict) else {}
     return ESPolicy(params, env_id, env_kwargs, name=name, provenance=provenance)

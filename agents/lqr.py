@@ -40,7 +40,22 @@ from numpy.typing import NDArray
 from .base import Policy
 from .checks import positive_int, positive_number
 
-__all__ = ["CoriolisLQR", "LQRBatch", "episode_loads", "lqr_speeds"]
+__all__ = [
+    "RHO_CHANGE", "CoriolisLQR", "LQRBatch", "episode_loads", "lqr_speeds", "lqr_speeds_smooth",
+    "resolve_rho_change",
+]  # fmt: skip
+
+RHO_CHANGE = 0.01
+"""``rho_change`` where the drive's acceleration is bounded (picked on the -v1 validation seeds,
+``benchmarks/tier_v1_teachers.py``)."""
+
+
+def resolve_rho_change(rho_change: float | None, config: Any) -> float:
+    """``rho_change`` as given, or for None its default for ``config``'s drive (0 without an
+    acceleration limit, else :data:`RHO_CHANGE`)."""
+    if rho_change is not None:
+        return float(rho_change)
+    return 0.0 if math.isinf(config.actuator_accel) else RHO_CHANGE
 
 
 def episode_loads(
@@ -137,6 +152,92 @@ def lqr_speeds(
     raise ValueError("the horizon must hold at least one step")
 
 
+def lqr_speeds_smooth(
+    m: NDArray[np.float64],
+    tip: NDArray[np.float64],
+    gamma: NDArray[np.float64],
+    omega: NDArray[np.float64],
+    z: NDArray[np.float64],
+    u_prev: NDArray[np.float64],
+    accel: NDArray[np.float64],
+    theta_ddot: NDArray[np.float64],
+    theta_dot: NDArray[np.float64],
+    rho: float,
+    rho_change: float,
+    y_ref: float,
+) -> NDArray[np.float64]:
+    """:func:`lqr_speeds` for a drive of bounded acceleration: the speed is a state, its change the input.
+
+    The state is ``w = [q, qdot, u_prev]`` (the block's speed of the step before) and the input the
+    speed's change ``delta``: ``u_j = u_{j-1} + delta_j``, ``z_{j+1} = A z_j + d_j + b_j u_j``. The
+    cost adds ``rho_change delta_j^2`` (m/s per step) to :func:`lqr_speeds`'s, so the optimal speeds
+    change smoothly, as a drive of finite acceleration can follow. The backward recursion is the
+    LQ problem's with the cross term of ``rho (u_{j-1} + delta_j)^2``.
+
+    Parameters
+    ----------
+    m, tip, gamma, omega, z, accel, theta_ddot, theta_dot, rho, y_ref
+        As :func:`lqr_speeds`'s.
+    u_prev : ndarray, shape (N,)
+        The blocks' speeds now, m/s.
+    rho_change : float
+        Weight of the squared speed change per step, (m/s)^-2, > 0.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        The unconstrained optimal speed of the first step, m/s.
+    """
+    nb, n2 = z.shape
+    pn = accel.shape[2]
+    w_dim = n2 + 1
+    a = m[:, :, :n2]
+    b_load = m[:, :, n2 : n2 + 2 * pn]
+    b_cor = m[:, :, n2 + 2 * pn :]
+    c = np.zeros((nb, w_dim))
+    c[:, : n2 // 2] = tip / y_ref
+    e_coef = np.einsum("nk,nkc->nc", tip, gamma / (omega**2)[:, :, None]) / y_ref
+    cc = c[:, :, None] * c[:, None, :]
+    p_mat = np.zeros((nb, w_dim, w_dim))
+    p_vec = np.zeros((nb, w_dim))
+    a_bar = np.zeros((nb, w_dim, w_dim))
+    a_bar[:, :n2, :n2] = a
+    a_bar[:, n2, n2] = 1.0
+    b_bar = np.zeros((nb, w_dim))
+    b_bar[:, n2] = 1.0
+    d_bar = np.zeros((nb, w_dim))
+    sel = np.zeros(w_dim)
+    sel[n2] = 1.0
+    w = np.concatenate([z, u_prev[:, None]], axis=1)
+    for j in range(accel.shape[1] - 1, -1, -1):
+        d_bar[:, :n2] = (b_load @ np.concatenate([accel[:, j], theta_ddot[:, j]], axis=1)[:, :, None])[
+            :, :, 0
+        ]
+        b = (b_cor @ theta_dot[:, j][:, :, None])[:, :, 0]
+        a_bar[:, :n2, n2] = b
+        b_bar[:, :n2] = b
+        e = e_coef[:, 0] * accel[:, j, -1] + e_coef[:, 1] * theta_ddot[:, j, -1]
+        p1 = p_mat + cc
+        v1 = p_vec + c * e[:, None]
+        g = (p1 @ b_bar[:, :, None])[:, :, 0]
+        s = (b_bar * g).sum(axis=1) + rho + rho_change
+        k = (np.swapaxes(a_bar, 1, 2) @ g[:, :, None])[:, :, 0] + rho * sel
+        kappa = (g * d_bar).sum(axis=1) + (b_bar * v1).sum(axis=1)
+        if j == 0:
+            delta = -((k * w).sum(axis=1) + kappa) / s
+            return u_prev + delta
+        at = np.swapaxes(a_bar, 1, 2)
+        p_mat = (
+            at @ p1 @ a_bar
+            + rho * sel[None, :, None] * sel[None, None, :]
+            - k[:, :, None] * (k / s[:, None])[:, None, :]
+        )
+        p_vec = (at @ ((p1 @ d_bar[:, :, None])[:, :, 0] + v1)[:, :, None])[:, :, 0] - k * (kappa / s)[
+            :, None
+        ]
+    raise ValueError("the horizon must hold at least one step")
+
+
 def _check_config(cfg: Any) -> None:
     if cfg.kind != "mass" or not cfg.options.coriolis:
         raise ValueError(
@@ -158,7 +259,10 @@ class LQRBatch:
     config : beam_env.envs.config.BeamConfig
         The env's config (model 2 with the Coriolis option, one substep per step).
     rho, horizon, park, gain
-        As :class:`CoriolisLQR`'s.
+        As :class:`CoriolisLQR`'s; ``park`` may also be an array, one parking command per beam (a
+        teacher that knows each episode's best constant: ``imitate_park`` of DAgger).
+    rho_change : float, optional
+        As :class:`CoriolisLQR`'s, resolved (0: the speed is the input, :func:`lqr_speeds`).
 
     Raises
     ------
@@ -166,12 +270,15 @@ class LQRBatch:
         A config without the input it steers.
     """
 
-    def __init__(self, config: Any, rho: float, horizon: int, park: float, gain: float) -> None:
+    def __init__(
+        self, config: Any, rho: float, horizon: int, park: float, gain: float, rho_change: float = 0.0
+    ) -> None:
         _check_config(config)
         from beam_env.envs.base import BeamBatch
 
         self.cfg = config
         self.rho, self.horizon, self.park, self.gain = rho, horizon, park, gain
+        self.rho_change = float(rho_change)
         self._model = BeamBatch(config, 1)  # its steppers and tables, one per payload
         lo, hi = config.x0_bounds
         self._lo, self._range = lo, hi - lo
@@ -186,7 +293,9 @@ class LQRBatch:
     def start(self, state: dict[str, Any]) -> None:
         """Read new episodes (all beams just reset): their arm loads and the blocks' starts."""
         n = self.cfg.n_steps
-        beams = zip(state["episodes"], state["group"], strict=True)
+        beams = list(zip(state["episodes"], state["group"], strict=True))
+        for _, g in beams:  # a randomized episode's true plant (the oracle knows it)
+            self._model.ensure_group(int(g))
         loads = [episode_loads(self._model, ep, int(g), n) for ep, g in beams]
         self._loads = tuple(np.stack([x[j] for x in loads]) for j in range(3))
         self._start = self.position(state)
@@ -216,6 +325,11 @@ class LQRBatch:
         omega = np.stack([tables[g].omega[i] for g, i in at])
         z = np.concatenate([state["q"], state["qdot"]], axis=1)
         acc, thdd, thd = (x_[:, k:stop] for x_ in self._loads)
+        if self.rho_change > 0.0:
+            u_prev = np.asarray(state["x0_dot"], dtype=np.float64)
+            return pull + lqr_speeds_smooth(
+                m, tip, gamma, omega, z, u_prev, acc, thdd, thd, self.rho, self.rho_change, self.cfg.y_ref
+            )  # fmt: skip
         return lqr_speeds(m, tip, gamma, omega, z, acc, thdd, thd, self.rho, self.cfg.y_ref) + pull
 
     def commands(
@@ -243,6 +357,11 @@ class CoriolisLQR(Policy):
     gain : float
         The pull toward ``park``, as the fraction of the distance closed per step (>= 0). The block
         first travels to ``park`` at most at full speed along a straight path.
+    rho_change : float or None
+        Weight of the squared change of the block's speed per step ((m/s)^-2; :func:`lqr_speeds_smooth`),
+        for a drive of bounded acceleration; 0: the speed is the input (:func:`lqr_speeds`). None (the
+        default): 0 where the env's drive has no acceleration limit (-v0), else
+        :data:`RHO_CHANGE` (-v1's 100 m/s^2 drive).
 
     The defaults were picked on the tier's validation seeds 20000-20019 from a small grid
     (``python benchmarks/tier_lqr.py``; ``benchmarks/results/tier_agents/README.md``).
@@ -256,8 +375,16 @@ class CoriolisLQR(Policy):
     name = "oracle-lqr"
     needs_env = True
 
-    def __init__(self, rho: float = 0.01, horizon: int = 80, park: float = 0.0, gain: float = 0.3) -> None:
+    def __init__(
+        self, rho: float = 0.01, horizon: int = 80, park: float = 0.0, gain: float = 0.3,
+        rho_change: float | None = None,
+    ) -> None:  # fmt: skip
         positive_number("rho", rho)
+        if rho_change is not None:
+            ok = isinstance(rho_change, (int, float)) and not isinstance(rho_change, bool)
+            if not (ok and math.isfinite(rho_change) and rho_change >= 0):
+                raise ValueError(f"rho_change must be a finite number >= 0 or None, got {rho_change!r}")
+        self.rho_change = rho_change
         positive_int("horizon", horizon)
         if isinstance(park, bool) or not (isinstance(park, (int, float)) and -1.0 <= park <= 1.0):
             raise ValueError(f"park must be a number in [-1, 1] (action units), got {park!r}")
@@ -272,7 +399,8 @@ class CoriolisLQR(Policy):
         """Read the new episode: its arm motion (the loads of every step) and the block's start."""
         inner = self._require_env(env)
         if self._ctl is None or self._ctl.cfg is not inner.config:
-            self._ctl = LQRBatch(inner.config, self.rho, self.horizon, self.park, self.gain)
+            change = resolve_rho_change(self.rho_change, inner.config)
+            self._ctl = LQRBatch(inner.config, self.rho, self.horizon, self.park, self.gain, change)
         self._env = inner
         self._ctl.start(inner.get_state()["batch"])
 
@@ -290,4 +418,7 @@ class CoriolisLQR(Policy):
         return action.astype(np.float32), state
 
     def __repr__(self) -> str:
-        return f"CoriolisLQR(rho={self.rho}, horizon={self.horizon}, park={self.park}, gain={self.gain})"
+        return (
+            f"CoriolisLQR(rho={self.rho}, horizon={self.horizon}, park={self.park}, gain={self.gain}, "
+            f"rho_change={self.rho_change})"
+        )

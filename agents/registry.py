@@ -45,7 +45,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from beam_env import VIBRATION_ENV_IDS
+from beam_env import V1_ENV_IDS, VIBRATION_ENV_IDS
 
 from .base import Policy
 from .fixed import BestFixedPolicy, FixedPolicy
@@ -205,8 +205,8 @@ register_policy(
 
 
 def _oracle(env_id: str | None, **kwargs: Any) -> CEMOracle:
-    """The oracle, with the vibration tier's larger search on the tier's ids (VIBRATION_BUDGET)."""
-    base = dict(VIBRATION_BUDGET) if env_id in VIBRATION_ENV_IDS else {}
+    """The oracle, with the tier's larger search on the tier's ids, -v0 and -v1 (VIBRATION_BUDGET)."""
+    base = dict(VIBRATION_BUDGET) if env_id in (*VIBRATION_ENV_IDS, *V1_ENV_IDS) else {}
     return CEMOracle(**{**base, **kwargs})
 
 

@@ -53,8 +53,15 @@ __all__ = ["GatedMlpPolicy", "GatedSACPolicy", "copy_es_weights", "gated_policy_
 class GatedFeatures(BaseFeaturesExtractor):
     """``[z, g z, x0]``: the normalized observation, its products with theta_dot, the achieved x0."""
 
-    def __init__(self, observation_space: spaces.Box, obs_mean: list[float], obs_std: list[float]) -> None:
+    def __init__(
+        self, observation_space: spaces.Box, obs_mean: list[float], obs_std: list[float], x0_index: int = X0,
+        gate_index: int = GATE,
+    ) -> None:  # fmt: skip
         d = int(np.prod(observation_space.shape))
+        for name, v in (("x0_index", x0_index), ("gate_index", gate_index)):
+            if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v < d:
+                raise ValueError(f"{name} must be an observation entry, an integer in [0, {d}), got {v!r}")
+        self.x0_index, self.gate_index = x0_index, gate_index
         if len(obs_mean) != d or len(obs_std) != d:
             raise ValueError(
                 f"obs_mean and obs_std must have the observation's {d} entries, got {len(obs_mean)} and "
@@ -68,7 +75,8 @@ class GatedFeatures(BaseFeaturesExtractor):
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         z = torch.clamp((obs - self.mean) / self.std, -OBS_CLIP, OBS_CLIP)
-        return torch.cat([z, obs[:, GATE : GATE + 1] * z, obs[:, X0 : X0 + 1]], dim=1)
+        g, x = self.gate_index, self.x0_index
+        return torch.cat([z, obs[:, g : g + 1] * z, obs[:, x : x + 1]], dim=1)
 
 
 class GatedExtractor(nn.Module):
@@ -149,6 +157,9 @@ class GatedMlpPolicy(ActorCriticPolicy):
         The initial log standard deviation of the action noise, in action units.
     actor_warmup : int
         Gradient steps at the start that update the critic only.
+    x0_index, gate_index : int
+        The observation's entries of the achieved x0 and of theta_dot (2 and 6; 3 and 7 on -v1:
+        :func:`agents.es_policy.obs_layout`).
     **kwargs
         Passed to ``ActorCriticPolicy`` (optimizer settings); the network layout is this class's own.
     """
@@ -165,6 +176,8 @@ class GatedMlpPolicy(ActorCriticPolicy):
         vf_arch: list[int] | tuple[int, ...] = (64, 64),
         log_std_init: float = -5.0,
         actor_warmup: int = 0,
+        x0_index: int = X0,
+        gate_index: int = GATE,
         **kwargs: Any,
     ) -> None:
         _check_layout(
@@ -180,7 +193,7 @@ class GatedMlpPolicy(ActorCriticPolicy):
             ortho_init=False,
             log_std_init=log_std_init,
             features_extractor_class=GatedFeatures,
-            features_extractor_kwargs={"obs_mean": list(obs_mean), "obs_std": list(obs_std)},
+            features_extractor_kwargs=_features_kwargs(obs_mean, obs_std, x0_index, gate_index),
             **kwargs,
         )
 
@@ -212,7 +225,7 @@ class GatedMlpPolicy(ActorCriticPolicy):
         fe = self.features_extractor
         data.update(
             obs_mean=fe.mean.tolist(), obs_std=fe.std.tolist(), relative=self.relative, hidden=self.hidden,
-            vf_arch=self.vf_arch, actor_warmup=self.actor_warmup,
+            vf_arch=self.vf_arch, actor_warmup=self.actor_warmup, **_layout_keywords(fe),
         )  # fmt: skip
         return data
 
@@ -329,6 +342,9 @@ class GatedSACPolicy(SACPolicy):
     anchor : float
         The weight (>= 0) of the actor's pull toward the MLP it started from (see the module
         docstring); 0 turns it off.
+    x0_index, gate_index : int
+        The observation's entries of the achieved x0 and of theta_dot (2 and 6; 3 and 7 on -v1:
+        :func:`agents.es_policy.obs_layout`).
     **kwargs
         Passed to ``SACPolicy`` (optimizer settings, ``n_critics``).
     """
@@ -347,6 +363,8 @@ class GatedSACPolicy(SACPolicy):
         actor_warmup: int = 0,
         actor_lr_scale: float = 1.0,
         anchor: float = 0.0,
+        x0_index: int = X0,
+        gate_index: int = GATE,
         **kwargs: Any,
     ) -> None:
         _check_layout(
@@ -367,7 +385,7 @@ class GatedSACPolicy(SACPolicy):
             net_arch={"pi": [], "qf": self.qf_arch},
             log_std_init=log_std_init,
             features_extractor_class=GatedFeatures,
-            features_extractor_kwargs={"obs_mean": list(obs_mean), "obs_std": list(obs_std)},
+            features_extractor_kwargs=_features_kwargs(obs_mean, obs_std, x0_index, gate_index),
             **kwargs,
         )
 
@@ -387,7 +405,7 @@ class GatedSACPolicy(SACPolicy):
         data.update(
             obs_mean=fe.mean.tolist(), obs_std=fe.std.tolist(), relative=self.relative, hidden=self.hidden,
             qf_arch=self.qf_arch, actor_warmup=self.actor_warmup, actor_lr_scale=self.actor_lr_scale,
-            anchor=self.anchor,
+            anchor=self.anchor, **_layout_keywords(fe),
         )  # fmt: skip
         return data
 
@@ -399,16 +417,37 @@ class GatedSACPolicy(SACPolicy):
         ).to(self.device)  # fmt: skip
 
 
+def _features_kwargs(
+    obs_mean: list[float], obs_std: list[float], x0_index: int, gate_index: int
+) -> dict[str, Any]:
+    out: dict[str, Any] = {"obs_mean": list(obs_mean), "obs_std": list(obs_std)}
+    if (x0_index, gate_index) != (X0, GATE):
+        out.update(x0_index=x0_index, gate_index=gate_index)
+    return out
+
+
+def _layout_keywords(fe: GatedFeatures) -> dict[str, int]:
+    """The observation layout's keywords where they differ from the -v0 observation's (so the saved
+    keywords of -v0 models are as before)."""
+    if (fe.x0_index, fe.gate_index) == (X0, GATE):
+        return {}
+    return {"x0_index": fe.x0_index, "gate_index": fe.gate_index}
+
+
 def gated_policy_kwargs(params: MLPParams, **extra: Any) -> dict[str, Any]:
-    """The :class:`GatedMlpPolicy` keywords of an ES policy's MLP (its statistics, size, relative),
-    with ``extra`` (``vf_arch``, ``log_std_init``) added; plain numbers and lists only."""
-    return {
+    """The :class:`GatedMlpPolicy` keywords of an ES policy's MLP (its statistics, size, relative and,
+    where they are not the -v0 observation's, its x0 and theta_dot entries), with ``extra``
+    (``vf_arch``, ``log_std_init``) added; plain numbers and lists only."""
+    out = {
         "obs_mean": [float(v) for v in params.mean],
         "obs_std": [float(v) for v in params.std],
         "relative": float(params.relative),
         "hidden": int(params.hidden),
         **extra,
     }
+    if (params.x0_index, params.gate_index) != (X0, GATE):
+        out.update(x0_index=int(params.x0_index), gate_index=int(params.gate_index))
+    return out
 
 
 def copy_es_weights(policy: GatedMlpPolicy | GatedSACPolicy, params: MLPParams) -> None:
@@ -432,6 +471,11 @@ def copy_es_weights(policy: GatedMlpPolicy | GatedSACPolicy, params: MLPParams) 
     same = same and np.allclose(fe.std.numpy(), params.std, rtol=1e-6)
     if not same or abs(params.relative - policy.relative) > 1e-12:
         raise ValueError("the MLP's observation statistics or relative differ from the policy's")
+    if (params.x0_index, params.gate_index) != (fe.x0_index, fe.gate_index):
+        raise ValueError(
+            f"the MLP reads x0 and theta_dot at entries {(params.x0_index, params.gate_index)}, the policy "
+            f"at {(fe.x0_index, fe.gate_index)}"
+        )
     with torch.no_grad():
         layer.weight.copy_(torch.as_tensor(params.w1.T, dtype=torch.float32))
         layer.bias.copy_(torch.as_tensor(params.b1, dtype=torch.float32))

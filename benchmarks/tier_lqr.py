@@ -39,11 +39,14 @@ GRID = [  # (rho, horizon, park, gain)
 ]  # fmt: skip
 
 
-def returns(seeds: list[int], rho: float, horizon: int, park: float, gain: float) -> np.ndarray:
+def returns(
+    seeds: list[int], rho: float, horizon: int, park: float, gain: float, env_id: str = ENV,
+    rho_change: float = 0.0,
+) -> np.ndarray:  # fmt: skip
     """The controller's return on every seed."""
-    env = gym.make_vec(ENV, num_envs=len(seeds))
+    env = gym.make_vec(env_id, num_envs=len(seeds))
     env.reset(seed=seeds)
-    ctl = LQRBatch(env.unwrapped.config, rho, horizon, park, gain)
+    ctl = LQRBatch(env.unwrapped.config, rho, horizon, park, gain, rho_change)
     ctl.start(env.unwrapped.get_state()["batch"])
     total = np.zeros(len(seeds))
     for _ in range(env.unwrapped.config.n_steps):

@@ -12,7 +12,13 @@ return, the commands and the achieved x0; the FEM phase adds the FEM's return):
     python benchmarks/v1_headroom.py --phase env --env beam_env/SlidingMassVibration-v1 --seeds 100-139
     python benchmarks/v1_headroom.py --phase fem --env beam_env/SlidingMassVibration-v1
     python benchmarks/v1_headroom.py --phase ladder --env beam_env/SlidingMassVibration-v1 --seeds 100-102
+    python benchmarks/v1_headroom.py --phase agents --env beam_env/SlidingMassVibration-v1 --agents es,ppo,sac
     python benchmarks/v1_headroom.py --phase table
+
+``--phase agents`` records learned agents (shipped names or paths; each on the env keywords it was
+made with, the same episodes and plants) beside the references, in ``{name}_env.agents.json.gz``;
+the fem phase then replays them too, and the table compares them with best-fixed, the baseline and
+the oracle (its share of the oracle's gain).
 
 ``--phase ladder`` runs the oracle (``--budget``, default the tier's) and best-fixed with only
 ``actuator_accel`` changed (5, 20, 50, 100 m/s^2 and unlimited). ``--phase table`` writes
@@ -123,8 +129,29 @@ def env_records(name: str) -> dict:
         data = _load(path)
         if not merged:
             merged = {**data, "seeds": {}}
-        merged["seeds"].update(data["seeds"])
+        for seed, row in data["seeds"].items():
+            merged["seeds"].setdefault(seed, {}).update(row)
     return merged
+
+
+def phase_agents(env_id: str, seeds: list[int], command: str, agents: list[str]) -> None:
+    """Record learned agents on the seeds (``{name}_env.agents.json.gz``)."""
+    from agents.evaluation_envs import plain_env_kwargs
+    from agents.registry import load_policy
+
+    path = OUT / f"{vt.env_name(env_id)}_env.agents.json.gz"
+    data = _load(path) or {"command": command, "env": env_id, "seeds": {}}
+    for label in agents:
+        policy = load_policy(label, env_id)
+        kwargs = plain_env_kwargs(dict(getattr(policy, "env_kwargs", {}) or {}))
+        env = gym.make(env_id, **kwargs)
+        for seed in seeds:
+            row = data["seeds"].setdefault(str(seed), {})
+            if label in row:
+                continue
+            row[label] = record(env, policy, seed)
+            _save(path, data)
+            print(f"{vt.env_name(env_id)} seed {seed}: {label} {row[label]['return']:.4g}", flush=True)
 
 
 def phase_env(env_id: str, seeds: list[int], command: str, budget: str, part: str = "") -> None:
@@ -193,6 +220,48 @@ def phase_ladder(env_id: str, seeds: list[int], command: str, budget: str) -> No
             )
 
 
+def _agent_rows(
+    name: str, env_data: dict, fem: dict, seeds: list, agents: list[str], entry: dict
+) -> list[str]:
+    """The learned agents' table: against best-fixed, the baseline and the oracle, env and FEM."""
+    lines = [
+        "",
+        f"### {name}: learned agents (each on its own env keywords; the same episodes and plants)",
+        "",
+        "| comparison | env: mean [95 %] | seeds won | FEM: mean [95 %] | seeds won | sign env = FEM "
+        "| share of the oracle's gain |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for agent in agents:
+        have = [s for s in seeds if agent in env_data["seeds"][s]]
+        pols = (*POLICIES, agent)
+        env_r = {s: {p: env_data["seeds"][s][p]["return"] for p in pols} for s in have}
+        on_fem = [s for s in have if all(p in fem.get("seeds", {}).get(s, {}) for p in pols)]
+        fem_r = {s: {p: fem["seeds"][s][p]["return"] for p in pols} for s in on_fem}
+        oracle_gain = vt.gains(env_r, "oracle", "best-fixed")["mean"]
+        for b in ("best-fixed", "baseline", "oracle"):
+            ge = vt.gains(env_r, agent, b)
+            entry["env"][f"{agent} vs {b}"] = ge
+            cells = [
+                f"{100 * ge['mean']:+.1f} % [{100 * ge['ci95'][0]:+.1f}, {100 * ge['ci95'][1]:+.1f}]",
+                f"{ge['wins']}/{ge['n']}",
+            ]
+            if on_fem:
+                gf = vt.gains(fem_r, agent, b)
+                entry["fem"][f"{agent} vs {b}"] = gf
+                agree = sum(np.sign(ge["per_seed"][s]) == np.sign(gf["per_seed"][s]) for s in on_fem)
+                cells += [
+                    f"{100 * gf['mean']:+.1f} % [{100 * gf['ci95'][0]:+.1f}, {100 * gf['ci95'][1]:+.1f}]",
+                    f"{gf['wins']}/{gf['n']}",
+                    f"{agree}/{len(on_fem)}",
+                ]
+            else:
+                cells += ["-", "-", "-"]
+            cells.append(f"{ge['mean'] / oracle_gain:.2f}" if b == "best-fixed" else "")
+            lines.append(f"| {agent} vs {b} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def phase_table(command: str) -> None:
     summary: dict = {"command": command, "envs": {}}
     lines = [
@@ -252,6 +321,9 @@ def phase_table(command: str) -> None:
                     f"Env against FEM, every policy and seed: mean |relative difference| "
                     f"{100 * float(np.mean(dev)):.2f} %, at most {100 * max(dev):.2f} %.",
                 ]
+            agents = sorted({p for s in seeds for p in env_data["seeds"][s]} - set(POLICIES))
+            if agents:
+                lines += _agent_rows(name, env_data, fem, seeds, agents, entry)
             lines.append("")
             summary["envs"][name] = entry
         ladder = _load(OUT / f"{name}_ladder.json.gz")
@@ -281,7 +353,8 @@ def phase_table(command: str) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--phase", choices=("env", "fem", "ladder", "table"), required=True)
+    ap.add_argument("--phase", choices=("env", "agents", "fem", "ladder", "table"), required=True)
+    ap.add_argument("--agents", default="es", help="agents phase: comma-separated names or paths")
     ap.add_argument("--env", action="append", help="a -v1 id (repeat for both; default both)")
     ap.add_argument("--seeds", default="100-139")
     ap.add_argument("--budget", default="tier", choices=sorted(vt.BUDGETS))
@@ -294,6 +367,8 @@ def main() -> None:
     for env_id in args.env or list(beam_env.V1_ENV_IDS):
         if args.phase == "env":
             phase_env(env_id, vt.parse_seeds(args.seeds), command, args.budget, args.part)
+        elif args.phase == "agents":
+            phase_agents(env_id, vt.parse_seeds(args.seeds), command, args.agents.split(","))
         elif args.phase == "fem":
             phase_fem(env_id, command)
         else:

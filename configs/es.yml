@@ -60,3 +60,28 @@ beam_env/MovableSupportVibration-v0:
   imitate_rounds: 6
   imitate_episodes: 128
   imitate_epochs: 15
+
+beam_env/SlidingMassVibration-v1:
+  # The -v1 tier: the policy sees only the instruments (one step late), the robot's plan and the
+  # nominal payload, with history=8: the readings of the 8 steps before and the last 8 commands.
+  # The teacher is oracle-lqr with the drive's acceleration in its model (rho_change 0.01,
+  # agents/lqr.py), parked mid-beam. Not a winning recipe (yet): see
+  # benchmarks/results/tier_agents_v1/README.md for what this run and the alternatives measured.
+  env_kwargs:
+    history: 8
+  n_timesteps: 4704000   # 10 generations of 49 x 32 episodes of 300 steps
+  population: 48
+  episodes: 32
+  sigma: 0.02
+  learning_rate: 0.003
+  hidden: 128
+  relative: 0.022222222222222223
+  pool: 500
+  constants: 21
+  eval_every: 5
+  workers: 2
+  fitness: episode-ranks
+  imitate: oracle-lqr
+  imitate_rounds: 4
+  imitate_episodes: 192
+  imitate_epochs: 15

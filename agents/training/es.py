@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from agents.checks import positive_int, positive_number
-from agents.es_policy import ESPolicy, MLPParams, mlp_actions, split_weights
+from agents.es_policy import GATE, X0, ESPolicy, MLPParams, mlp_actions, obs_layout, split_weights
 
 __all__ = [
     "ESSettings",
@@ -86,7 +86,8 @@ class ESSettings:
         A teacher to start from instead: ``"oracle-lqr"`` (:mod:`agents.lqr`, the block) or
         ``"oracle-rollout"`` (:mod:`agents.rollout`, the support) teaches the MLP by DAgger
         (:mod:`agents.training.imitation`) before the first generation; ``""`` (the default): none.
-    imitate_rounds, imitate_episodes, imitate_epochs, imitate_learning_rate, imitate_batch_size
+    imitate_rounds, imitate_episodes, imitate_epochs, imitate_learning_rate, imitate_batch_size,
+    imitate_park, imitate_rho_change
         :class:`agents.training.imitation.DaggerSettings` (its fields without the prefix).
     """
 
@@ -108,6 +109,8 @@ class ESSettings:
     imitate_epochs: int = 15
     imitate_learning_rate: float = 1e-3
     imitate_batch_size: int = 1024
+    imitate_park: str = "teacher"
+    imitate_rho_change: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("population", "episodes", "hidden", "pool", "constants", "eval_every", "workers"):
@@ -145,7 +148,7 @@ class ESSettings:
         return DaggerSettings(
             teacher=self.imitate, rounds=self.imitate_rounds, episodes=self.imitate_episodes,
             epochs=self.imitate_epochs, learning_rate=self.imitate_learning_rate,
-            batch_size=self.imitate_batch_size,
+            batch_size=self.imitate_batch_size, park=self.imitate_park, rho_change=self.imitate_rho_change,
         )  # fmt: skip
 
     @classmethod
@@ -166,6 +169,9 @@ class ESSettings:
 
 
 # ---------------------------------------------------------------------- rollouts on the vector env
+MAX_BEAMS = 1024
+"""The largest vector env :func:`constant_returns` makes."""
+
 def _vector_env(env_id: str, env_kwargs: dict[str, Any], n: int) -> Any:
     import gymnasium as gym
 
@@ -210,21 +216,32 @@ def constant_returns(
 ) -> NDArray[np.float64]:
     """Returns of the constant commands ``linspace(-1, 1, n_constants)`` on every seed.
 
+    The seeds are played in vector envs of at most :data:`MAX_BEAMS` beams (a beam's numbers do not
+    depend on the others in its batch, so the split changes no result; it bounds the memory, which
+    a -v1 env's per-beam loads and plants make large).
+
     Returns
     -------
     ndarray, shape (seeds, constants)
     """
     commands = np.linspace(-1.0, 1.0, n_constants)
-    beams = np.repeat(np.asarray(seeds), n_constants)
-    column = np.tile(commands, len(seeds))
-    returns = episode_returns_batch(env_id, env_kwargs, list(beams), lambda obs: column)
-    return returns.reshape(len(seeds), n_constants)
+    seeds = [int(s) for s in seeds]
+    per_chunk = max(1, MAX_BEAMS // n_constants)
+    parts = []
+    for i in range(0, len(seeds), per_chunk):
+        chunk = seeds[i : i + per_chunk]
+        beams = np.repeat(np.asarray(chunk), n_constants)
+        column = np.tile(commands, len(chunk))
+        parts.append(episode_returns_batch(env_id, env_kwargs, list(beams), lambda obs, c=column: c))
+    return np.concatenate(parts).reshape(len(seeds), n_constants)
 
 
 def observation_statistics(
-    env_id: str, env_kwargs: dict[str, Any], seeds: list[int], relative: float, rng: np.random.Generator
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Mean and standard deviation of the observations under random relative commands.
+    env_id: str, env_kwargs: dict[str, Any], seeds: list[int], relative: float, rng: np.random.Generator,
+    x0_index: int = X0,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
+    """Mean and standard deviation of the observations under random relative commands (relative to
+    the observation's entry ``x0_index``, the achieved x0).
 
     Returns
     -------
@@ -235,7 +252,7 @@ def observation_statistics(
 
     def act(obs: NDArray[np.float32]) -> NDArray:
         rows.append(np.asarray(obs, np.float64))
-        return np.clip(obs[:, 2] + relative * rng.uniform(-1, 1, len(obs)), -1, 1)
+        return np.clip(obs[:, x0_index] + relative * rng.uniform(-1, 1, len(obs)), -1, 1)
 
     episode_returns_batch(env_id, env_kwargs, seeds, act)
     x = np.concatenate(rows)
@@ -244,16 +261,17 @@ def observation_statistics(
 
 def _population_returns(
     env_id: str, env_kwargs: dict[str, Any], thetas: NDArray, seeds: list[int], mean: NDArray, std: NDArray,
-    hidden: int, relative: float,
+    hidden: int, relative: float, layout: tuple[int, int] = (X0, GATE),
 ) -> NDArray[np.float64]:  # fmt: skip
-    """Returns of each member (rows of ``thetas``) on every seed, shape (members, seeds)."""
+    """Returns of each member (rows of ``thetas``) on every seed, shape (members, seeds); ``layout``
+    the observation's x0 and theta_dot entries (:func:`agents.es_policy.obs_layout`)."""
     p, e = len(thetas), len(seeds)
     d = mean.size
     w1, b1, w2, b2 = split_weights(thetas, d, hidden)
 
     def act(obs: NDArray[np.float32]) -> NDArray:
         return mlp_actions(
-            w1, b1, w2, b2, np.asarray(obs, np.float64).reshape(p, e, d), mean, std, relative
+            w1, b1, w2, b2, np.asarray(obs, np.float64).reshape(p, e, d), mean, std, relative, *layout
         ).ravel()
 
     return episode_returns_batch(env_id, env_kwargs, list(np.tile(seeds, p)), act).reshape(p, e)
@@ -297,6 +315,8 @@ class ESTrainer:
 
         self.env_id, self.env_kwargs, self.s = env_id, dict(env_kwargs), settings
         self._make_kwargs = plain_env_kwargs(self.env_kwargs)  # options / params mappings as objects
+        self.layout = obs_layout(env_id, self.env_kwargs)
+        """The observation's entries of the achieved x0 and of theta_dot."""
         self.train_seeds, self.eval_seeds = [int(x) for x in train_seeds], [int(x) for x in eval_seeds]
         self.log = log
         self._pool: ProcessPoolExecutor | None = None
@@ -323,7 +343,7 @@ class ESTrainer:
         else:
             stats_seeds = self.train_seeds[: min(64, settings.pool)]
             self.mean, self.std = observation_statistics(
-                env_id, self._make_kwargs, stats_seeds, settings.relative, self.rng
+                env_id, self._make_kwargs, stats_seeds, settings.relative, self.rng, self.layout[0]
             )
             d, h = self.mean.size, settings.hidden
             self.theta = np.zeros(MLPParams.n_weights(d, h))
@@ -390,7 +410,14 @@ class ESTrainer:
     def _returns(self, thetas: NDArray, seeds: list[int]) -> NDArray[np.float64]:
         """Returns of each member (rows of ``thetas``) on every seed, shape (members, seeds)."""
         return self._split_over_workers(
-            _population_returns, thetas, seeds, self.mean, self.std, self.s.hidden, self.s.relative
+            _population_returns,
+            thetas,
+            seeds,
+            self.mean,
+            self.std,
+            self.s.hidden,
+            self.s.relative,
+            self.layout,
         )
 
     # -------------------------------------------------------------- learning
@@ -475,7 +502,7 @@ class ESTrainer:
     ) -> ESPolicy:
         """The best evaluated centre (or the current one) as an :class:`~agents.es_policy.ESPolicy`."""
         theta = np.asarray(self.best["theta"] if best and self.best["generation"] >= 0 else self.theta)
-        params = MLPParams.from_flat(theta, self.mean, self.std, self.s.hidden, self.s.relative)
+        params = MLPParams.from_flat(theta, self.mean, self.std, self.s.hidden, self.s.relative, *self.layout)
         return ESPolicy(params, self.env_id, self.env_kwargs, name=name, provenance=provenance)
 
     def state_dict(self) -> dict[str, Any]:

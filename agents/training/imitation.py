@@ -12,7 +12,9 @@ the labels so far (the aggregate of DAgger), warm-started from the last round.
 The label is the teacher's speed before the actuator's limit, divided by the student's largest
 speed ``relative (high - low) / (2 dt)`` and clipped to [-1, 1]: the MLP's ``tanh`` output is that
 fraction (its command is ``x0 + relative tanh(out)``, so a command beyond one step of full-speed
-travel moves the block at full speed, as the teacher's does).
+travel moves the block at full speed, as the teacher's does). On -v1 the student's x0 is the
+encoder's reading one step old: the label then adds the distance from that reading to the block,
+so that the student's command is the teacher's.
 
 Rollouts run in a native vector env of all the round's episodes (split over worker processes, if
 any), the fit in torch on one thread. With the same seeds the result is the same, bit for bit.
@@ -20,6 +22,7 @@ any), the fit in torch on one thread. With the same seeds the result is the same
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor
@@ -30,11 +33,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from agents.checks import positive_int, positive_number
-from agents.es_policy import GATE, OBS_CLIP, MLPParams, mlp_actions
+from agents.es_policy import GATE, OBS_CLIP, X0, MLPParams, mlp_actions, obs_layout
 
 __all__ = ["DaggerSettings", "dagger", "labelled_rollouts"]
 
 TEACHERS = ("oracle-lqr", "oracle-rollout")
+PARKS = ("teacher", "best-constant")
+PARK_CONSTANTS = 21
+"""Constant commands (``linspace(-1, 1, 21)``) the ``best-constant`` park is the best of."""
 
 
 @dataclass(frozen=True)
@@ -56,6 +62,15 @@ class DaggerSettings:
         Adam's step size.
     batch_size : int
         Samples per gradient step.
+    park : str
+        Where ``oracle-lqr`` parks the block: ``"teacher"``, its own default (mid-beam), or
+        ``"best-constant"``, each episode's best of :data:`PARK_CONSTANTS` constant commands (the
+        teacher knows the episode; found by playing them). The -v1 drive cannot follow the -v0
+        dither, and the LQR parked mid-beam only matches best-fixed there
+        (``benchmarks/results/tier_agents_v1/README.md``).
+    rho_change : float or None
+        ``oracle-lqr``'s weight of the block's speed change (:class:`agents.lqr.CoriolisLQR`); None:
+        its default for the env's drive.
     """
 
     teacher: str = "oracle-lqr"
@@ -64,6 +79,8 @@ class DaggerSettings:
     epochs: int = 15
     learning_rate: float = 1e-3
     batch_size: int = 1024
+    park: str = "teacher"
+    rho_change: float | None = None
 
     @classmethod
     def from_hyperparams(cls, hp: dict[str, Any]) -> DaggerSettings:
@@ -83,29 +100,48 @@ class DaggerSettings:
             raise ValueError(f"imitate must be one of {TEACHERS} (or '' for none), got {self.teacher!r}")
         for name in ("rounds", "episodes", "epochs", "batch_size"):
             positive_int(f"imitate_{name}", getattr(self, name))
+        if self.park not in PARKS:
+            raise ValueError(f"imitate_park must be one of {PARKS}, got {self.park!r}")
+        if self.rho_change is not None:
+            ok = isinstance(self.rho_change, (int, float)) and not isinstance(self.rho_change, bool)
+            if not (ok and math.isfinite(self.rho_change) and self.rho_change >= 0):
+                raise ValueError(f"imitate_rho_change must be a finite number >= 0, got {self.rho_change!r}")
+        for key, value, default in (("park", self.park, "teacher"), ("rho_change", self.rho_change, None)):
+            if value != default and self.teacher != "oracle-lqr":
+                raise ValueError(
+                    f"imitate_{key}={value!r} applies to the teacher oracle-lqr, got {self.teacher!r}"
+                )
         positive_number("imitate_learning_rate", self.learning_rate)
 
 
 def _student_actions(student: dict[str, Any]) -> Callable[[NDArray], NDArray[np.float64]]:
     """The student's actions as a function of the observations (its MLP built once)."""
     p = MLPParams.from_flat(
-        np.asarray(student["theta"]), student["mean"], student["std"], student["hidden"], student["relative"]
+        np.asarray(student["theta"]), student["mean"], student["std"], student["hidden"], student["relative"],
+        *student.get("layout", (X0, GATE)),
     )  # fmt: skip
     w1, b1, w2, b2 = p.w1[None], p.b1[None], p.w2[None], np.array([p.b2])
-    return lambda obs: mlp_actions(w1, b1, w2, b2, obs[None], p.mean, p.std, p.relative)[0]
+    return lambda obs: mlp_actions(
+        w1, b1, w2, b2, obs[None], p.mean, p.std, p.relative, p.x0_index, p.gate_index
+    )[0]
 
 
-def _teacher(name: str, config: Any, n: int) -> Any:
-    """The batch controller of the teacher ``name`` for ``n`` beams (``start``, ``speeds``, ``commands``)."""
+def _teacher(
+    name: str, config: Any, n: int, park: NDArray | None = None, rho_change: float | None = None
+) -> Any:
+    """The batch controller of the teacher ``name`` for ``n`` beams (``start``, ``speeds``, ``commands``);
+    ``park``, one command per beam, replaces ``oracle-lqr``'s own."""
     if name == "oracle-rollout":
         from agents.rollout import RolloutBatch, RolloutOracle
 
         ref = RolloutOracle()
         return RolloutBatch(config, n, ref.horizon, ref.park)
-    from agents.lqr import CoriolisLQR, LQRBatch
+    from agents.lqr import CoriolisLQR, LQRBatch, resolve_rho_change
 
-    lqr = CoriolisLQR()
-    return LQRBatch(config, lqr.rho, lqr.horizon, lqr.park, lqr.gain)
+    lqr = CoriolisLQR(rho_change=rho_change)
+    change = resolve_rho_change(lqr.rho_change, config)
+    where: Any = lqr.park if park is None else np.asarray(park, dtype=np.float64)
+    return LQRBatch(config, lqr.rho, lqr.horizon, where, lqr.gain, change)
 
 
 def labelled_rollouts(
@@ -116,6 +152,8 @@ def labelled_rollouts(
     student: dict[str, Any] | None,
     student_share: float,
     teacher: str = "oracle-lqr",
+    park: NDArray | None = None,
+    rho_change: float | None = None,
 ) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
     """One episode per seed in one native vector env, every state labelled by the teacher.
 
@@ -128,11 +166,16 @@ def labelled_rollouts(
     relative
         The student's largest command offset, action units (the label's scale).
     student : dict or None
-        ``{"theta", "mean", "std", "hidden", "relative"}`` of the student, or None (the teacher acts).
+        ``{"theta", "mean", "std", "hidden", "relative"}`` of the student (and ``"layout"``, its
+        observation's x0 and theta_dot entries, default ``(2, 6)``), or None (the teacher acts).
     student_share
         The fraction of the beams (the first ones) the student drives; the teacher drives the rest.
     teacher
         One of :data:`TEACHERS`.
+    park : ndarray, shape (beams,), optional
+        ``oracle-lqr``'s parking command per beam (None: its own).
+    rho_change : float, optional
+        ``oracle-lqr``'s (None: its default for the drive).
 
     Returns
     -------
@@ -146,18 +189,28 @@ def labelled_rollouts(
     env = gym.make_vec(env_id, num_envs=len(seeds), **env_kwargs)
     inner = getattr(env, "unwrapped", env)
     cfg = inner.config
-    ctl = _teacher(teacher, cfg, len(seeds))
+    ctl = _teacher(teacher, cfg, len(seeds), park, rho_change)
     obs, _ = env.reset(seed=seeds)
     ctl.start(inner.get_state()["batch"])
     top = relative * (cfg.x0_bounds[1] - cfg.x0_bounds[0]) / (2.0 * cfg.dt)  # m/s at label 1
     act = _student_actions(student) if student is not None else None
     driven = np.arange(len(seeds)) < round(student_share * len(seeds))
+    # where the observed x0 is not the block's (the encoder's reading, one or more steps old), the
+    # label is the teacher's command relative to the observed x0, as the student's command is
+    measured_x0 = obs_layout(env_id, env_kwargs)[0] if (cfg.sensors or cfg.observation_delay) else None
     xs, ys = [], []
     for _ in range(cfg.n_steps):
         state = inner.get_state()["batch"]
         u = ctl.speeds(state)
         xs.append(obs.astype(np.float32))
-        ys.append(np.clip(u / top, -1.0, 1.0).astype(np.float32))
+        label = u / top
+        if measured_x0 is not None:
+            position = (
+                2.0 * (np.asarray(state["x0"]) - cfg.x0_bounds[0]) / (cfg.x0_bounds[1] - cfg.x0_bounds[0])
+                - 1.0
+            )
+            label = label + (position - obs[:, measured_x0]) / relative
+        ys.append(np.clip(label, -1.0, 1.0).astype(np.float32))
         action = ctl.commands(state, u)
         if act is not None:
             action = np.where(driven, act(obs), action)
@@ -169,7 +222,7 @@ def labelled_rollouts(
 class _Student:
     """The MLP of :func:`agents.es_policy.mlp_actions` (its tanh output, before ``relative``) in torch."""
 
-    def __init__(self, mean: NDArray, std: NDArray, hidden: int, seed: int) -> None:
+    def __init__(self, mean: NDArray, std: NDArray, hidden: int, seed: int, gate: int = GATE) -> None:
         import torch
 
         torch.manual_seed(seed)
@@ -179,6 +232,7 @@ class _Student:
         self.l2 = torch.nn.Linear(hidden, 1).double()
         self.mean = torch.tensor(mean, dtype=torch.float64)
         self.std = torch.tensor(std, dtype=torch.float64)
+        self.gate = gate
 
     def parameters(self) -> list[Any]:
         return [*self.l1.parameters(), *self.l2.parameters()]
@@ -186,7 +240,7 @@ class _Student:
     def __call__(self, obs: Any) -> Any:
         t = self.torch
         z = t.clamp((obs - self.mean) / self.std, -OBS_CLIP, OBS_CLIP)
-        z = t.cat([z, obs[:, GATE : GATE + 1] * z], dim=1)
+        z = t.cat([z, obs[:, self.gate : self.gate + 1] * z], dim=1)
         return t.tanh(self.l2(t.tanh(self.l1(z))))[:, 0]
 
     def flat(self) -> NDArray[np.float64]:
@@ -263,22 +317,44 @@ def dagger(
     def round_seeds(r: int) -> NDArray:
         return seed_array[(np.arange(r * n, (r + 1) * n)) % seed_array.size]
 
+    def parks(beams: NDArray) -> NDArray | None:
+        """Each episode's best constant command, where the teacher parks there."""
+        if settings.park == "teacher":
+            return None
+        from .es import constant_returns
+
+        commands = np.linspace(-1.0, 1.0, PARK_CONSTANTS)
+        if pool is None or workers < 2:
+            returns = constant_returns(env_id, env_kwargs, list(beams), PARK_CONSTANTS)
+        else:
+            split = [p for p in np.array_split(beams, workers) if len(p)]
+            jobs = [pool.submit(constant_returns, env_id, env_kwargs, list(p), PARK_CONSTANTS) for p in split]
+            returns = np.concatenate([f.result() for f in jobs])
+        return commands[returns.argmax(axis=1)]
+
     def rollouts(r: int, student: dict[str, Any] | None, share: float) -> tuple[NDArray, NDArray]:
         beams, teacher = round_seeds(r), settings.teacher
+        park = parks(beams)
         if pool is None or workers < 2:
-            return labelled_rollouts(env_id, env_kwargs, beams, relative, student, share, teacher)
-        parts = [p for p in np.array_split(beams, workers) if len(p)]
+            return labelled_rollouts(
+                env_id, env_kwargs, beams, relative, student, share, teacher, park, settings.rho_change
+            )  # fmt: skip
+        parts = [i for i in np.array_split(np.arange(len(beams)), workers) if len(i)]
         futures = [
-            pool.submit(labelled_rollouts, env_id, env_kwargs, p, relative, student, share, teacher)
-            for p in parts
-        ]
+            pool.submit(
+                labelled_rollouts, env_id, env_kwargs, beams[i], relative, student, share, teacher,
+                None if park is None else park[i], settings.rho_change,
+            )
+            for i in parts
+        ]  # fmt: skip
         results = [f.result() for f in futures]
         return np.concatenate([a for a, _ in results]), np.concatenate([b for _, b in results])
 
     x, y = rollouts(0, None, 0.0)
     mean = x.mean(axis=0).astype(np.float64)
     std = np.maximum(x.std(axis=0).astype(np.float64), 1e-6)
-    net = _Student(mean, std, hidden, seed)
+    layout = obs_layout(env_id, env_kwargs)
+    net = _Student(mean, std, hidden, seed, layout[1])
     history: list[dict[str, Any]] = []
     for r in range(settings.rounds + 1):
         epochs = settings.epochs * (2 if r == 0 else 1)
@@ -289,6 +365,7 @@ def dagger(
         if r == settings.rounds:
             break
         student = {"theta": net.flat(), "mean": mean, "std": std, "hidden": hidden, "relative": relative}
+        student["layout"] = layout
         x1, y1 = rollouts(r + 1, student, 0.5 if r == 0 else 1.0)
         x, y = np.concatenate([x, x1]), np.concatenate([y, y1])
     return mean, std, net.flat(), history

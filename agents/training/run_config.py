@@ -45,13 +45,13 @@ _NEEDED = {"algo": str, "env_id": str, "seed": int, "n_envs": int, "n_timesteps"
 
 
 def default_algo(env_id: str) -> str:
-    """The algorithm ``train.py`` uses when ``--algo`` is not given: ``"es"`` on the vibration tier's ids
-    (their configs start from a DAgger student of oracle-lqr on SlidingMassVibration-v0 and of
-    oracle-rollout on MovableSupportVibration-v0; PPO and SAC from the same starts also beat best-fixed,
-    by about as much, benchmarks/results/tier_agents/README.md), else ``"ppo"``."""
-    from beam_env import VIBRATION_ENV_IDS
+    """The algorithm ``train.py`` uses when ``--algo`` is not given: ``"es"`` on the vibration tier's ids,
+    -v0 and -v1 (the -v0 configs start from a DAgger student of oracle-lqr on SlidingMassVibration-v0
+    and of oracle-rollout on MovableSupportVibration-v0; PPO and SAC from the same starts also beat
+    best-fixed, by about as much, benchmarks/results/tier_agents/README.md), else ``"ppo"``."""
+    from beam_env import V1_ENV_IDS, VIBRATION_ENV_IDS
 
-    return "es" if env_id in VIBRATION_ENV_IDS else "ppo"
+    return "es" if env_id in (*VIBRATION_ENV_IDS, *V1_ENV_IDS) else "ppo"
 
 
 def _check_algo_hyperparams(algo: str, hp: dict[str, Any], new: bool = True) -> None:

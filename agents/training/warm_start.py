@@ -176,7 +176,9 @@ def start_policy(
         finally:
             if executor is not None:
                 executor.shutdown()
-        p = MLPParams.from_flat(theta, mean, std, hidden, relative)
+        from agents.es_policy import obs_layout
+
+        p = MLPParams.from_flat(theta, mean, std, hidden, relative, *obs_layout(env_id, env_kwargs))
         record = {
             "imitate": teacher, "settings": dict(vars(settings)),
             "seeds": f"train_seed({seed}, i), i < {pool}", "rounds": rounds,

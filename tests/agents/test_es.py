@@ -338,3 +338,37 @@ def test_the_shipped_support_agent_started_from_the_committed_student_and_beats_
     agent = episode_returns_batch(env_id, policy.env_kwargs, seeds, lambda obs: policy.predict(obs)[0][:, 0])
     hold = episode_returns_batch(env_id, policy.env_kwargs, seeds, lambda obs: obs[:, 2])
     assert np.all(agent > hold)
+
+
+def test_the_layout_follows_the_observation_and_travels_with_the_file(tmp_path):
+    """On -v1 the MLP reads x0 (the encoder) and theta_dot at their -v1 entries; the file records
+    them (a -v0 file stays without them) and a policy acts on them."""
+    from agents.es_policy import GATE, X0, obs_layout
+
+    v1 = "beam_env/SlidingMassVibration-v1"
+    names = gym.make(v1, n_grid=101).unwrapped.config.observation_names()
+    assert obs_layout(v1, {"history": 2}) == (names.index("x0"), names.index("theta_dot")) == (3, 7)
+    assert obs_layout(ENV, KW) == (X0, GATE)
+    d, h, rel = len(names), 4, 0.2
+    rng = np.random.default_rng(0)
+    theta = rng.normal(0, 0.3, MLPParams.n_weights(d, h))
+    p = MLPParams.from_flat(theta, np.zeros(d), np.ones(d), h, rel, 3, 7)
+    pol = ESPolicy(p, v1, {})
+    back = load_es_policy(save_es_policy(tmp_path / "v1.json", pol))
+    assert (back.params.x0_index, back.params.gate_index) == (3, 7)
+    obs = rng.normal(0, 0.3, (5, d))
+    a = pol.predict(obs)[0][:, 0]
+    np.testing.assert_array_equal(a, back.predict(obs)[0][:, 0])
+    assert np.all(np.abs(a - np.clip(obs[:, 3], -1, 1)) <= rel + 1e-6)  # relative to the encoder entry
+    old = json.loads(save_es_policy(tmp_path / "v0.json", _policy()).read_text())
+    assert "x0_index" not in old and "gate_index" not in old
+
+
+def test_constant_returns_in_chunks_equal_one_batch(monkeypatch):
+    """constant_returns splits its beams into vector envs of at most MAX_BEAMS: the same numbers."""
+    import agents.training.es as es
+
+    seeds = [700, 701, 702, 703, 704]
+    whole = constant_returns(ENV, {**KW, "horizon": 0.2}, seeds, 5)
+    monkeypatch.setattr(es, "MAX_BEAMS", 10)  # two seeds (10 beams) per env
+    np.testing.assert_array_equal(constant_returns(ENV, {**KW, "horizon": 0.2}, seeds, 5), whole)

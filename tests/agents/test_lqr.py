@@ -152,3 +152,101 @@ def test_dagger_rollouts_follow_the_single_env_teacher():
             speed = policy._ctl.speeds(env.unwrapped.get_state()["batch"])[0]
             assert labels[2 * k + b] == pytest.approx(np.clip(speed / top, -1, 1), rel=1e-5, abs=1e-6)
             o, *_ = env.step(policy.predict(o)[0])
+
+
+def test_smooth_riccati_pass_equals_the_least_squares_solution():
+    """lqr_speeds_smooth: the first speed is that of the stacked least-squares minimizer of
+    sum_j (c z_{j+1} + e_j)^2 + rho u_j^2 + rho_change (u_j - u_{j-1})^2, u_{-1} the speed now (an
+    independent route), and with rho_change -> 0 it is lqr_speeds'."""
+    from agents.lqr import lqr_speeds_smooth
+
+    env, look, g, (acc, thdd, thd) = _setup()
+    b = look.batch
+    for _ in range(25):
+        env.step(np.array([0.0], np.float32))
+    s = env.unwrapped.get_state()["batch"]
+    i, k, h, rho, rc, u_prev = int(s["idx"][0]), int(s["steps"][0]), 6, 0.03, 0.02, 0.3
+    t, m = b.tables[g], b.steppers[g]._m[i]
+    y_ref = env.unwrapped.config.y_ref
+    n = s["q"].shape[1]
+    pn = acc.shape[1]
+    a, bl, bc = m[:, : 2 * n], m[:, 2 * n : 2 * n + 2 * pn], m[:, 2 * n + 2 * pn :]
+    c = np.concatenate([t.tip[i], np.zeros(n)]) / y_ref
+    ec = (t.tip[i][:, None] * t.gamma[i] / t.omega[i][:, None] ** 2).sum(axis=0) / y_ref
+    z_free = np.concatenate([s["q"][0], s["qdot"][0]])
+    cols = np.zeros((2 * n, h))
+    rows, offsets = [], []
+    for j in range(k, k + h):
+        z_free = a @ z_free + bl @ np.concatenate([acc[j], thdd[j]])
+        cols = a @ cols
+        cols[:, j - k] += bc @ thd[j]
+        rows.append(c @ cols)
+        offsets.append(c @ z_free + ec[0] * acc[j, -1] + ec[1] * thdd[j, -1])
+    diff = np.eye(h) - np.eye(h, k=-1)  # u_j - u_{j-1}; the first row's u_{-1} goes to the right side
+    lhs = np.vstack([np.array(rows), np.sqrt(rho) * np.eye(h), np.sqrt(rc) * diff])
+    rhs = -np.concatenate([np.array(offsets), np.zeros(h), -np.sqrt(rc) * np.eye(h)[0] * u_prev])
+    u_ls = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
+    z = np.concatenate([s["q"], s["qdot"]], axis=1)
+    args = (m[None], t.tip[i][None], t.gamma[i][None], t.omega[i][None], z)
+    loads = (acc[None, k : k + h], thdd[None, k : k + h], thd[None, k : k + h])
+    u = lqr_speeds_smooth(*args, np.array([u_prev]), *loads, rho, rc, y_ref)
+    assert abs(u_ls[0] - u_prev) > 1e-3
+    assert u[0] == pytest.approx(u_ls[0], rel=1e-7)
+    free = lqr_speeds_smooth(*args, np.array([u_prev]), *loads, rho, 1e-13, y_ref)
+    assert free[0] == pytest.approx(lqr_speeds(*args, *loads, rho, y_ref)[0], rel=1e-6)
+
+
+def test_on_v1_it_reads_the_true_plant_and_smooths_for_the_drive():
+    """On -v1 (randomized plants, built on first use) the teacher builds the episode's plant, and
+    its default rho_change is the drive's (0 on -v0)."""
+    from agents.lqr import RHO_CHANGE
+
+    env = gym.make("beam_env/SlidingMassVibration-v1", n_grid=101)
+    obs, _ = env.reset(seed=5)
+    policy = CoriolisLQR()
+    policy.reset(env)
+    assert policy._ctl.rho_change == RHO_CHANGE
+    g = int(env.unwrapped.get_state()["batch"]["group"][0])
+    assert policy._ctl._model.tables[g].params.flexural_rigidity == pytest.approx(
+        env.unwrapped._batch.tables[g].params.flexural_rigidity
+    )
+    for _ in range(5):
+        obs, *_ = env.step(policy.predict(obs)[0])
+    v0 = CoriolisLQR()
+    v0.reset(_setup()[0])
+    assert v0._ctl.rho_change == 0.0
+    with pytest.raises(ValueError, match="rho_change"):
+        CoriolisLQR(rho_change=-1.0)
+
+
+def test_v1_labels_make_the_students_command_the_teachers():
+    """On -v1 the student's x0 entry is the encoder's reading one step old: the label adds the
+    distance from it to the block, so that ``obs[x0] + relative label`` is the teacher's command
+    (where neither is clipped); with park='best-constant' the teacher parks at each episode's best
+    constant command."""
+    from agents.training.imitation import DaggerSettings, _teacher, labelled_rollouts
+
+    env_id, kw, rel = "beam_env/SlidingMassVibration-v1", {"n_grid": 101, "horizon": 0.2}, 0.05
+    seeds = np.array([30_011, 30_012])
+    obs, labels = labelled_rollouts(env_id, kw, seeds, rel, None, 0.0, "oracle-lqr", np.array([-0.3, 0.4]))
+    vec = gym.make_vec(env_id, num_envs=2, **kw)
+    o, _ = vec.reset(seed=[int(s) for s in seeds])
+    ctl = _teacher("oracle-lqr", vec.unwrapped.config, 2, np.array([-0.3, 0.4]))
+    ctl.start(vec.unwrapped.get_state()["batch"])
+    checked = 0
+    for k in range(vec.unwrapped.config.n_steps):
+        state = vec.unwrapped.get_state()["batch"]
+        u = ctl.speeds(state)
+        cmd = ctl.commands(state, u)
+        np.testing.assert_array_equal(obs[2 * k : 2 * k + 2], o)
+        student = o[:, 3].astype(np.float64) + rel * labels[2 * k : 2 * k + 2]
+        # where the teacher asks for more than full speed, its command is full speed (the label is not)
+        inside = (np.abs(labels[2 * k : 2 * k + 2]) < 1) & (np.abs(cmd) < 1)
+        inside &= np.abs(u) < vec.unwrapped.config.actuator_speed
+        np.testing.assert_allclose(student[inside], cmd[inside], atol=1e-6)
+        checked += int(inside.sum())
+        o, *_ = vec.step(cmd[:, None].astype(np.float32))
+    assert checked > 40
+    assert ctl.park.tolist() == [-0.3, 0.4]
+    with pytest.raises(ValueError, match="imitate_park"):
+        DaggerSettings(park="somewhere")
