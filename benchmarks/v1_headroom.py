@@ -220,6 +220,27 @@ def phase_ladder(env_id: str, seeds: list[int], command: str, budget: str) -> No
             )
 
 
+def _cells(env_r: dict, fem_r: dict, fem_seeds: list, a: str, b: str, entry: dict) -> list[str]:
+    """The table cells of ``a`` vs ``b``, env and FEM (``-`` without FEM seeds); the gains go in ``entry``."""
+    ge = vt.gains(env_r, a, b)
+    entry["env"][f"{a} vs {b}"] = ge
+    cells = [
+        f"{100 * ge['mean']:+.1f} % [{100 * ge['ci95'][0]:+.1f}, {100 * ge['ci95'][1]:+.1f}]",
+        f"{ge['wins']}/{ge['n']}",
+    ]
+    if not fem_seeds:
+        return [*cells, "-", "-", "-"]
+    gf = vt.gains(fem_r, a, b)
+    entry["fem"][f"{a} vs {b}"] = gf
+    agree = sum(np.sign(ge["per_seed"][s]) == np.sign(gf["per_seed"][s]) for s in fem_seeds)
+    return [
+        *cells,
+        f"{100 * gf['mean']:+.1f} % [{100 * gf['ci95'][0]:+.1f}, {100 * gf['ci95'][1]:+.1f}]",
+        f"{gf['wins']}/{gf['n']}",
+        f"{agree}/{len(fem_seeds)}",
+    ]
+
+
 def _agent_rows(
     name: str, env_data: dict, fem: dict, seeds: list, agents: list[str], entry: dict
 ) -> list[str]:
@@ -240,24 +261,9 @@ def _agent_rows(
         fem_r = {s: {p: fem["seeds"][s][p]["return"] for p in pols} for s in on_fem}
         oracle_gain = vt.gains(env_r, "oracle", "best-fixed")["mean"]
         for b in ("best-fixed", "baseline", "oracle"):
-            ge = vt.gains(env_r, agent, b)
-            entry["env"][f"{agent} vs {b}"] = ge
-            cells = [
-                f"{100 * ge['mean']:+.1f} % [{100 * ge['ci95'][0]:+.1f}, {100 * ge['ci95'][1]:+.1f}]",
-                f"{ge['wins']}/{ge['n']}",
-            ]
-            if on_fem:
-                gf = vt.gains(fem_r, agent, b)
-                entry["fem"][f"{agent} vs {b}"] = gf
-                agree = sum(np.sign(ge["per_seed"][s]) == np.sign(gf["per_seed"][s]) for s in on_fem)
-                cells += [
-                    f"{100 * gf['mean']:+.1f} % [{100 * gf['ci95'][0]:+.1f}, {100 * gf['ci95'][1]:+.1f}]",
-                    f"{gf['wins']}/{gf['n']}",
-                    f"{agree}/{len(on_fem)}",
-                ]
-            else:
-                cells += ["-", "-", "-"]
-            cells.append(f"{ge['mean'] / oracle_gain:.2f}" if b == "best-fixed" else "")
+            cells = _cells(env_r, fem_r, on_fem, agent, b, entry)
+            share = entry["env"][f"{agent} vs {b}"]["mean"] / oracle_gain
+            cells.append(f"{share:.2f}" if b == "best-fixed" else "")
             lines.append(f"| {agent} vs {b} | " + " | ".join(cells) + " |")
     return lines
 
@@ -295,23 +301,7 @@ def phase_table(command: str) -> None:
                 "|---|---|---|---|---|---|",
             ]
             for a, b in (("oracle", "best-fixed"), ("oracle", "baseline"), ("best-fixed", "baseline")):
-                ge = vt.gains(env_r, a, b)
-                entry["env"][f"{a} vs {b}"] = ge
-                cells = [
-                    f"{100 * ge['mean']:+.1f} % [{100 * ge['ci95'][0]:+.1f}, {100 * ge['ci95'][1]:+.1f}]",
-                    f"{ge['wins']}/{ge['n']}",
-                ]
-                if fem_seeds:
-                    gf = vt.gains(fem_r, a, b)
-                    entry["fem"][f"{a} vs {b}"] = gf
-                    agree = sum(np.sign(ge["per_seed"][s]) == np.sign(gf["per_seed"][s]) for s in fem_seeds)
-                    cells += [
-                        f"{100 * gf['mean']:+.1f} % [{100 * gf['ci95'][0]:+.1f}, {100 * gf['ci95'][1]:+.1f}]",
-                        f"{gf['wins']}/{gf['n']}",
-                        f"{agree}/{len(fem_seeds)}",
-                    ]
-                else:
-                    cells += ["-", "-", "-"]
+                cells = _cells(env_r, fem_r, fem_seeds, a, b, entry)
                 lines.append(f"| {a} vs {b} | " + " | ".join(cells) + " |")
             if fem_seeds:
                 dev = [abs(env_r[s][p] - fem_r[s][p]) / abs(fem_r[s][p]) for s in fem_seeds for p in POLICIES]

@@ -48,15 +48,15 @@ def test_the_model_is_the_envs_step_with_the_block_held():
         np.testing.assert_allclose(after, predicted, rtol=0, atol=1e-9 * np.abs(predicted).max())
 
 
-def test_riccati_pass_equals_the_least_squares_solution():
-    """The first speed of lqr_speeds is the first entry of the stacked least-squares minimizer of
-    sum_j (c z_{j+1} + e_j)^2 + rho u_j^2 over the horizon (an independent route)."""
+def _least_squares_problem(h: int):
+    """A moment of a first move (theta_dot not zero): the LQ problem's pieces, and the outputs
+    y_j = c z_{j+1} + e_j as an affine function of the speeds u = (u_0 .. u_{h-1}) (rows, offsets)."""
     env, look, g, (acc, thdd, thd) = _setup()
     b = look.batch
     for _ in range(25):  # into the first move, where theta_dot is not zero
         env.step(np.array([0.0], np.float32))
     s = env.unwrapped.get_state()["batch"]
-    i, k, h, rho = int(s["idx"][0]), int(s["steps"][0]), 6, 0.03
+    i, k = int(s["idx"][0]), int(s["steps"][0])
     t, m = b.tables[g], b.steppers[g]._m[i]
     y_ref = env.unwrapped.config.y_ref
     n = s["q"].shape[1]
@@ -64,7 +64,6 @@ def test_riccati_pass_equals_the_least_squares_solution():
     a, bl, bc = m[:, : 2 * n], m[:, 2 * n : 2 * n + 2 * pn], m[:, 2 * n + 2 * pn :]
     c = np.concatenate([t.tip[i], np.zeros(n)]) / y_ref
     ec = (t.tip[i][:, None] * t.gamma[i] / t.omega[i][:, None] ** 2).sum(axis=0) / y_ref
-    # the outputs y_j = c z_{j+1} + e_j as an affine function of u = (u_0 .. u_{h-1})
     z_free = np.concatenate([s["q"][0], s["qdot"][0]])
     cols = np.zeros((2 * n, h))  # the response of z to each u
     rows, offsets = [], []
@@ -74,14 +73,21 @@ def test_riccati_pass_equals_the_least_squares_solution():
         cols[:, j - k] += bc @ thd[j]
         rows.append(c @ cols)
         offsets.append(c @ z_free + ec[0] * acc[j, -1] + ec[1] * thdd[j, -1])
-    lhs = np.vstack([np.array(rows), np.sqrt(rho) * np.eye(h)])
-    rhs = -np.concatenate([np.array(offsets), np.zeros(h)])
-    u_ls = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
     z = np.concatenate([s["q"], s["qdot"]], axis=1)
-    u = lqr_speeds(
-        m[None], t.tip[i][None], t.gamma[i][None], t.omega[i][None], z,
-        acc[None, k : k + h], thdd[None, k : k + h], thd[None, k : k + h], rho, y_ref,
-    )  # fmt: skip
+    args = (m[None], t.tip[i][None], t.gamma[i][None], t.omega[i][None], z)
+    loads = (acc[None, k : k + h], thdd[None, k : k + h], thd[None, k : k + h])
+    return args, loads, y_ref, np.array(rows), np.array(offsets)
+
+
+def test_riccati_pass_equals_the_least_squares_solution():
+    """The first speed of lqr_speeds is the first entry of the stacked least-squares minimizer of
+    sum_j (c z_{j+1} + e_j)^2 + rho u_j^2 over the horizon (an independent route)."""
+    h, rho = 6, 0.03
+    args, loads, y_ref, rows, offsets = _least_squares_problem(h)
+    lhs = np.vstack([rows, np.sqrt(rho) * np.eye(h)])
+    rhs = -np.concatenate([offsets, np.zeros(h)])
+    u_ls = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
+    u = lqr_speeds(*args, *loads, rho, y_ref)
     assert abs(u_ls[0]) > 1e-3  # a problem where the control does something
     assert u[0] == pytest.approx(u_ls[0], rel=1e-7)
 
@@ -160,35 +166,12 @@ def test_smooth_riccati_pass_equals_the_least_squares_solution():
     independent route), and with rho_change -> 0 it is lqr_speeds'."""
     from agents.lqr import lqr_speeds_smooth
 
-    env, look, g, (acc, thdd, thd) = _setup()
-    b = look.batch
-    for _ in range(25):
-        env.step(np.array([0.0], np.float32))
-    s = env.unwrapped.get_state()["batch"]
-    i, k, h, rho, rc, u_prev = int(s["idx"][0]), int(s["steps"][0]), 6, 0.03, 0.02, 0.3
-    t, m = b.tables[g], b.steppers[g]._m[i]
-    y_ref = env.unwrapped.config.y_ref
-    n = s["q"].shape[1]
-    pn = acc.shape[1]
-    a, bl, bc = m[:, : 2 * n], m[:, 2 * n : 2 * n + 2 * pn], m[:, 2 * n + 2 * pn :]
-    c = np.concatenate([t.tip[i], np.zeros(n)]) / y_ref
-    ec = (t.tip[i][:, None] * t.gamma[i] / t.omega[i][:, None] ** 2).sum(axis=0) / y_ref
-    z_free = np.concatenate([s["q"][0], s["qdot"][0]])
-    cols = np.zeros((2 * n, h))
-    rows, offsets = [], []
-    for j in range(k, k + h):
-        z_free = a @ z_free + bl @ np.concatenate([acc[j], thdd[j]])
-        cols = a @ cols
-        cols[:, j - k] += bc @ thd[j]
-        rows.append(c @ cols)
-        offsets.append(c @ z_free + ec[0] * acc[j, -1] + ec[1] * thdd[j, -1])
+    h, rho, rc, u_prev = 6, 0.03, 0.02, 0.3
+    args, loads, y_ref, rows, offsets = _least_squares_problem(h)
     diff = np.eye(h) - np.eye(h, k=-1)  # u_j - u_{j-1}; the first row's u_{-1} goes to the right side
-    lhs = np.vstack([np.array(rows), np.sqrt(rho) * np.eye(h), np.sqrt(rc) * diff])
-    rhs = -np.concatenate([np.array(offsets), np.zeros(h), -np.sqrt(rc) * np.eye(h)[0] * u_prev])
+    lhs = np.vstack([rows, np.sqrt(rho) * np.eye(h), np.sqrt(rc) * diff])
+    rhs = -np.concatenate([offsets, np.zeros(h), -np.sqrt(rc) * np.eye(h)[0] * u_prev])
     u_ls = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
-    z = np.concatenate([s["q"], s["qdot"]], axis=1)
-    args = (m[None], t.tip[i][None], t.gamma[i][None], t.omega[i][None], z)
-    loads = (acc[None, k : k + h], thdd[None, k : k + h], thd[None, k : k + h])
     u = lqr_speeds_smooth(*args, np.array([u_prev]), *loads, rho, rc, y_ref)
     assert abs(u_ls[0] - u_prev) > 1e-3
     assert u[0] == pytest.approx(u_ls[0], rel=1e-7)
