@@ -47,6 +47,10 @@ EVAL_CONSTANTS = 41
 """Constant commands searched for the best-fixed reference of each evaluation episode."""
 
 
+RUN_KEYS = ("env_kwargs", "n_timesteps", "n_envs")
+"""The keys of an ES config entry that are the run's, not :class:`ESSettings` fields."""
+
+
 @dataclass(frozen=True)
 class ESSettings:
     """The hyperparameters of an ES run (the ``configs/es.yml`` keys of the same names).
@@ -153,14 +157,22 @@ class ESSettings:
 
     @classmethod
     def from_hyperparams(cls, hp: dict[str, Any]) -> ESSettings:
-        """The settings from a config entry (its other keys, ``env_kwargs`` and ``n_timesteps``, ignored).
+        """The settings from a config entry (its run keys, ``env_kwargs``, ``n_timesteps`` and
+        ``n_envs``, left to the run).
 
         Raises
         ------
         ValueError
-            A bad value, naming the key.
+            A bad value, naming the key, or a key that is neither a setting nor a run key (a typo
+            is an error, not a default silently used).
         """
         names = {f for f in cls.__dataclass_fields__}
+        unknown = sorted(set(hp) - names - set(RUN_KEYS))
+        if unknown:
+            raise ValueError(
+                f"unknown es hyperparameter(s) {unknown}; the settings are {sorted(names)} and the run keys "
+                f"{list(RUN_KEYS)}"
+            )
         return cls(**{k: v for k, v in hp.items() if k in names})
 
     def env_steps_per_generation(self, n_steps: int) -> int:

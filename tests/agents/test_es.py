@@ -185,6 +185,13 @@ def test_bad_settings_name_the_field(bad):
         ESSettings(**bad)
 
 
+def test_a_config_key_that_is_no_setting_is_refused():
+    hp = {"env_kwargs": {}, "n_timesteps": 10, "n_envs": 4, "population": 4, "imitate_prak": "teacher"}
+    with pytest.raises(ValueError, match=r"unknown es hyperparameter\(s\) \['imitate_prak'\]"):
+        ESSettings.from_hyperparams(hp)
+    assert ESSettings.from_hyperparams({k: v for k, v in hp.items() if k != "imitate_prak"}).population == 4
+
+
 def test_envs_without_an_es_agent_say_so_and_why(monkeypatch):
     """No file: a clear error; an env deliberately left without one (NOT_SHIPPED_ES) gives its reason."""
     import agents.registry as registry
