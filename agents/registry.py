@@ -52,7 +52,7 @@ from .fixed import BestFixedPolicy, FixedPolicy
 from .lqr import CoriolisLQR
 from .oracle import VIBRATION_BUDGET, CEMOracle, RecedingHorizonOracle
 from .rollout import RolloutOracle
-from .sb3_policy import SHIPPED, load_sb3_policy, path_loader
+from .sb3_policy import NOT_SHIPPED, SHIPPED, load_sb3_policy, path_loader
 from .stepwise import StepwiseOptimizer
 
 __all__ = [
@@ -238,8 +238,8 @@ for _name in SHIPPED:
 register_path_loader(path_loader)
 
 
-NOT_SHIPPED_ES: dict[str, str] = {}
-"""Env ids deliberately left without a shipped ES agent, and why (none at present)."""
+NOT_SHIPPED_ES: dict[str, str] = {env_id: NOT_SHIPPED[("ppo", env_id)] for env_id in V1_ENV_IDS}
+"""Env ids deliberately left without a shipped ES agent, and why (the -v1 ids)."""
 
 
 def _shipped_es(env_id: str | None, **kwargs: Any) -> Policy:

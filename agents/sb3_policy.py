@@ -48,6 +48,8 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
+from beam_env import V1_ENV_IDS
+
 from .action_repeat import (  # action_repeat_of, env_wrapper_specs, ACTION_REPEAT_PATHS: re-exported
     ACTION_REPEAT_PATHS,
     action_repeat_of,
@@ -94,9 +96,15 @@ __all__ = [
 PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 """Where the shipped agents live."""
 
+_V1_WHY = (
+    "not shipped: the -v0 tier's recipe (a DAgger student of oracle-lqr or oracle-rollout, then ES, PPO "
+    "or SAC) loses to best-fixed on -v1, whose drive cannot follow those teachers "
+    "(benchmarks/results/tier_agents_v1/README.md)"
+)
 NOT_SHIPPED: dict[tuple[str, str], str] = {
     ("sac", "beam_env/MovableSupportBeam-v0"): "not shipped: every SAC trained on it lost to the best "
     "constant position on held-out seeds (README, Results)",
+    **{(name, env_id): _V1_WHY for name in ("ppo", "sac") for env_id in V1_ENV_IDS},
 }
 """Shipped names deliberately left without an agent for an env, and why."""
 

@@ -184,6 +184,7 @@ class ESSettings:
 MAX_BEAMS = 1024
 """The largest vector env :func:`constant_returns` makes."""
 
+
 def _vector_env(env_id: str, env_kwargs: dict[str, Any], n: int) -> Any:
     import gymnasium as gym
 

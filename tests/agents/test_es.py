@@ -379,3 +379,9 @@ def test_constant_returns_in_chunks_equal_one_batch(monkeypatch):
     whole = constant_returns(ENV, {**KW, "horizon": 0.2}, seeds, 5)
     monkeypatch.setattr(es, "MAX_BEAMS", 10)  # two seeds (10 beams) per env
     np.testing.assert_array_equal(constant_returns(ENV, {**KW, "horizon": 0.2}, seeds, 5), whole)
+
+
+def test_the_v1_ids_say_why_they_have_no_es_agent():
+    for env_id in ("beam_env/SlidingMassVibration-v1", "beam_env/MovableSupportVibration-v1"):
+        with pytest.raises(ValueError, match="not shipped: the -v0 tier's recipe"):
+            load_policy("es", env_id)

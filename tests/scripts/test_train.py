@@ -32,6 +32,7 @@ from agents.training.seeds import EVAL_SEED_BASE, VALIDATION_SEED_BASE  # noqa: 
 
 ENV_ID = "beam_env/SlidingMassBeam-v0"
 VIBRATION_IDS = ["beam_env/SlidingMassVibration-v0", "beam_env/MovableSupportVibration-v0"]
+V1_IDS = ["beam_env/SlidingMassVibration-v1", "beam_env/MovableSupportVibration-v1"]
 
 
 def small_config(tmp_path: Path, algo: str, **overrides) -> Path:
@@ -377,7 +378,7 @@ def test_ship_copies_the_best_model_with_provenance(ppo_run: Path, tmp_path: Pat
 
 @pytest.mark.parametrize("name", ["ppo", "sac"])
 @pytest.mark.parametrize(
-    "env_id", ["beam_env/SlidingMassBeam-v0", "beam_env/MovableSupportBeam-v0", *VIBRATION_IDS]
+    "env_id", ["beam_env/SlidingMassBeam-v0", "beam_env/MovableSupportBeam-v0", *VIBRATION_IDS, *V1_IDS]
 )
 def test_shipped_agents_load_and_act(name: str, env_id: str) -> None:
     import gymnasium as gym
