@@ -654,9 +654,13 @@ def _modal_energy(
     return 0.5 * (qdot**2 + (omega * q) ** 2).sum(axis=1)
 
 
-def _mode_source(table: ModeTable) -> ModeTable:
-    """The table whose modes ``table`` has (itself, or the source of :meth:`ModeTable.with_stiffness`)."""
-    return getattr(table, "_shape_source", table)
+def _same_projections(a: ModeTable, b: ModeTable) -> bool:
+    """Whether two tables have the same projections between neighbouring grid points (bit for bit):
+    the move products depend on nothing else. (A table and its :meth:`ModeTable.with_stiffness`
+    share them; so do two builds of one table, which the in-process cache may make after an eviction.)"""
+    return a.p_up is b.p_up or (
+        a.p_up.shape == b.p_up.shape and np.array_equal(a.p_up, b.p_up) and np.array_equal(a.p_down, b.p_down)
+    )
 
 
 def _slice(ms, sl: slice):
@@ -684,10 +688,10 @@ class TabulatedStepper:
         Optional physics (:class:`~beam_env.physics.params.PhysicsOptions`). The centrifugal and
         moving-mass options recompute the step matrices every substep (slower).
     like : TabulatedStepper, optional
-        A stepper of a table with the same modes (the same source table, one of them made by
-        :meth:`ModeTable.with_stiffness`): its move products, which depend on the modes only, are
-        shared instead of computed again (the same arrays, so the same numbers; 9 MB less for each
-        randomized plant of a payload).
+        A stepper of a table with the same projections (the same modes: a table and its
+        :meth:`ModeTable.with_stiffness`): its move products, which depend on the projections only,
+        are shared instead of computed again (the same numbers; 9 MB less for each randomized plant
+        of a payload).
 
     Raises
     ------
@@ -706,8 +710,8 @@ class TabulatedStepper:
         options: PhysicsOptions | None = None,
         like: TabulatedStepper | None = None,
     ) -> None:
-        if like is not None and _mode_source(like.table) is not _mode_source(table):
-            raise ValueError("like must be a stepper of a table with the same modes (the same source table)")
+        if like is not None and not _same_projections(like.table, table):
+            raise ValueError("like must be a stepper of a table with the same modes (the same projections)")
         if not (np.isfinite(h) and h > 0):
             raise ValueError(f"h must be a finite number > 0, got {h!r}")
         self.table = table

@@ -47,6 +47,29 @@ def test_with_stiffness_equals_a_table_built_for_that_beam(kind, bounds, ei_scal
         np.testing.assert_allclose(x, y, rtol=1e-8, atol=1e-15)
 
 
+def test_plants_share_the_move_products_of_a_table_with_the_same_projections():
+    """TabulatedStepper(like=...): a plant of the same modes (with_stiffness of the table, or of a
+    second build of it, as the in-process cache makes after an eviction) shares the nominal
+    stepper's move products and steps exactly as with its own; other modes are refused."""
+    base = ModeTable.build(P, "mass", (0.05, 0.95), n_modes=6, n_grid=7, use_cache=False)
+    again = ModeTable.build(P, "mass", (0.05, 0.95), n_modes=6, n_grid=7, use_cache=False)
+    assert again is not base
+    nominal = TabulatedStepper(base, 0.005)
+    plant = again.with_stiffness(P.replace(youngs_modulus=P.youngs_modulus * 0.9))
+    shared, own = TabulatedStepper(plant, 0.005, like=nominal), TabulatedStepper(plant, 0.005)
+    assert shared._jumps is nominal._jumps and np.array_equal(shared._jumps, own._jumps)
+    rng = np.random.default_rng(1)
+    idx, target = np.array([0, 3, 6]), np.array([4, 1, 6])
+    q, qdot = rng.normal(0, 1e-3, (3, 6)), rng.normal(0, 1e-2, (3, 6))
+    for x, y in zip(shared.move(idx, target, q, qdot), own.move(idx, target, q, qdot), strict=True):
+        assert np.array_equal(x, y)
+    other = ModeTable.build(
+        P.replace(tip_mass=1.0), "mass", (0.05, 0.95), n_modes=6, n_grid=7, use_cache=False
+    )
+    with pytest.raises(ValueError, match="like must be a stepper of a table with the same modes"):
+        TabulatedStepper(other, 0.005, like=nominal)
+
+
 def test_with_stiffness_refuses_other_changes():
     base = ModeTable.build(P, "mass", (0.05, 0.95), n_modes=4, n_grid=3, use_cache=False)
     with pytest.raises(ValueError, match="tip_mass"):
