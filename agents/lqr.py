@@ -25,7 +25,9 @@ a reference for what feedback can do, not an agent that acts on observations; un
 costs an 80-step Riccati pass instead of hundreds of simulated rollouts (3 ms on one core).
 
 Only model 2 with the Coriolis option and one substep per control step (the tier's
-``SlidingMassVibration-v0``) has the input it steers.
+``SlidingMassVibration-v0`` and ``-v1``) has the input it steers. On -v1 the drive's acceleration
+is bounded: with ``rho_change`` (:func:`lqr_speeds_smooth`) the block's speed is a state of the LQ
+problem and its change the input, so the speeds it asks for are ones the drive can follow.
 """
 
 from __future__ import annotations
