@@ -47,6 +47,8 @@ __all__ = [
     "MLPParams",
     "load_es_policy",
     "load_start_policy",
+    "config_layout",
+    "layout_keywords",
     "mlp_actions",
     "obs_layout",
     "save_es_policy",
@@ -59,6 +61,14 @@ ES_FORMAT = "beam_env-es-mlp-v1"
 X0 = 2  # the observation entry of the achieved x0, scaled as the action is (-v0 observations)
 GATE = 6  # the observation entry of theta_dot (scaled), whose products with the others the MLP sees
 OBS_CLIP = 10.0
+
+
+def layout_keywords(x0_index: int, gate_index: int) -> dict[str, int]:
+    """``{"x0_index", "gate_index"}`` where they differ from the -v0 observation's (2, 6), else empty:
+    what the policy file and the SB3 policies' saved keywords record, so that -v0 ones are as before."""
+    if (x0_index, gate_index) == (X0, GATE):
+        return {}
+    return {"x0_index": int(x0_index), "gate_index": int(gate_index)}
 
 
 def obs_layout(env_id: str, env_kwargs: dict[str, Any]) -> tuple[int, int]:
@@ -75,7 +85,12 @@ def obs_layout(env_id: str, env_kwargs: dict[str, Any]) -> tuple[int, int]:
 
     from .evaluation_envs import plain_env_kwargs
 
-    names = env_config(env_id, **plain_env_kwargs(env_kwargs)).observation_names()
+    return config_layout(env_config(env_id, **plain_env_kwargs(env_kwargs)))
+
+
+def config_layout(config: Any) -> tuple[int, int]:
+    """:func:`obs_layout` of an env's config (``env.unwrapped.config``)."""
+    names = config.observation_names()
     return names.index("x0"), names.index("theta_dot")
 
 
@@ -306,8 +321,7 @@ def save_es_policy(path: str | Path, policy: ESPolicy) -> Path:
         "b2": p.b2,
         "provenance": policy.provenance,
     }
-    if (p.x0_index, p.gate_index) != (X0, GATE):  # written only where they differ (-v0 files as before)
-        record["x0_index"], record["gate_index"] = p.x0_index, p.gate_index
+    record.update(layout_keywords(p.x0_index, p.gate_index))  # only where they differ: -v0 files as before
     text = json.dumps(record, indent=1, allow_nan=False) + "\n"
     path = Path(path)
     atomic_text(path, text)

@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .base import Policy
-from .checks import positive_int, positive_number
+from .checks import nonnegative_number, positive_int, positive_number
 
 __all__ = [
     "RHO_CHANGE", "CoriolisLQR", "LQRBatch", "episode_loads", "lqr_speeds", "lqr_speeds_smooth",
@@ -89,6 +89,33 @@ def episode_loads(
     return accel.reshape(times.shape), s.theta_ddot.reshape(times.shape), s.theta_dot.reshape(times.shape)
 
 
+def _lq_model(
+    m: NDArray[np.float64], tip: NDArray[np.float64], gamma: NDArray[np.float64], omega: NDArray[np.float64],
+    n2: int, pn: int, y_ref: float,
+) -> tuple[NDArray[np.float64], ...]:  # fmt: skip
+    """The LQ problem's model of :func:`lqr_speeds` and :func:`lqr_speeds_smooth`: the substep
+    matrix's blocks A, B (the arm's loads) and B_c (the Coriolis column), the output row c over
+    ``[q, qdot]`` and the quasi-static output per unit load, ``y_vib = c z + e_coef . loads``."""
+    a = m[:, :, :n2]
+    b_load = m[:, :, n2 : n2 + 2 * pn]
+    b_cor = m[:, :, n2 + 2 * pn :]
+    c = np.zeros((m.shape[0], n2))
+    c[:, : n2 // 2] = tip / y_ref  # y_vib = tip . (q - q_qs): the kept modes' part
+    e_coef = np.einsum("nk,nkc->nc", tip, gamma / (omega**2)[:, :, None]) / y_ref  # tip . q_qs per load
+    return a, b_load, b_cor, c, e_coef
+
+
+def _lq_step(
+    b_load: NDArray[np.float64], b_cor: NDArray[np.float64], e_coef: NDArray[np.float64],
+    accel: NDArray[np.float64], theta_ddot: NDArray[np.float64], theta_dot: NDArray[np.float64], j: int,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
+    """Step j's load term d (the arm's loads through B), Coriolis input column b and output offset e."""
+    d = (b_load @ np.concatenate([accel[:, j], theta_ddot[:, j]], axis=1)[:, :, None])[:, :, 0]
+    b = (b_cor @ theta_dot[:, j][:, :, None])[:, :, 0]
+    e = e_coef[:, 0] * accel[:, j, -1] + e_coef[:, 1] * theta_ddot[:, j, -1]
+    return d, b, e
+
+
 def lqr_speeds(
     m: NDArray[np.float64],
     tip: NDArray[np.float64],
@@ -124,21 +151,13 @@ def lqr_speeds(
         The unconstrained optimal speed of the first step, m/s.
     """
     n2 = z.shape[1]
-    pn = accel.shape[2]
-    a = m[:, :, :n2]
-    b_load = m[:, :, n2 : n2 + 2 * pn]
-    b_cor = m[:, :, n2 + 2 * pn :]
+    a, b_load, b_cor, c, e_coef = _lq_model(m, tip, gamma, omega, n2, accel.shape[2], y_ref)
     at = np.swapaxes(a, 1, 2)
-    c = np.zeros_like(z)
-    c[:, : n2 // 2] = tip / y_ref  # y_vib = tip . (q - q_qs): the kept modes' part
-    e_coef = np.einsum("nk,nkc->nc", tip, gamma / (omega**2)[:, :, None]) / y_ref  # tip . q_qs per load
     cc = c[:, :, None] * c[:, None, :]
     p_mat = np.zeros((z.shape[0], n2, n2))
     p_vec = np.zeros_like(z)
     for j in range(accel.shape[1] - 1, -1, -1):
-        d = (b_load @ np.concatenate([accel[:, j], theta_ddot[:, j]], axis=1)[:, :, None])[:, :, 0]
-        b = (b_cor @ theta_dot[:, j][:, :, None])[:, :, 0]
-        e = e_coef[:, 0] * accel[:, j, -1] + e_coef[:, 1] * theta_ddot[:, j, -1]
+        d, b, e = _lq_step(b_load, b_cor, e_coef, accel, theta_ddot, theta_dot, j)
         p1 = p_mat + cc  # the value of z_{j+1} with its own stage cost
         v1 = p_vec + c * e[:, None]
         g = (p1 @ b[:, :, None])[:, :, 0]
@@ -191,14 +210,10 @@ def lqr_speeds_smooth(
         The unconstrained optimal speed of the first step, m/s.
     """
     nb, n2 = z.shape
-    pn = accel.shape[2]
     w_dim = n2 + 1
-    a = m[:, :, :n2]
-    b_load = m[:, :, n2 : n2 + 2 * pn]
-    b_cor = m[:, :, n2 + 2 * pn :]
+    a, b_load, b_cor, c_z, e_coef = _lq_model(m, tip, gamma, omega, n2, accel.shape[2], y_ref)
     c = np.zeros((nb, w_dim))
-    c[:, : n2 // 2] = tip / y_ref
-    e_coef = np.einsum("nk,nkc->nc", tip, gamma / (omega**2)[:, :, None]) / y_ref
+    c[:, :n2] = c_z  # the speed does not enter the output
     cc = c[:, :, None] * c[:, None, :]
     p_mat = np.zeros((nb, w_dim, w_dim))
     p_vec = np.zeros((nb, w_dim))
@@ -212,13 +227,9 @@ def lqr_speeds_smooth(
     sel[n2] = 1.0
     w = np.concatenate([z, u_prev[:, None]], axis=1)
     for j in range(accel.shape[1] - 1, -1, -1):
-        d_bar[:, :n2] = (b_load @ np.concatenate([accel[:, j], theta_ddot[:, j]], axis=1)[:, :, None])[
-            :, :, 0
-        ]
-        b = (b_cor @ theta_dot[:, j][:, :, None])[:, :, 0]
+        d_bar[:, :n2], b, e = _lq_step(b_load, b_cor, e_coef, accel, theta_ddot, theta_dot, j)
         a_bar[:, :n2, n2] = b
         b_bar[:, :n2] = b
-        e = e_coef[:, 0] * accel[:, j, -1] + e_coef[:, 1] * theta_ddot[:, j, -1]
         p1 = p_mat + cc
         v1 = p_vec + c * e[:, None]
         g = (p1 @ b_bar[:, :, None])[:, :, 0]
@@ -382,17 +393,11 @@ class CoriolisLQR(Policy):
         rho_change: float | None = None,
     ) -> None:  # fmt: skip
         positive_number("rho", rho)
-        if rho_change is not None:
-            ok = isinstance(rho_change, (int, float)) and not isinstance(rho_change, bool)
-            if not (ok and math.isfinite(rho_change) and rho_change >= 0):
-                raise ValueError(f"rho_change must be a finite number >= 0 or None, got {rho_change!r}")
-        self.rho_change = rho_change
+        self.rho_change = nonnegative_number("rho_change", rho_change, or_none=True)
         positive_int("horizon", horizon)
         if isinstance(park, bool) or not (isinstance(park, (int, float)) and -1.0 <= park <= 1.0):
             raise ValueError(f"park must be a number in [-1, 1] (action units), got {park!r}")
-        finite = isinstance(gain, (int, float)) and math.isfinite(gain)
-        if isinstance(gain, bool) or not (finite and gain >= 0):
-            raise ValueError(f"gain must be a finite number >= 0, got {gain!r}")
+        nonnegative_number("gain", gain)
         self.rho, self.horizon, self.park, self.gain = float(rho), int(horizon), float(park), float(gain)
         self._env: Any = None
         self._ctl: LQRBatch | None = None

@@ -45,7 +45,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN, Actor, SACPolicy
 from torch import nn
 
-from .es_policy import GATE, OBS_CLIP, X0, MLPParams
+from .es_policy import GATE, OBS_CLIP, X0, MLPParams, layout_keywords
 
 __all__ = ["GatedMlpPolicy", "GatedSACPolicy", "copy_es_weights", "gated_policy_kwargs"]
 
@@ -420,34 +420,26 @@ class GatedSACPolicy(SACPolicy):
 def _features_kwargs(
     obs_mean: list[float], obs_std: list[float], x0_index: int, gate_index: int
 ) -> dict[str, Any]:
-    out: dict[str, Any] = {"obs_mean": list(obs_mean), "obs_std": list(obs_std)}
-    if (x0_index, gate_index) != (X0, GATE):
-        out.update(x0_index=x0_index, gate_index=gate_index)
-    return out
+    return {"obs_mean": list(obs_mean), "obs_std": list(obs_std), **layout_keywords(x0_index, gate_index)}
 
 
 def _layout_keywords(fe: GatedFeatures) -> dict[str, int]:
-    """The observation layout's keywords where they differ from the -v0 observation's (so the saved
-    keywords of -v0 models are as before)."""
-    if (fe.x0_index, fe.gate_index) == (X0, GATE):
-        return {}
-    return {"x0_index": fe.x0_index, "gate_index": fe.gate_index}
+    """The features' observation layout as saved keywords (:func:`agents.es_policy.layout_keywords`)."""
+    return layout_keywords(fe.x0_index, fe.gate_index)
 
 
 def gated_policy_kwargs(params: MLPParams, **extra: Any) -> dict[str, Any]:
     """The :class:`GatedMlpPolicy` keywords of an ES policy's MLP (its statistics, size, relative and,
     where they are not the -v0 observation's, its x0 and theta_dot entries), with ``extra``
     (``vf_arch``, ``log_std_init``) added; plain numbers and lists only."""
-    out = {
+    return {
         "obs_mean": [float(v) for v in params.mean],
         "obs_std": [float(v) for v in params.std],
         "relative": float(params.relative),
         "hidden": int(params.hidden),
         **extra,
+        **layout_keywords(params.x0_index, params.gate_index),
     }
-    if (params.x0_index, params.gate_index) != (X0, GATE):
-        out.update(x0_index=int(params.x0_index), gate_index=int(params.gate_index))
-    return out
 
 
 def copy_es_weights(policy: GatedMlpPolicy | GatedSACPolicy, params: MLPParams) -> None:

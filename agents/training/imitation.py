@@ -22,7 +22,6 @@ any), the fit in torch on one thread. With the same seeds the result is the same
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor
@@ -32,8 +31,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.checks import positive_int, positive_number
-from agents.es_policy import GATE, OBS_CLIP, X0, MLPParams, mlp_actions, obs_layout
+from agents.checks import nonnegative_number, positive_int, positive_number
+from agents.es_policy import GATE, OBS_CLIP, X0, MLPParams, config_layout, mlp_actions, obs_layout
 
 __all__ = ["DaggerSettings", "dagger", "labelled_rollouts"]
 
@@ -102,10 +101,7 @@ class DaggerSettings:
             positive_int(f"imitate_{name}", getattr(self, name))
         if self.park not in PARKS:
             raise ValueError(f"imitate_park must be one of {PARKS}, got {self.park!r}")
-        if self.rho_change is not None:
-            ok = isinstance(self.rho_change, (int, float)) and not isinstance(self.rho_change, bool)
-            if not (ok and math.isfinite(self.rho_change) and self.rho_change >= 0):
-                raise ValueError(f"imitate_rho_change must be a finite number >= 0, got {self.rho_change!r}")
+        nonnegative_number("imitate_rho_change", self.rho_change, or_none=True)
         for key, value, default in (("park", self.park, "teacher"), ("rho_change", self.rho_change, None)):
             if value != default and self.teacher != "oracle-lqr":
                 raise ValueError(
@@ -197,7 +193,7 @@ def labelled_rollouts(
     driven = np.arange(len(seeds)) < round(student_share * len(seeds))
     # where the observed x0 is not the block's (the encoder's reading, one or more steps old), the
     # label is the teacher's command relative to the observed x0, as the student's command is
-    measured_x0 = obs_layout(env_id, env_kwargs)[0] if (cfg.sensors or cfg.observation_delay) else None
+    measured_x0 = config_layout(cfg)[0] if (cfg.sensors or cfg.observation_delay) else None
     xs, ys = [], []
     for _ in range(cfg.n_steps):
         state = inner.get_state()["batch"]

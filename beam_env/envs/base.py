@@ -252,7 +252,7 @@ def _unpickled(env: Any, data: dict[str, Any]) -> None:
     data = dict(data)
     state = data.pop("_batch_state")
     env.__dict__.update(data)
-    env._batch = BeamBatch(env.config, env.num_envs if hasattr(env, "num_envs") else 1)
+    env._batch = BeamBatch(env.config, getattr(env, "num_envs", 1))  # a vector env's N, a single env's 1
     env._batch._restore(state)
 
 

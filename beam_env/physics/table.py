@@ -377,9 +377,8 @@ class ModeTable:
             return held
 
         def compute() -> dict[str, NDArray]:
-            first, second = compute_modes(source.params, source.kind, source.x0, source.n_modes)[
-                0
-            ].block_matrices()
+            modes = compute_modes(source.params, source.kind, source.x0, source.n_modes)[0]
+            first, second = modes.block_matrices()
             return {"first": first, "second": second}
 
         arrays = cached_arrays(
