@@ -46,10 +46,10 @@ env's next reset continues it instead of taking a pending seed) and Monitor's
 ``config``, ``x0_bounds``, ...); :meth:`set_attr` sets a shared attribute (every index at once).
 No rendering (``render`` and ``get_images`` give None).
 
-The adapter steps the native env's :class:`~beam_env.envs.base.BeamBatch` itself (``_batch``: one
-engine for the single and the vector envs) and reads and sets its per-beam generators (``_rngs``),
-resetting through the native env's ``reset(options={"reset_mask": ...})``: private parts of the same
-project, pinned by the equality tests.
+The adapter steps the native env's engine itself (``BeamVectorEnv.batch``, a
+:class:`~beam_env.envs.engine.BeamBatch`: one engine for the single and the vector envs) and reads
+and sets its per-beam generators (``beam_rng``), resetting through the native env's
+``reset(options={"reset_mask": ...})``: the vector env's public API, pinned by the equality tests.
 """
 
 from __future__ import annotations
@@ -63,12 +63,11 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium.utils import seeding
 from numpy.typing import NDArray
 from stable_baselines3.common.monitor import Monitor, ResultsWriter
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
-from beam_env.envs.base import _check_action
+from beam_env.envs.base import check_action
 from beam_env.envs.vector import BeamVectorEnv
 from beam_env.envs.wrappers import ActionRepeat
 
@@ -139,7 +138,7 @@ class NativeVecEnv(VecEnv):
                 f"{env_id!r}: the native vector env is not a BeamVectorEnv ({type(native).__name__})"
             )
         self.native: BeamVectorEnv = native.unwrapped
-        self._batch = self.native._batch  # the beams themselves: stepped here without the NEXT_STEP autoreset
+        self._batch = self.native.batch  # the beams themselves: stepped here without the NEXT_STEP autoreset
         super().__init__(n, self.native.single_observation_space, self.native.single_action_space)
         self.metadata = {"render_modes": [], "render_fps": self.native.metadata.get("render_fps")}
         self._fixed_seeds = bool(fixed_seeds)
@@ -193,7 +192,7 @@ class NativeVecEnv(VecEnv):
         if self._actions is None:
             raise RuntimeError("call step_async(actions) before step_wait()")
         n, b = self.num_envs, self._batch
-        a = _check_action(self._actions, (n, 1))[:, 0]
+        a = check_action(self._actions, (n, 1))[:, 0]
         self._actions = None
         command = b.command(a)
         buf = self._episode_rewards
@@ -318,17 +317,10 @@ class NativeVecEnv(VecEnv):
 
     # ------------------------------------------------------------------ helpers
     def _rng(self, i: int) -> np.random.Generator:
-        rng = self.native._rngs[i]
-        if rng is None:  # as a single env's np_random before its first seeded reset
-            rng, _ = seeding.np_random()
-            self.native._rngs[i] = rng
-        return rng
+        return self.native.beam_rng(i)
 
     def _set_rng_state(self, i: int, state: dict[str, Any]) -> None:
-        rng = self.native._rngs[i]
-        if rng is None:
-            rng, _ = seeding.np_random(0)
-            self.native._rngs[i] = rng
+        rng = self.native.beam_rng(i)
         rng.bit_generator.state = copy.deepcopy(state)
         self._seeds[i] = None  # the next reset continues this generator
 

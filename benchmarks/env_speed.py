@@ -146,7 +146,7 @@ def _exact(env, actions, n_substeps: int, seed: int) -> np.ndarray:
     """BeamModel on the same episode, exact modes at the unquantized mid-substep positions."""
     ref = type(env)(scenario=env.scenario, n_substeps=n_substeps)
     ref.reset(seed=seed)
-    b, c = ref._batch, ref.config
+    b, c = ref.batch, ref.config
     params = ref.params
     model = BeamModel(params, c.kind, n_modes=c.n_modes, options=c.options)
     exc = Excitation.from_arm(ref.episode.arm, params.gravity)
@@ -163,7 +163,7 @@ def _exact(env, actions, n_substeps: int, seed: int) -> np.ndarray:
     for a in actions:
         command = b.command(np.asarray(a, dtype=np.float64))
         for _ in range(n_substeps):
-            x_new, v_new = b._actuate(x, v, command, c.h)
+            x_new, v_new = b.actuator.move(x, v, command)
             state, step_info = model.step(state, c.h, exc, x0=float(0.5 * (x[0] + x_new[0])))
             x, v = x_new, v_new
         tips.append(step_info.tip_deflection)
@@ -192,7 +192,7 @@ def accuracy(n_steps: int, fine: int = 10) -> dict:
                 else:
                     probe = gym.make(env_id, scenario=scenario).unwrapped
                     probe.reset(seed=0)
-                    actions = [probe.action_for(float(probe._batch.x0[0]))] * n_steps
+                    actions = [probe.action_for(float(probe.batch.x0[0]))] * n_steps
                 key = f"{env_id} {scenario} {policy}"
                 entry = {}
                 fine_tips = None

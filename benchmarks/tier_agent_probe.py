@@ -81,7 +81,7 @@ class PlanObservation(VecEnvWrapper):
         self.k = 0  # env steps into the episode (every beam's episode has n_steps steps: they stay in step)
 
     def _augment(self, obs: np.ndarray) -> np.ndarray:
-        plan = np.stack([plan_features(ep, self.k * self.dt) for ep in self.native._batch.episodes])
+        plan = np.stack([plan_features(ep, self.k * self.dt) for ep in self.native.batch.episodes])
         return np.concatenate([obs, plan], axis=1).astype(np.float32)
 
     def reset(self) -> np.ndarray:

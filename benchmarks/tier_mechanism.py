@@ -61,7 +61,7 @@ def coriolis_static_share(seed: int, h: dict) -> float:
     env = gym.make(ENV)
     env.reset(seed=seed)
     p = env.unwrapped.config.params
-    arm = env.unwrapped._batch.episodes[0].arm
+    arm = env.unwrapped.batch.episodes[0].arm
     t, x = np.asarray(h["time"]), np.asarray(h["x0"])
     x_dot = np.concatenate([[0.0], np.diff(x) / env.unwrapped.dt])
     y_cor = (

@@ -71,7 +71,7 @@ def record(env: gym.Env, policy, seed: int) -> dict:
     """One episode: its return, the applied commands and the achieved x0 (m), and its true plant."""
     t0 = time.perf_counter()
     ep = run_episode(env, policy, seed)
-    info = env.unwrapped._batch.info(0)
+    info = env.unwrapped.batch.info(0)
     return {
         "return": ep["return"],
         "x0": [round(float(v), 12) for v in ep["x0"]],
@@ -87,7 +87,7 @@ def actuator_path(inner, rec: dict) -> tuple[np.ndarray, np.ndarray]:
     """(times, positions) at the substep boundaries of the path the env's drive took (speed and
     acceleration limited), recomputed with the env's own actuator from the recorded commands."""
     cfg = inner.config
-    actuate = inner._batch.scalar.actuate
+    actuate = inner.batch.actuator.move_one
     x, v = rec["x0"][0], 0.0
     xs = [x]
     for k, cmd in enumerate(rec["command"]):

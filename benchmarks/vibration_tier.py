@@ -251,7 +251,7 @@ def phase_shares(command: str) -> None:
 def actuator_path(cfg, rec: dict) -> tuple[np.ndarray, np.ndarray]:
     """(times, positions) of the path the env's speed-limited actuator took, at its substep boundaries.
 
-    The env's actuator moves at constant speed inside each substep (``BeamBatch._actuator_path``):
+    The env's actuator moves at constant speed inside each substep (``Actuator.path``):
     from the recorded start of each step and its command the substep boundaries follow exactly.
     """
     if math.isfinite(cfg.actuator_accel):
@@ -293,7 +293,7 @@ def fem_replay(inner, rec: dict, **fem_kwargs):
         t_out=np.arange(cfg.n_steps + 1) * cfg.dt,
         coriolis=block,
         moving_mass=block,
-        payload_events=[(t, inner._batch.payloads[g]) for t, g in inner.episode.payload_events],
+        payload_events=[(t, inner.batch.payloads[g]) for t, g in inner.episode.payload_events],
         **fem_kwargs,
     )
     return rep, -rep.objectives(cfg.y_ref)["vibration"]

@@ -4,6 +4,7 @@ from .base import BeamEnv
 from .movable_support import MovableSupportBeamEnv, MovableSupportVibrationEnv, MovableSupportVibrationV1Env
 from .scenarios import DEFAULT_SCENARIO, SCENARIOS, Episode, Scenario, get_scenario, register_scenario
 from .sliding_mass import SlidingMassBeamEnv, SlidingMassVibrationEnv, SlidingMassVibrationV1Env
+from .state import BatchState
 from .uncertainty import Plant, Randomization
 from .vector import (
     BeamVectorEnv,
@@ -20,6 +21,7 @@ __all__ = [
     "DEFAULT_SCENARIO",
     "ActionRepeat",
     "SCENARIOS",
+    "BatchState",
     "BeamEnv",
     "BeamVectorEnv",
     "Episode",

@@ -100,9 +100,15 @@ class BeamEnv(ConfigProperties, gym.Env):
         return self.config.scenario
 
     @property
+    def batch(self) -> BeamBatch:
+        """The engine: a batch of one beam (:class:`~.engine.BeamBatch`). Its arrays are the env's
+        state; reading them is safe, a planner's copy is made with :meth:`get_state`."""
+        return self._batch
+
+    @property
     def params(self) -> BeamParams:
         """The physics of the current episode (the drawn payload in ``tip_mass``)."""
-        return self._batch._params[int(self._batch.group[0])]
+        return self._batch.group_params[int(self._batch.group[0])]
 
     @property
     def episode(self) -> Episode | None:
@@ -147,7 +153,7 @@ class BeamEnv(ConfigProperties, gym.Env):
             if not math.isfinite(a):
                 raise ValueError(f"the action must be finite, got {action!r}")
         else:
-            a = float(_check_action(action, (1,))[0])
+            a = float(check_action(action, (1,))[0])
         one = b.scalar
         one.step(one.command(a))  # type: ignore[union-attr]
         truncated = bool(b.steps[0] >= self.config.n_steps)
@@ -231,7 +237,7 @@ class BeamEnv(ConfigProperties, gym.Env):
             raise ValueError("state['needs_reset'] is False but state['batch']['episodes'] holds no episode")
         rng = check_rng_state(state["rng"], self.np_random.bit_generator, "state['rng']")
         trace = check_trace(state["trace"], "state['trace']")
-        self._batch._restore(state["batch"])
+        self._batch.restore(state["batch"])
         self._needs_reset = bool(needs_reset)
         self.np_random.bit_generator.state = rng  # copied in, not referenced
         self._trace.clear()
@@ -253,7 +259,7 @@ def _unpickled(env: Any, data: dict[str, Any]) -> None:
     state = data.pop("_batch_state")
     env.__dict__.update(data)
     env._batch = BeamBatch(env.config, getattr(env, "num_envs", 1))  # a vector env's N, a single env's 1
-    env._batch._restore(state)
+    env._batch.restore(state)
 
 
 def check_rng_state(value: Any, like: np.random.BitGenerator, field: str) -> dict[str, Any]:
@@ -319,7 +325,7 @@ def check_trace(value: Any, field: str) -> list[tuple[float, float]]:
     return trace
 
 
-def _check_action(action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
+def check_action(action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
     """Check actions: a finite real array of ``shape``, returned as float64.
 
     Raises

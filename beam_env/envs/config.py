@@ -17,6 +17,7 @@ from gymnasium import spaces
 from beam_env.physics import BeamParams, PhysicsOptions
 from beam_env.physics.modes import x0_limits
 
+from .observation import STATE_ENTRIES, TIME_LEFT
 from .scenarios import DEFAULT_SCENARIO, Scenario, get_scenario, reference_deflection
 from .uncertainty import check_randomize
 
@@ -48,19 +49,11 @@ OBJECTIVES = ("tip", "beam", "vibration")
 OBS_BOUND = 1.0e4
 """Finite bound of the observation entries that have no natural bound (they are clipped there)."""
 
-OBS_NAMES = (
-    "tip_deflection",
-    "tip_velocity",
-    "x0",
-    "x0_dot",
-    "cos_theta",
-    "sin_theta",
-    "theta_dot",
-    "theta_ddot",
-    "time_left",
-)
-_BOUNDED = (2, 3, 4, 5, 8)  # entries with natural bounds
-_TIME_LEFT = 8
+OBS_NAMES = tuple(e.name for e in STATE_ENTRIES)
+"""The state observation's entries (:data:`~.observation.STATE_ENTRIES`, where each one's source,
+scale and bound are)."""
+_BOUNDED = tuple(i for i, e in enumerate(STATE_ENTRIES) if e.bounded)  # entries with natural bounds
+_TIME_LEFT = TIME_LEFT
 
 DEFAULT_STRAIN_GAUGES = (0.05, 0.55)
 """Default strain gauge positions (``strain_gauges``), fractions of l: one near the root, one outboard."""
@@ -435,8 +428,9 @@ class BeamConfig:
         """The env's observation space (bounded entries in [-1, 1], the others in +-:data:`OBS_BOUND`)."""
         high = np.full(self.obs_size, OBS_BOUND, dtype=np.float32)
         if self.sensors:
-            s = 1 + len(self.strain_gauges)  # type: ignore[arg-type]
-            bounded, time_left = (s, s + 1, s + 2, s + 3, s + 6), s + 6
+            # the instruments (1 + gauges) replace the state's first two entries
+            shift = len(self.strain_gauges) - 1  # type: ignore[arg-type]
+            bounded, time_left = tuple(i + shift for i in _BOUNDED), _TIME_LEFT + shift
         else:
             bounded, time_left = _BOUNDED, _TIME_LEFT
         high[list(bounded)] = 1.0

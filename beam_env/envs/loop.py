@@ -24,7 +24,6 @@ The instruments' figures are in :mod:`.instruments`.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -34,11 +33,10 @@ from beam_env.physics.params import STANDARD_GRAVITY
 from beam_env.physics.strain import StrainTable
 
 from .instruments import GAUGE_HALF_DEPTH, INSTRUMENTS, noise_sigma
+from .observation import STATE_ENTRIES, raw_observation
+from .state import LOOP_ARRAYS  # the batch arrays a ControlLoop keeps
 
 __all__ = ["LOOP_ARRAYS", "ControlLoop", "strain_reference"]
-
-LOOP_ARRAYS = ("sensed", "command_queue", "sensor_noise_table", "encoder_prev", "command_history")
-"""The batch arrays a :class:`ControlLoop` keeps (part of the batch's state)."""
 
 
 def strain_reference(y_ref: float, length: float) -> float:
@@ -85,22 +83,14 @@ class ControlLoop:
         self.delayed = np.array(
             [not (nm in planned or nm.startswith("theta_ddot_plan_")) for nm in names], dtype=bool
         )
+        scaling = batch.scaling  # the state observation's: the instruments replace its first two entries
         if c.sensors:
-            lo, rng_ = c.x0_bounds[0], c.x0_bounds[1] - c.x0_bounds[0]
-            g_over_l = STANDARD_GRAVITY / c.params.length
             eps_ref = strain_reference(c.y_ref, c.params.length)
-            scale = [1.0 / STANDARD_GRAVITY, *([1.0 / eps_ref] * self.n_gauges)]
-            scale += [2.0 / rng_, 1.0 / c.actuator_speed, 1.0, 1.0, 1.0 / math.sqrt(g_over_l), 1.0 / g_over_l]
-            scale += [-1.0 / c.n_steps]
-            offset = [0.0] * (1 + self.n_gauges) + [-2.0 * lo / rng_ - 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
-            n_base = len(scale)
-            scale += batch._obs_scale[len(batch._obs_scale) - (d - n_base) :].tolist() if d > n_base else []
-            offset += (
-                batch._obs_offset[len(batch._obs_offset) - (d - n_base) :].tolist() if d > n_base else []
-            )
+            scale = [1.0 / STANDARD_GRAVITY, *([1.0 / eps_ref] * self.n_gauges), *scaling.scale[2:].tolist()]
+            offset = [0.0] * (1 + self.n_gauges) + scaling.offset[2:].tolist()
             self.scale, self.offset = np.array(scale), np.array(offset)
         else:
-            self.scale, self.offset = batch._obs_scale, batch._obs_offset
+            self.scale, self.offset = scaling.scale, scaling.offset
         space = c.observation_space()
         self.low = np.asarray(space.low, dtype=np.float64)
         self.high = np.asarray(space.high, dtype=np.float64)
@@ -179,7 +169,7 @@ class ControlLoop:
         if not (self.observes and self.sense):
             return
         b = self.b
-        sel = b._all if active is None else np.flatnonzero(active)
+        sel = b.all_beams if active is None else np.flatnonzero(active)
         raw = self._raw(sel)
         ring = b.sensed
         if active is None:
@@ -227,7 +217,7 @@ class ControlLoop:
         """The raw (SI) observation vectors of beams ``sel`` now, measured entries with their noise."""
         b = self.b
         if not self.sensors:
-            return b._raw_observation(sel)
+            return raw_observation(b, sel)
         c = b.cfg
         m = sel.size
         idx, q, qdot = b.idx[sel], b.q[sel], b.qdot[sel]
@@ -243,7 +233,7 @@ class ControlLoop:
             omega = t.omega[i]
             gamma = t.gamma[i]
             force = -(gamma[:, :, 0] * accel[mask, None] + gamma[:, :, 1] * theta_ddot[mask, None])
-            if b._coriolis:
+            if c.options.coriolis:
                 force = force - t.block_gamma[i] * b.coriolis_load[sel][mask, None]
             zeta = t.params.damping_ratio
             qddot = force - 2.0 * zeta * omega * qdot[mask] - omega**2 * q[mask]
@@ -274,5 +264,5 @@ class ControlLoop:
         out[:, 6 + s] = theta_ddot
         out[:, 7 + s] = b.steps[sel]
         if self._d > 8 + s:  # the optional entries, as the engine's observation has them
-            out[:, 8 + s :] = b._raw_observation(sel)[:, len(b._obs_scale) - (self._d - 8 - s) :]
+            out[:, 8 + s :] = raw_observation(b, sel)[:, len(STATE_ENTRIES) :]
         return out

@@ -6,6 +6,7 @@ from typing import Any, ClassVar
 
 from .base import BeamEnv
 from .instruments import V1_SETTINGS
+from .observation import observation_table
 
 __all__ = ["MovableSupportBeamEnv", "MovableSupportVibrationEnv", "MovableSupportVibrationV1Env"]
 
@@ -48,22 +49,7 @@ class MovableSupportBeamEnv(BeamEnv):
     (finite bounds keep both checkers quiet). Scales: ``y_ref`` (below), ``v_ref = sqrt(g y_ref)``,
     ``g / l`` with g = 9.81 m/s^2.
 
-    | index | observation | raw unit | scaled as | range |
-    |-------|-------------|----------|-----------|-------|
-    | 0 | tip deflection y(l), with the static correction | m | y / y_ref | [-1e4, 1e4] |
-    | 1 | tip velocity (of the kept modes) | m/s | v / v_ref | [-1e4, 1e4] |
-    | 2 | x0, the achieved position of the support | m | 2 (x0 - low) / (high - low) - 1 | [-1, 1] |
-    | 3 | x0_dot, the actuator's velocity | m/s | x0_dot / actuator_speed | [-1, 1] |
-    | 4 | cos(theta), arm angle theta (Eq 6) | - | - | [-1, 1] |
-    | 5 | sin(theta) | - | - | [-1, 1] |
-    | 6 | theta_dot | rad/s | theta_dot / sqrt(g / l) | [-1e4, 1e4] |
-    | 7 | theta_ddot (Eq 9) | rad/s^2 | theta_ddot / (g / l) | [-1e4, 1e4] |
-    | 8 | time left in the episode | - | 1 - t / horizon | [0, 1] |
-    | 9 ... 8+n | modal displacements q_k (``observe_modes``) | m kg^0.5 | q / (y_ref M^0.5) | +-1e4 |
-    | 9+n ... 8+2n | modal velocities (``observe_modes``) | m kg^0.5/s | qdot / (v_ref M^0.5) | +-1e4 |
-    | next | tip vibration y_tip - y_qs (``observe_vibration``) | m | y_vib / y_ref | +-1e4 |
-    | next P | theta_ddot planned at t + j s dt, j <= P (``preview``, s stride) | rad/s^2 | / (g/l) | +-1e4 |
-    | last | the payload now (with ``preview``) | kg | m_p / (m l) | +-1e4 |
+    {observation_table}
 
     M is the beam's mass plus the largest payload (plus the block for model 2). The modes are the
     exact mass-normalized modes of the grid point the support sits at (they change with x0).
@@ -187,6 +173,11 @@ class MovableSupportBeamEnv(BeamEnv):
 
     kind: ClassVar[str] = "support"
     default_x0_bounds: ClassVar[tuple[float, float]] = (0.10, 0.95)
+
+
+MovableSupportBeamEnv.__doc__ = (MovableSupportBeamEnv.__doc__ or "").replace(
+    "{observation_table}", observation_table("support").lstrip()
+)  # :data:`.observation.STATE_ENTRIES`
 
 
 class MovableSupportVibrationEnv(MovableSupportBeamEnv):

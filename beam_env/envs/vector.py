@@ -40,7 +40,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
-from .base import ConfigProperties, _check_action, _pickled, _unpickled, check_rng_state, check_trace
+from .base import ConfigProperties, _pickled, _unpickled, check_action, check_rng_state, check_trace
 from .config import BeamConfig, _count
 from .engine import BeamBatch
 from .movable_support import MovableSupportBeamEnv, MovableSupportVibrationEnv, MovableSupportVibrationV1Env
@@ -126,6 +126,28 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
         )
         self._renderer = None
 
+    # ------------------------------------------------------------------ the engine
+    @property
+    def batch(self) -> BeamBatch:
+        """The engine: the batch of ``num_envs`` beams (:class:`~.engine.BeamBatch`). A wrapper that
+        steps it directly (SB3's :class:`agents.native_vec_env.NativeVecEnv`) does its own resets."""
+        return self._batch
+
+    def beam_rng(self, i: int) -> np.random.Generator:
+        """Beam i's generator (what its resets draw from), made unseeded if it has none yet (as a
+        single env's ``np_random`` before its first seeded reset)."""
+        rng = self._rngs[i]
+        if rng is None:
+            rng, _ = seeding.np_random()
+            self._rngs[i] = rng
+        return rng
+
+    def set_beam_rng(self, i: int, rng: np.random.Generator) -> None:
+        """Give beam i the generator ``rng`` (its next reset draws from it)."""
+        if not isinstance(rng, np.random.Generator):
+            raise ValueError(f"rng must be a numpy Generator, got {type(rng).__name__}")
+        self._rngs[i] = rng
+
     # ------------------------------------------------------------------ API
     def reset(
         self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
@@ -185,7 +207,7 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
         n = self.num_envs
-        a = _check_action(actions, (n, 1))[:, 0]  # refuses strings (np.asarray(x, float) converts them)
+        a = check_action(actions, (n, 1))[:, 0]  # refuses strings (np.asarray(x, float) converts them)
         b = self._batch
         if self.autoreset_mode is AutoresetMode.SAME_STEP:
             return self._step_same(a)
@@ -355,7 +377,7 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
             if not isinstance(traces, (list, tuple)) or len(traces) != n:
                 raise ValueError(f"state['traces'] must be None or a list of {n} traces, got {traces!r:.80}")
             traces = [check_trace(t, f"state['traces'][{i}]") for i, t in enumerate(traces)]
-        self._batch._restore(state["batch"])  # checked above
+        self._batch.restore(state["batch"])  # checked above
         rngs: list[np.random.Generator | None] = []
         for s in rng_states:
             if s is None:

@@ -1046,6 +1046,18 @@ class TabulatedStepper:
         res = self.table.residual[idx]
         return (self.table.tip[idx] * q).sum(axis=1) + res[:, 0] * accel + res[:, 1] * theta_ddot
 
+    @property
+    def static_tip_coefficients(self) -> NDArray[np.float64]:
+        """The quasi-static tip deflection per unit load at each grid point, shape (n_grid, 2):
+        ``y_qs = c[:, 0] accel + c[:, 1] theta_ddot`` (:meth:`static_tip`)."""
+        return self._static_tip
+
+    @property
+    def static_coriolis_coefficients(self) -> NDArray[np.float64]:
+        """The quasi-static tip deflection per unit Coriolis load (m/s^2) at each grid point, shape
+        (n_grid,) (:meth:`static_tip`)."""
+        return self._static_coriolis
+
     def static_tip(
         self,
         idx: NDArray[np.int64],

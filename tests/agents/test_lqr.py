@@ -191,7 +191,7 @@ def test_on_v1_it_reads_the_true_plant_and_smooths_for_the_drive():
     assert policy._ctl.rho_change == RHO_CHANGE
     g = int(env.unwrapped.get_state()["batch"]["group"][0])
     assert policy._ctl._model.tables[g].params.flexural_rigidity == pytest.approx(
-        env.unwrapped._batch.tables[g].params.flexural_rigidity
+        env.unwrapped.batch.tables[g].params.flexural_rigidity
     )
     for _ in range(5):
         obs, *_ = env.step(policy.predict(obs)[0])

@@ -66,3 +66,45 @@ def test_the_old_import_paths_still_work():
     for name in ("TRACE_LENGTH", "headless"):
         assert getattr(base, name) is getattr(rendering, name)
     assert base.BeamBatch.objective_value and base.BeamBatch.beam_integral
+
+
+def _private_names_of_envs() -> set[str]:
+    """The private names beam_env.envs defines: its ``_functions`` and its classes' ``self._attributes``."""
+    out: set[str] = set()
+    for path in (PACKAGE / "envs").glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.ClassDef)) and node.name.startswith("_"):
+                out.add(node.name)
+            elif (
+                isinstance(node, ast.Attribute)
+                and isinstance(node.ctx, ast.Store)
+                and node.attr.startswith("_")
+            ):
+                out.add(node.attr)
+    return {n for n in out if not n.startswith("__")}
+
+
+def test_code_above_envs_uses_only_its_public_names():
+    private = _private_names_of_envs()
+    root = PACKAGE.parent
+    files = [
+        *root.glob("agents/**/*.py"),
+        *root.glob("benchmarks/*.py"),
+        root / "train.py",
+        root / "evaluate.py",
+    ]
+    found = []
+    for path in files:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("beam_env.envs"):
+                found += [
+                    f"{path.name}: from {node.module} import {a.name}"
+                    for a in node.names
+                    if a.name in private
+                ]
+            elif isinstance(node, ast.Attribute) and node.attr in private:
+                owner = node.value
+                if isinstance(owner, ast.Name) and owner.id in ("self", "cls"):
+                    continue  # the class's own attribute (of the same name)
+                found.append(f"{path.name}:{node.lineno}: .{node.attr}")
+    assert not found, found

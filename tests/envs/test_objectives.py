@@ -109,7 +109,7 @@ def test_tip_static_is_the_exact_static_deflection_at_the_solver_position(kind):
     env = gym.make(env_id, options=PhysicsOptions()).unwrapped
     model = BeamModel(env.params, kind)
     _, infos = _steps(env, 30, seed=3)
-    batch = env._batch
+    batch = env.batch
     # the last step: the block or support sits at the grid point the solver uses
     x_grid = float(batch.table.x0[batch.idx[0]])
     model = BeamModel(env.params, kind)
@@ -133,7 +133,7 @@ def test_coriolis_enters_the_quasi_static_tip_with_the_kept_modes():
     # the block alone (the block's share of the static deflection per unit accel), an independent check
     env = gym.make(TIER["mass"][0]).unwrapped
     env.reset(seed=5)
-    b = env._batch
+    b = env.batch
     p = env.params
     model, no_block = BeamModel(p, "mass"), BeamModel(p.replace(block_mass_per_length=0.0), "mass")
     moving = 0
@@ -159,7 +159,7 @@ def test_beam_objective_is_the_mean_square_deflection(kind):
     # at the reset the beam rests in static equilibrium: y(x) is the exact static shape
     env = gym.make(TIER[kind][0], objective="beam").unwrapped
     env.reset(seed=2)
-    b = env._batch
+    b = env.batch
     x0 = float(b.table.x0[b.idx[0]])
     model = BeamModel(env.params, kind)
     accel, thdd = float(b.accel[0]), float(b.theta_ddot[0])

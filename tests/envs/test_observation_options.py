@@ -60,7 +60,7 @@ def test_preview_is_the_arm_plan_ahead(env_id):
     env = gym.make(env_id, preview=p, preview_stride=s)
     cfg = env.unwrapped.config
     rows = _rollout(env, cfg.n_steps)
-    arm = env.unwrapped._batch.episodes[0].arm
+    arm = env.unwrapped.batch.episodes[0].arm
     scale = G / cfg.params.length
     for k, (obs, info) in enumerate(rows):
         times = (k + s * np.arange(1, p + 1)) * cfg.dt

@@ -19,7 +19,7 @@ TIER = {"support": "beam_env/MovableSupportVibration-v0", "mass": "beam_env/Slid
 def _episode(env, seed, steps=None, action=0.2):
     obs, info = env.reset(seed=seed)
     infos = [info]
-    b = env.unwrapped._batch
+    b = env.unwrapped.batch
     states = [(b.q.copy(), b.qdot.copy(), int(b.idx[0]), int(b.group[0]))]
     for _ in range(steps or env.unwrapped.config.n_steps):
         obs, r, term, trunc, info = env.step(np.array([action], dtype=np.float32))
@@ -73,14 +73,14 @@ def test_the_beam_keeps_its_shape_and_velocity_through_a_pick(kind):
     # projection onto 8 modes): compare both fields on the render points before and after
     env = gym.make(TIER[kind], scenario="pick-and-release")
     _, states = _episode(env, 7)
-    b = env.unwrapped._batch
+    b = env.unwrapped.batch
     switches = [k for k in range(1, len(states)) if states[k][3] != states[k - 1][3]]
     assert len(switches) == 2
     for k in switches:
         # the switch happened at the start of step k - 1 -> k; re-apply it to the state of k - 1
         q, qdot, idx, g_old = states[k - 1]
         g_new = states[k][3]
-        p = payload_projection(b._params[g_new], b._params[g_old], kind, float(b.table.x0[idx]), 8)
+        p = payload_projection(b.group_params[g_new], b.group_params[g_old], kind, float(b.table.x0[idx]), 8)
         shapes_old = b.tables[g_old].render_shapes[idx]
         shapes_new = b.tables[g_new].render_shapes[idx]
         for before in (q[0], qdot[0]):

@@ -1,9 +1,10 @@
-"""The batch of one's fast path (:class:`~beam_env.envs.engine.ScalarPath`) against the array path.
+"""The batch of one's fast path (:class:`~beam_env.envs.scalar_path.ScalarPath`) against the array path.
 
 The array path of :class:`~beam_env.envs.engine.BeamBatch` is the one definition of a step; a batch
 of one takes the same operations on Python floats. These tests hold the two together bit for bit:
-the actuator and the command on random inputs, and whole episodes (state, reward, observation,
-info after every step) on random actions, over the settings that take different branches.
+the actuator (:class:`~beam_env.envs.actuator.Actuator`'s two forms) and the command on random
+inputs, and whole episodes (state, reward, observation, info after every step) on random actions,
+over the settings that take different branches.
 """
 
 from __future__ import annotations
@@ -61,7 +62,8 @@ def _pair(case: str) -> tuple[BeamBatch, BeamBatch]:
 
 
 def _same_state(a: BeamBatch, b: BeamBatch, when: str) -> None:
-    for name in BeamBatch._STATE_ARRAYS:
+    assert a.state_array_names == b.state_array_names
+    for name in a.state_array_names:
         x, y = getattr(a, name), getattr(b, name)
         if x is None or y is None:
             assert x is None and y is None, (name, when)
@@ -74,7 +76,7 @@ def _same_state(a: BeamBatch, b: BeamBatch, when: str) -> None:
 def test_actuator_and_command_on_random_inputs(case):
     fast, arrays = _pair(case)
     for speed_only in (True, False):
-        if speed_only != fast._speed_only:  # the case's own actuator, then the other kind
+        if speed_only != fast.actuator.speed_only:  # the case's own actuator, then the other kind
             inf = float("inf")
             accel = inf if speed_only else 3.0
             cfg = dataclasses.replace(fast.cfg, actuator_accel=accel)
@@ -92,9 +94,9 @@ def test_actuator_and_command_on_random_inputs(case):
         cmd[300:400] = x[300:400] + rng.normal(0.0, 1e-5, 100)
         x[400:450], cmd[450:500] = lo, hi
         cmd = np.clip(cmd, lo, hi)
-        x_new, v_new = arrays._actuate(x, v, cmd, fast.cfg.h)
+        x_new, v_new = arrays.actuator.move(x, v, cmd)
         for i in range(n):
-            got = fast.scalar.actuate(float(x[i]), float(v[i]), float(cmd[i]))  # type: ignore[union-attr]
+            got = fast.actuator.move_one(float(x[i]), float(v[i]), float(cmd[i]))
             assert got == (x_new[i], v_new[i]), (i, x[i], v[i], cmd[i], got, x_new[i], v_new[i])
         actions = np.concatenate([rng.uniform(-1.5, 1.5, 1000), [-1.0, 1.0, 0.0, -2.0, 2.0]])
         commands = arrays.command(actions)
@@ -126,6 +128,6 @@ def test_fast_path_steps_as_the_array_path(case):
 
 def test_the_env_takes_the_fast_path():
     env = gym.make("beam_env/SlidingMassBeam-v0").unwrapped
-    assert env._batch.scalar is not None
+    assert env.batch.scalar is not None
     vec = gym.make_vec("beam_env/SlidingMassBeam-v0", num_envs=2).unwrapped
-    assert vec._batch.scalar is None
+    assert vec.batch.scalar is None

@@ -22,7 +22,7 @@ def test_paper_scenarios_start_from_eq99_made_admissible(kind, env_id, name, tip
     assert info["tip_mass"] == tip_mass and info["x0"] == 0.5 and info["time"] == 0.0
     assert info["theta"] == 0.0 and info["theta_ddot"] == 0.0
     params = BeamParams.paper(tip_mass=tip_mass)
-    x0_grid = float(env._batch.table.x0[env._batch.idx[0]])
+    x0_grid = float(env.batch.table.x0[env.batch.idx[0]])
     # the static tip deflection under the payload alone (Eq 99; with the support in place for model 1)
     static = (
         params.gravity
@@ -81,7 +81,7 @@ def test_random_maneuver_draws(env_id):
         assert move.t_stop < sc.horizon
         # starts in static equilibrium: the tip deflection is the static one under the full load
         params = env.params
-        x0_grid = float(env._batch.table.x0[env._batch.idx[0]])
+        x0_grid = float(env.batch.table.x0[env.batch.idx[0]])
         accel = params.gravity * math.cos(theta0)
         assert params.tip_mass == info["tip_mass"]
         parts = static_deflection_parts(params, env.config.kind, x0_grid, [params.length])[:, 0]
@@ -143,7 +143,7 @@ def test_loads_are_the_arm_motion_at_every_node_time(env_id):
         env_id, scenario=two_moves, n_substeps=2, options=PhysicsOptions(centrifugal=True)
     ).unwrapped
     env.reset(seed=3)
-    b, c = env._batch, env.config
+    b, c = env.batch, env.config
     arm = env.episode.arm
     for t in (np.linspace(-0.5, 3.0, 97), np.zeros(1)):  # the moves' one-pass evaluation
         for got, want in zip(

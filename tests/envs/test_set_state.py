@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import beam_env
+from beam_env.envs.state import BatchState
 
 MASS = "beam_env/SlidingMassBeam-v0"
 KWARGS = dict(n_grid=101, scenario="pick-and-place")
@@ -23,6 +24,8 @@ def _tamperings(state: dict, batch_key: str | None) -> list[tuple[str, str, dict
         out = copy.deepcopy(state)
         target = out
         for k in path[:-1]:
+            if isinstance(target[k], BatchState):  # a frozen value: tampered as the dict of its fields
+                target[k] = dict(target[k].items())
             target = target[k]
         if delete:
             del target[path[-1]]

@@ -29,7 +29,7 @@ def v1_id(request: pytest.FixtureRequest) -> str:
 
 def _raw(env) -> np.ndarray:
     """The newest reading of beam 0, SI units, before its scaling to float32."""
-    return env.unwrapped._batch.sensed[0, -1]
+    return env.unwrapped.batch.sensed[0, -1]
 
 
 def test_v1_ids_pass_both_checkers_without_warnings(v1_id):
@@ -58,7 +58,7 @@ def test_instruments_at_static_equilibrium_match_the_closed_forms(kind):
     env = gym.make(V1[kind], sensor_noise=0.0, observation_delay=0, randomize=False, **SMALL)
     obs, info = env.reset(seed=3)
     raw = _raw(env)
-    b = env.unwrapped._batch
+    b = env.unwrapped.batch
     accel = STANDARD_GRAVITY * math.cos(info["theta"])  # a_B^t = 0 on the parallelogram
     assert info["theta_ddot"] == 0.0
     np.testing.assert_allclose(raw[0], accel, rtol=1e-9)
@@ -72,7 +72,7 @@ def test_instruments_at_static_equilibrium_match_the_closed_forms(kind):
 def test_instruments_on_a_single_mode_match_the_exact_modes(kind):
     env = gym.make(V1[kind], sensor_noise=0.0, observation_delay=0, randomize=False, **SMALL)
     env.reset(seed=4)
-    b = env.unwrapped._batch
+    b = env.unwrapped.batch
     b.accel[:] = 0.0
     b.theta_ddot[:] = 0.0
     b.arm[:] = (0.0, 0.0, 1.0, 0.0)
@@ -105,7 +105,7 @@ def _run(env, actions, seed, options=None):
 def test_observation_delay_is_a_pure_delay_of_the_measured_entries(kind):
     actions = [np.array([a], dtype=np.float32) for a in np.random.default_rng(0).uniform(-1, 1, 60)]
     runs = {d: _run(gym.make(V1[kind], observation_delay=d, **SMALL), actions, seed=7) for d in (0, 1, 3)}
-    delayed = gym.make(V1[kind], **SMALL).unwrapped._batch.loop.delayed
+    delayed = gym.make(V1[kind], **SMALL).unwrapped.batch.loop.delayed
     for d in (1, 3):
         for k in range(len(actions) + 1):
             now, late = runs[0][k], runs[d][k]
@@ -205,7 +205,7 @@ def test_noise_figures_and_quantization(kind):
     diffs = []
     actions = [np.zeros(1, np.float32)] * 100
     for (o1, _, _), (o2, _, _) in zip(_run(env, actions, 3), _run(exact, actions, 3), strict=True):
-        diffs.append((o1.astype(np.float64) - o2) / env.unwrapped._batch.loop.scale)
+        diffs.append((o1.astype(np.float64) - o2) / env.unwrapped.batch.loop.scale)
     diffs = np.array(diffs)
     sigma = INSTRUMENTS["strain"].noise
     assert 0.7 * sigma < diffs[:, 1].std() < 1.3 * sigma  # the gauges' white noise

@@ -24,9 +24,11 @@ def test_with_stiffness_equals_a_table_built_for_that_beam(kind, bounds, ei_scal
     true = P.replace(youngs_modulus=P.youngs_modulus * ei_scale, damping_ratio=zeta)
     fast = base.with_stiffness(true)
     built = ModeTable.build(true, kind, bounds, n_modes=6, n_grid=7, use_cache=False)
+    # the built table's modes are the mode solver's (its roots and shapes to about 1e-9): the
+    # participations (O(0.1-1)) agree to that, absolutely (3e-10 seen on one machine's LAPACK)
     for name in ("omega", "tip", "gamma", "block_gamma"):
         np.testing.assert_allclose(
-            getattr(fast, name), getattr(built, name), rtol=1e-9, atol=1e-12, err_msg=name
+            getattr(fast, name), getattr(built, name), rtol=1e-9, atol=1e-9, err_msg=name
         )
     # the projections between neighbouring grid points: to the mode solver's own tolerance
     np.testing.assert_allclose(fast.p_up, built.p_up, rtol=0, atol=1e-9)
