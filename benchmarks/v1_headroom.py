@@ -28,7 +28,6 @@ the oracle (its share of the oracle's gain).
 from __future__ import annotations
 
 import argparse
-import gzip
 import json
 import math
 import sys
@@ -50,21 +49,6 @@ from agents.evaluation import run_episode  # noqa: E402
 OUT = ROOT / "benchmarks" / "results" / "v1_tier"
 POLICIES = ("best-fixed", "baseline", "oracle")
 LADDER = (5.0, 20.0, 50.0, 100.0, math.inf)
-
-
-def _load(path: Path) -> dict:
-    if not path.exists():
-        return {}
-    with gzip.open(path, "rt") as f:
-        return json.load(f)
-
-
-def _save(path: Path, data: dict) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp")
-    with gzip.open(tmp, "wt") as f:
-        json.dump(data, f, separators=(",", ":"))
-    tmp.replace(path)
 
 
 def record(env: gym.Env, policy, seed: int) -> dict:
@@ -126,7 +110,7 @@ def env_records(name: str) -> dict:
     """The env phase's records of an id: ``{name}_env.json.gz`` and its parts (``--part``) merged."""
     merged: dict = {}
     for path in sorted(OUT.glob(f"{name}_env*.json.gz")):
-        data = _load(path)
+        data = vt.load_raw(path)
         if not merged:
             merged = {**data, "seeds": {}}
         for seed, row in data["seeds"].items():
@@ -140,7 +124,7 @@ def phase_agents(env_id: str, seeds: list[int], command: str, agents: list[str])
     from agents.registry import load_policy
 
     path = OUT / f"{vt.env_name(env_id)}_env.agents.json.gz"
-    data = _load(path) or {"command": command, "env": env_id, "seeds": {}}
+    data = vt.load_raw(path) or {"command": command, "env": env_id, "seeds": {}}
     for label in agents:
         policy = load_policy(label, env_id)
         kwargs = plain_env_kwargs(dict(getattr(policy, "env_kwargs", {}) or {}))
@@ -150,13 +134,13 @@ def phase_agents(env_id: str, seeds: list[int], command: str, agents: list[str])
             if label in row:
                 continue
             row[label] = record(env, policy, seed)
-            _save(path, data)
+            vt.save_raw(path, data)
             print(f"{vt.env_name(env_id)} seed {seed}: {label} {row[label]['return']:.4g}", flush=True)
 
 
 def phase_env(env_id: str, seeds: list[int], command: str, budget: str, part: str = "") -> None:
     path = OUT / f"{vt.env_name(env_id)}_env{part}.json.gz"
-    data = _load(path) or {"command": command, "env": env_id, "budget": vt.BUDGETS[budget], "seeds": {}}
+    data = vt.load_raw(path) or {"command": command, "env": env_id, "budget": vt.BUDGETS[budget], "seeds": {}}
     env = gym.make(env_id)
     policies = {name: vt.make_policy(name, vt.BUDGETS[budget]) for name in POLICIES}
     for seed in seeds:
@@ -164,7 +148,7 @@ def phase_env(env_id: str, seeds: list[int], command: str, budget: str, part: st
             continue
         row = {name: record(env, p, seed) for name, p in policies.items()}
         data["seeds"][str(seed)] = row
-        _save(path, data)
+        vt.save_raw(path, data)
         r = {k: v["return"] for k, v in row.items()}
         gain = (r["oracle"] - r["best-fixed"]) / abs(r["best-fixed"])
         print(
@@ -179,7 +163,7 @@ def phase_fem(env_id: str, command: str) -> None:
     name = vt.env_name(env_id)
     src = env_records(name)
     path = OUT / f"{name}_fem.json.gz"
-    data = _load(path) or {"command": command, "env": env_id, "seeds": {}}
+    data = vt.load_raw(path) or {"command": command, "env": env_id, "seeds": {}}
     env = gym.make(env_id)
     inner = env.unwrapped
     for seed, row in src["seeds"].items():
@@ -191,7 +175,7 @@ def phase_fem(env_id: str, command: str) -> None:
         for p in todo:
             out[p] = {"return": fem_return(inner, row[p])}
         data["seeds"][seed] = out
-        _save(path, data)
+        vt.save_raw(path, data)
         print(
             f"{name} seed {seed} FEM: "
             + ", ".join(f"{p} {out[p]['return']:.4g} (env {row[p]['return']:.4g})" for p in todo),
@@ -201,7 +185,7 @@ def phase_fem(env_id: str, command: str) -> None:
 
 def phase_ladder(env_id: str, seeds: list[int], command: str, budget: str) -> None:
     path = OUT / f"{vt.env_name(env_id)}_ladder.json.gz"
-    data = _load(path) or {"command": command, "env": env_id, "budget": vt.BUDGETS[budget], "rows": {}}
+    data = vt.load_raw(path) or {"command": command, "env": env_id, "budget": vt.BUDGETS[budget], "rows": {}}
     for accel in LADDER:
         key = "inf" if math.isinf(accel) else f"{accel:g}"
         row = data["rows"].setdefault(key, {})
@@ -212,7 +196,7 @@ def phase_ladder(env_id: str, seeds: list[int], command: str, budget: str) -> No
             bf = record(env, vt.make_policy("best-fixed"), seed)["return"]
             orc = record(env, vt.make_policy("oracle", vt.BUDGETS[budget]), seed)["return"]
             row[str(seed)] = {"best-fixed": bf, "oracle": orc}
-            _save(path, data)
+            vt.save_raw(path, data)
             print(
                 f"{vt.env_name(env_id)} accel {key} seed {seed}: "
                 f"oracle vs best-fixed {100 * (orc - bf) / abs(bf):+.1f} %",
@@ -285,7 +269,7 @@ def phase_table(command: str) -> None:
         name = vt.env_name(env_id)
         env_data = env_records(name)
         if env_data:
-            fem = _load(OUT / f"{name}_fem.json.gz")
+            fem = vt.load_raw(OUT / f"{name}_fem.json.gz")
             seeds = sorted(env_data["seeds"], key=int)
             env_r = {s: {p: env_data["seeds"][s][p]["return"] for p in POLICIES} for s in seeds}
             fem_seeds = [
@@ -316,7 +300,7 @@ def phase_table(command: str) -> None:
                 lines += _agent_rows(name, env_data, fem, seeds, agents, entry)
             lines.append("")
             summary["envs"][name] = entry
-        ladder = _load(OUT / f"{name}_ladder.json.gz")
+        ladder = vt.load_raw(OUT / f"{name}_ladder.json.gz")
         if ladder:
             lines += [
                 f"### {name}: the drive's acceleration (only `actuator_accel` changed; budget "

@@ -4,24 +4,26 @@ Phases (each writes its raw output under ``benchmarks/results/vibration_tier/``)
 
 * ``--phase env``: on each tier id and seed, run ``fixed``, ``best-fixed``, ``baseline`` (the paper's
   stepwise optimizer on the vibration objective, per step) and ``oracle`` (CEM over x0(t) with
-  :data:`agents.oracle.VIBRATION_BUDGET`), and record each step's x0 command, achieved x0, tip
-  deflection and quasi-static tip deflection (``{EnvName}_env.json``; resumable, seed by seed).
+  :data:`agents.oracle.VIBRATION_BUDGET`), and record each step's x0 command and achieved x0, the
+  return, and the sums of the squared tip deflection and vibration (``{EnvName}_env.json.gz``;
+  resumable, seed by seed). The tip traces are not kept (50 MB of JSON): replaying the commands on
+  the env at the seed gives them again, bit for bit on the machine that recorded them.
 * ``--phase agents``: the same records for learned agents (``--agents ppo,sac``: shipped names or
-  model paths; ``{EnvName}_agents.json``); ``--phase agents-fem`` replays them on the FEM
-  (``{EnvName}_agents_fem.json``), and the table compares them with best-fixed, the baseline and the
+  model paths; ``{EnvName}_agents.json.gz``); ``--phase agents-fem`` replays them on the FEM
+  (``{EnvName}_agents_fem.json.gz``), and the table compares them with best-fixed, the baseline and the
   oracle on the seeds both phases recorded.
 * ``--phase budget``: the oracle's gain over best-fixed for growing budgets on a few seeds
-  (``{EnvName}_budget.json``): is the search converged?
+  (``{EnvName}_budget.json.gz``): is the search converged?
 * ``--phase fem``: replay every recorded x0(t) on the continuous FEM
   (:func:`beam_env.physics.reference.fem_replay.replay_on_fem`: Newmark, Coriolis and moving-mass terms where
   they apply, the path the env's actuator took) and score it with the same objective
-  (``{EnvName}_fem.json``).
+  (``{EnvName}_fem.json.gz``).
 * ``--phase shares``: the quasi-static share of the tip return, ``1 - sum(y_vib^2) / sum(y_tip^2)``
   for the fixed and best-fixed policies (best-fixed searched on the tip objective), on every candidate
-  of the headroom study and on the tier's scenarios (``shares.json``): how much of what the -v0 envs
+  of the headroom study and on the tier's scenarios (``shares.json.gz``): how much of what the -v0 envs
   score is the sag, not vibration.
 * ``--phase scenarios``: the tier's other scenarios (trapezoidal/S-curve profiles, pick and release)
-  with the fixed policy, env against FEM on 6 seeds each (``scenarios_fem.json``).
+  with the fixed policy, env against FEM on 6 seeds each (``scenarios_fem.json.gz``).
 * ``--phase table``: per-seed relative gains ``(R_a - R_b) / |R_b|`` with 95 % intervals (Student t,
   and a bootstrap of the median), win counts, env vs FEM, written to
   ``benchmarks/results/vibration_tier.md`` and ``vibration_tier.json``.
@@ -36,6 +38,7 @@ Phases (each writes its raw output under ``benchmarks/results/vibration_tier/``)
 from __future__ import annotations
 
 import argparse
+import gzip
 import json
 import math
 import sys
@@ -81,29 +84,43 @@ def make_policy(name: str, budget: dict | None = None):
     return CEMOracle(**(VIBRATION_BUDGET if budget is None else budget))
 
 
+def tip_sums(tip: np.ndarray, tip_static: np.ndarray) -> dict:
+    """The sums the quasi-static share is made of, over the steps' ends (the reset's value left
+    out): ``sum_vib2 = sum (y_tip - y_qs)^2`` and ``sum_tip2 = sum y_tip^2``, m^2."""
+    tip, qs = np.asarray(tip)[1:], np.asarray(tip_static)[1:]
+    return {"sum_vib2": float(((tip - qs) ** 2).sum()), "sum_tip2": float((tip**2).sum())}
+
+
 def run_recorded(env: gym.Env, policy, seed: int) -> dict:
-    """One episode with every step's command, achieved x0, tip and quasi-static tip (m)."""
+    """One episode: every step's command and achieved x0 (m), the return, and the tip's sums
+    (:func:`tip_sums`). The tip traces themselves are not kept: replaying the commands on the env
+    (its seed) gives them again."""
     t0 = time.perf_counter()  # the planners plan at the reset: timed with the episode
     ep = run_episode(env, policy, seed)
     return {
         "x0": ep["x0"].tolist(),
         "command": ep["x0_command"][1:].tolist(),  # the commands of the steps (not the reset's)
-        "tip": ep["tip"].tolist(),
-        "tip_static": ep["tip_static"].tolist(),
+        **tip_sums(ep["tip"], ep["tip_static"]),
         "return": ep["return"],
         "wall_s": time.perf_counter() - t0,
         "tip_mass": ep["tip_mass"],
     }
 
 
-def _load(path: Path) -> dict:
-    return json.loads(path.read_text()) if path.exists() else {}
+def load_raw(path: Path) -> dict:
+    """A raw file (gzipped JSON), {} if there is none yet."""
+    if not path.exists():
+        return {}
+    with gzip.open(path, "rt") as f:
+        return json.load(f)
 
 
-def _save(path: Path, data: dict) -> None:
+def save_raw(path: Path, data: dict) -> None:
+    """Write a raw file as gzipped JSON, atomically (a run stopped midway keeps the last whole file)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(data, indent=1))
+    with gzip.open(tmp, "wt") as f:
+        json.dump(data, f, separators=(",", ":"))
     tmp.replace(path)
 
 
@@ -116,10 +133,10 @@ BUDGETS = {
 
 
 def env_records(name: str) -> dict:
-    """The env phase's records of a tier id: ``{name}_env.json`` and its parts (``--part``) merged."""
+    """The env phase's records of a tier id: ``{name}_env*.json.gz`` and its parts (``--part``) merged."""
     merged: dict = {}
-    for path in sorted(OUT.glob(f"{name}_env*.json")):
-        data = _load(path)
+    for path in sorted(OUT.glob(f"{name}_env*.json.gz")):
+        data = load_raw(path)
         if not merged:
             merged = {**data, "seeds": {}}
         merged["seeds"].update(data["seeds"])
@@ -127,8 +144,8 @@ def env_records(name: str) -> dict:
 
 
 def phase_env(env_id: str, seeds: list[int], command: str, part: str = "", budget: str = "tier") -> None:
-    path = OUT / f"{env_name(env_id)}_env{part}.json"
-    data = _load(path) or {"command": command, "env": env_id, "budget": BUDGETS[budget], "seeds": {}}
+    path = OUT / f"{env_name(env_id)}_env{part}.json.gz"
+    data = load_raw(path) or {"command": command, "env": env_id, "budget": BUDGETS[budget], "seeds": {}}
     env = gym.make(env_id)
     policies = {name: make_policy(name, BUDGETS[budget]) for name in POLICIES}
     for seed in seeds:
@@ -136,7 +153,7 @@ def phase_env(env_id: str, seeds: list[int], command: str, part: str = "", budge
             continue
         row = {name: run_recorded(env, p, seed) for name, p in policies.items()}
         data["seeds"][str(seed)] = row
-        _save(path, data)
+        save_raw(path, data)
         r = {k: v["return"] for k, v in row.items()}
         gain = (r["oracle"] - r["best-fixed"]) / abs(r["best-fixed"])
         print(
@@ -148,7 +165,7 @@ def phase_env(env_id: str, seeds: list[int], command: str, part: str = "", budge
 
 
 def phase_agents(env_id: str, seeds: list[int], command: str, names: list[str]) -> None:
-    """Record learned agents' episodes (``{EnvName}_agents.json``), as the env phase records the others.
+    """Record learned agents' episodes (``{EnvName}_agents.json.gz``), as the env phase records the others.
 
     ``names`` are what ``evaluate.py --policies`` takes: a shipped agent (``ppo``, ``sac``) or a model
     path; each is recorded under its name, with its repr and the env settings it was trained with.
@@ -156,8 +173,8 @@ def phase_agents(env_id: str, seeds: list[int], command: str, names: list[str]) 
     from agents.evaluation_envs import agent_env
     from agents.registry import load_policy
 
-    path = OUT / f"{env_name(env_id)}_agents.json"
-    data = _load(path) or {"command": command, "env": env_id, "agents": {}, "seeds": {}}
+    path = OUT / f"{env_name(env_id)}_agents.json.gz"
+    data = load_raw(path) or {"command": command, "env": env_id, "agents": {}, "seeds": {}}
     policies = {n: load_policy(n, env_id) for n in names}
     envs = {}  # each agent on the env it was trained on (observation settings such as observe_modes)
     for n, p in policies.items():
@@ -171,7 +188,7 @@ def phase_agents(env_id: str, seeds: list[int], command: str, names: list[str]) 
             continue
         for n in todo:
             row[n] = run_recorded(envs[n], policies[n], seed)
-        _save(path, data)
+        save_raw(path, data)
         print(
             f"{env_name(env_id)} seed {seed}: " + ", ".join(f"{n} {row[n]['return']:.4g}" for n in todo),
             flush=True,
@@ -179,8 +196,8 @@ def phase_agents(env_id: str, seeds: list[int], command: str, names: list[str]) 
 
 
 def phase_budget(env_id: str, seeds: list[int], command: str) -> None:
-    path = OUT / f"{env_name(env_id)}_budget.json"
-    data = _load(path) or {
+    path = OUT / f"{env_name(env_id)}_budget.json.gz"
+    data = load_raw(path) or {
         "command": command,
         "env": env_id,
         "budgets": {k: {**v} for k, v in BUDGETS.items()},
@@ -203,7 +220,7 @@ def phase_budget(env_id: str, seeds: list[int], command: str) -> None:
                 "wall_s": time.perf_counter() - t0,
             }
         data["seeds"][str(seed)] = row
-        _save(path, data)
+        save_raw(path, data)
         print(
             f"{env_name(env_id)} seed {seed}: "
             + ", ".join(f"{k} {100 * v['gain']:+.1f} %" for k, v in row.items() if isinstance(v, dict)),
@@ -220,8 +237,8 @@ def phase_shares(command: str) -> None:
     for env_id in beam_env.VIBRATION_ENV_IDS:
         for sc in ("fast-indexing", "fast-indexing-trapezoidal", "pick-and-release"):
             cands[f"{env_name(env_id)}:{sc}"] = dict(env=env_id, scenario=sc, seeds=seeds)
-    path = OUT / "shares.json"
-    data = _load(path) or {"command": command, "candidates": {}}
+    path = OUT / "shares.json.gz"
+    data = load_raw(path) or {"command": command, "candidates": {}}
     for name, spec in cands.items():
         if name in data["candidates"]:
             continue
@@ -231,8 +248,7 @@ def phase_shares(command: str) -> None:
             sums = np.zeros(2)
             for seed in spec.get("seeds", seeds):
                 rec = run_recorded(env, make_policy(pol), seed)
-                tip, qs = np.asarray(rec["tip"][1:]), np.asarray(rec["tip_static"][1:])
-                sums += [((tip - qs) ** 2).sum(), (tip**2).sum()]
+                sums += [rec["sum_vib2"], rec["sum_tip2"]]
             row[pol] = float(1.0 - sums[0] / sums[1])
         data["candidates"][name] = {
             "env": spec["env"],
@@ -240,7 +256,7 @@ def phase_shares(command: str) -> None:
             "seeds": len(spec.get("seeds", seeds)),
             "quasi_static_share": row,
         }
-        _save(path, data)
+        save_raw(path, data)
         print(
             f"{name}: quasi-static share fixed {100 * row['fixed']:.2f} %, best-fixed "
             f"{100 * row['best-fixed']:.2f} %",
@@ -319,18 +335,18 @@ def phase_scenarios(command: str) -> None:
             data["rows"][f"{env_name(env_id)}:{sc}"] = rows
             worst = max(abs(r["env_vs_fem"]) for r in rows.values())
             print(f"{env_name(env_id)} {sc}: env vs FEM at most {100 * worst:.1f} % over 6 seeds", flush=True)
-    _save(OUT / "scenarios_fem.json", data)
+    save_raw(OUT / "scenarios_fem.json.gz", data)
 
 
 def phase_fem(env_id: str, command: str, fem_kwargs: dict, prefix: str = "", agents: bool = False) -> None:
     """Replay the env phase's records (or, with ``agents``, the agents phase's) on the FEM."""
     name = env_name(env_id)
     if agents:
-        src, path = _load(OUT / f"{name}_agents.json"), OUT / f"{name}_agents_fem.json"
+        src, path = load_raw(OUT / f"{name}_agents.json.gz"), OUT / f"{name}_agents_fem.json.gz"
     else:
-        src = _load(OUT / f"{prefix}{name}_env.json") if prefix else env_records(name)
-        path = OUT / f"{prefix}{name}_fem.json"
-    data = _load(path) or {"command": command, "env": env_id, "fem": fem_kwargs, "seeds": {}}
+        src = load_raw(OUT / f"{prefix}{name}_env.json.gz") if prefix else env_records(name)
+        path = OUT / f"{prefix}{name}_fem.json.gz"
+    data = load_raw(path) or {"command": command, "env": env_id, "fem": fem_kwargs, "seeds": {}}
     env = gym.make(env_id)
     inner = env.unwrapped
     for seed, row in src["seeds"].items():
@@ -346,11 +362,10 @@ def phase_fem(env_id: str, command: str, fem_kwargs: dict, prefix: str = "", age
             out[policy] = {
                 "return": fem_return,
                 "wall_s": time.perf_counter() - t0,
-                "tip": rep.tip.tolist(),
-                "tip_static": rep.tip_static.tolist(),
+                **tip_sums(rep.tip, rep.tip_static),
             }
         data["seeds"][seed] = out
-        _save(path, data)
+        save_raw(path, data)
         print(
             f"{env_name(env_id)} seed {seed} FEM: "
             + ", ".join(f"{k} {out[k]['return']:.4g} (env {row[k]['return']:.4g})" for k in todo),
@@ -415,12 +430,12 @@ def summarize(
             entry["mean_return"][p].update(
                 {"fem": fe, "env_on_fem_seeds": en, "env_vs_fem": (en - fe) / abs(fe)}
             )
-    # quasi-static share of the tip return, per policy: 1 - sum(y_vib^2) / sum(y_tip^2)
+    # quasi-static share of the tip return, per policy: 1 - sum(y_vib^2) / sum(y_tip^2) over all seeds
     shares = {}
     for p in policies:
-        tip = np.concatenate([np.asarray(env_data["seeds"][s][p]["tip"][1:]) for s in env_r])
-        qs = np.concatenate([np.asarray(env_data["seeds"][s][p]["tip_static"][1:]) for s in env_r])
-        shares[p] = float(1.0 - ((tip - qs) ** 2).sum() / (tip**2).sum())
+        vib2 = sum(env_data["seeds"][s][p]["sum_vib2"] for s in env_r)
+        tip2 = sum(env_data["seeds"][s][p]["sum_tip2"] for s in env_r)
+        shares[p] = float(1.0 - vib2 / tip2)
     entry["quasi_static_share"] = shares
     for a, b in comparisons:
         key = f"{a} vs {b}"
@@ -439,11 +454,11 @@ def agents_entry(name: str) -> dict | None:
     Adds, per agent, ``oracle_share``: its mean per-seed gain over best-fixed over the oracle's (env
     and FEM), the fraction of the oracle's headroom the agent reaches.
     """
-    agents_data = _load(OUT / f"{name}_agents.json")
+    agents_data = load_raw(OUT / f"{name}_agents.json.gz")
     if not agents_data:
         return None
-    base_env, base_fem = env_records(name), _load(OUT / f"{name}_fem.json")
-    agents_fem = _load(OUT / f"{name}_agents_fem.json")
+    base_env, base_fem = env_records(name), load_raw(OUT / f"{name}_fem.json.gz")
+    agents_fem = load_raw(OUT / f"{name}_agents_fem.json.gz")
     names = tuple(agents_data["agents"])
     seeds = [
         s for s, row in agents_data["seeds"].items() if s in base_env["seeds"] and set(names) <= set(row)
@@ -520,10 +535,10 @@ def phase_table(env_ids: list[str], command: str) -> None:
     summary: dict = {"command": command, "envs": {}, "agents": {}, "budget": {}, "shares": {}}
     lines: list[str] = ["## Headroom", ""]
     for name, prefix, what in VARIANTS:
-        env_data = env_records(name) if not prefix else _load(OUT / f"{prefix}{name}_env.json")
+        env_data = env_records(name) if not prefix else load_raw(OUT / f"{prefix}{name}_env.json.gz")
         if not env_data:
             continue
-        entry = summarize(env_data, _load(OUT / f"{prefix}{name}_fem.json"))
+        entry = summarize(env_data, load_raw(OUT / f"{prefix}{name}_fem.json.gz"))
         entry["what"] = what
         summary["envs"][f"{prefix}{name}"] = entry
         lines += entry_lines(f"{name}: {what}", entry)
@@ -538,7 +553,7 @@ def phase_table(env_ids: list[str], command: str) -> None:
         lines += [heading, "", *agent_lines]
     budget_lines = []
     for name in (env_name(e) for e in env_ids):
-        data = _load(OUT / f"{name}_budget.json")
+        data = load_raw(OUT / f"{name}_budget.json.gz")
         if not data:
             continue
         summary["budget"][name] = data
@@ -558,7 +573,7 @@ def phase_table(env_ids: list[str], command: str) -> None:
         budget_lines.append("")
     if budget_lines:
         lines += ["## The oracle's gain over best-fixed against its budget", "", *budget_lines]
-    shares = _load(OUT / "shares.json")
+    shares = load_raw(OUT / "shares.json.gz")
     if shares:
         summary["shares"] = shares
         lines += [
@@ -576,7 +591,7 @@ def phase_table(env_ids: list[str], command: str) -> None:
                 f"{100 * q['fixed']:.2f} % | {100 * q['best-fixed']:.2f} % |"
             )
         lines.append("")
-    _save(ROOT / "benchmarks" / "results" / "vibration_tier.json", summary)
+    ROOT.joinpath("benchmarks", "results", "vibration_tier.json").write_text(json.dumps(summary, indent=1))
     md = [
         "# The vibration tier: headroom in the env and on the continuous FEM (generated)",
         "",
@@ -607,8 +622,10 @@ def main() -> None:
         choices=("21x30", "+81x60", "tier", "tier x2"),
         help="env phase: the oracle's budget (default the tier's, VIBRATION_BUDGET)",
     )
-    ap.add_argument("--part", default="", help="env phase: write {EnvName}_env{PART}.json (parallel runs)")
-    ap.add_argument("--prefix", default="", help="fem phase: replay {PREFIX}{EnvName}_env.json (a variant)")
+    ap.add_argument("--part", default="", help="env phase: write {EnvName}_env{PART}.json.gz")
+    ap.add_argument(
+        "--prefix", default="", help="fem phase: replay {PREFIX}{EnvName}_env.json.gz (a variant)"
+    )
     ap.add_argument("--fem-dt", type=float, default=None)
     ap.add_argument("--fem-elements", type=int, default=None)
     args = ap.parse_args()

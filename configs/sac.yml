@@ -59,7 +59,7 @@ beam_env/SlidingMassVibration-v0:
     preview: 40
     preview_stride: 2
   policy: GatedMlpPolicy
-  init: benchmarks/results/tier_agents/ppo/student256-s1.json
+  init: agents/pretrained/starts/dagger-student-SlidingMassVibration-v0.json
   n_timesteps: 120000
   n_envs: 4
   learning_starts: 4000

@@ -337,8 +337,8 @@ def test_the_shipped_support_agent_started_from_the_committed_student_and_beats_
 
     env_id = "beam_env/MovableSupportVibration-v0"
     policy = load_policy("es", env_id)
-    results = Path(__file__).resolve().parents[2] / "benchmarks" / "results" / "tier_agents"
-    student = results / "support" / "student-s0.json"
+    starts = Path(__file__).resolve().parents[2] / "agents" / "pretrained" / "starts"
+    student = starts / "dagger-student-MovableSupportVibration-v0.json"
     assert policy.provenance["init"]["sha256"] == hashlib.sha256(student.read_bytes()).hexdigest()
     assert load_es_policy(student).provenance["made_by"] == "DAgger from oracle-rollout"
     seeds = [100, 101]

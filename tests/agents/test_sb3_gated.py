@@ -411,7 +411,7 @@ def test_the_shipped_tier_sac_is_an_anchored_gated_policy_that_beats_holding_sti
     policy = load_sb3_policy("sac", env_id)
     sac = policy.model.policy
     assert isinstance(sac, GatedSACPolicy) and sac.anchor > 0
-    student_file = ROOT / "benchmarks" / "results" / "tier_agents" / "ppo" / "student256-s1.json"
+    student_file = ROOT / "agents" / "pretrained" / "starts" / "dagger-student-SlidingMassVibration-v0.json"
     assert policy.config["start"]["sha256"] == hashlib.sha256(student_file.read_bytes()).hexdigest()
     student = load_es_policy(student_file)
     obs = _observations(student, 32)

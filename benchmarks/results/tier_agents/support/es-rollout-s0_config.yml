@@ -42,7 +42,7 @@ hyperparams:
   eval_every: 5
   workers: 1
   fitness: episode-ranks
-  init: benchmarks/results/tier_agents/support/student-s0.json
+  init: agents/pretrained/starts/dagger-student-MovableSupportVibration-v0.json
   n_envs: 1000
 versions:
   python: 3.11.7

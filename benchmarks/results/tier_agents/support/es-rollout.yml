@@ -16,4 +16,4 @@ beam_env/MovableSupportVibration-v0:
   eval_every: 5
   workers: 1
   fitness: episode-ranks
-  init: benchmarks/results/tier_agents/support/student-s0.json
+  init: agents/pretrained/starts/dagger-student-MovableSupportVibration-v0.json

@@ -1,6 +1,7 @@
 """A DAgger student of oracle-rollout on MovableSupportVibration-v0, saved as an ES policy file.
 
-The script that made ``student-small-s0.json`` (128 3 64) and ``student-s0.json`` (256 6 128):
+The script that made ``student-small-s0.json`` (128 3 64) and ``student-s0.json`` (256 6 128; now
+``agents/pretrained/starts/dagger-student-MovableSupportVibration-v0.json``):
 
     python benchmarks/results/tier_agents/support/student.py OUT.json HIDDEN ROUNDS EPISODES
 
