@@ -1,5 +1,10 @@
-"""Policies for the beam_env environments: the paper's stepwise optimizer (the baseline), fixed
-positions, a long-horizon oracle, and the registry of their command-line names.
+"""Policies for the beam_env environments, and the registry of their command-line names.
+
+Baselines: the paper's stepwise optimizer (``baseline``, :mod:`.stepwise`), ``fixed`` and
+``best-fixed`` (:mod:`.fixed`). References that know the episode: ``oracle`` and ``oracle-mpc``
+(:mod:`.oracle`), ``oracle-lqr`` (:mod:`.lqr`), ``oracle-rollout`` (:mod:`.rollout`). Learned agents:
+``es`` (:mod:`.es_policy`), ``ppo`` and ``sac`` (:mod:`.sb3_policy`, :mod:`.sb3_gated`). The -v1
+observer: :mod:`.observer`. ``python evaluate.py --list`` prints them all.
 
     from agents import load_policy
     policy = load_policy("baseline")

@@ -33,12 +33,15 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from beam_env.envs.base import BeamBatch, BeamConfig, BeamEnv
+from beam_env.envs.base import BeamEnv
+from beam_env.envs.config import BeamConfig
+from beam_env.envs.engine import BeamBatch
 
 __all__ = [
     "CONFIG_KEYWORDS",
     "Lookahead",
     "Policy",
+    "action_units",
     "beam_env_of",
     "clip_action",
     "clone_env",
@@ -111,11 +114,15 @@ def repeat_state(state: dict[str, Any], k: int) -> dict[str, Any]:
     return out
 
 
+def action_units(x0: Any, x0_bounds: tuple[float, float]) -> NDArray[np.float64]:
+    """Positions x0 (m) in action units: ``x0_bounds`` mapped linearly onto [-1, 1], not clipped (float64)."""
+    lo, hi = x0_bounds
+    return 2.0 * (np.asarray(x0, dtype=np.float64) - lo) / (hi - lo) - 1.0
+
+
 def clip_action(x0: float | NDArray[np.float64], x0_bounds: tuple[float, float]) -> NDArray[np.float32]:
     """The action(s) that command x0 (m), clipped into [-1, 1], as float32 (the env's dtype)."""
-    lo, hi = x0_bounds
-    a = 2.0 * (np.asarray(x0, dtype=np.float64) - lo) / (hi - lo) - 1.0
-    return np.clip(a, -1.0, 1.0).astype(np.float32)
+    return np.clip(action_units(x0, x0_bounds), -1.0, 1.0).astype(np.float32)
 
 
 class Policy(ABC):

@@ -37,6 +37,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from beam_env.envs.config import OBS_NAMES
+
 from .atomic_files import atomic_text
 from .base import Policy
 from .safe_files import ModelFileError
@@ -58,8 +60,12 @@ __all__ = [
 ES_FORMAT = "beam_env-es-mlp-v1"
 """The ``format`` entry of an ES policy file."""
 
-X0 = 2  # the observation entry of the achieved x0, scaled as the action is (-v0 observations)
-GATE = 6  # the observation entry of theta_dot (scaled), whose products with the others the MLP sees
+X0 = OBS_NAMES.index("x0")
+"""The observation entry of the achieved x0, scaled as the action is (-v0 observations: 2)."""
+THETA_DOT = OBS_NAMES.index("theta_dot")
+"""The observation entry of theta_dot, scaled (-v0 observations: 6): the MLP's gate, whose products with
+the other entries it sees."""
+GATE = THETA_DOT  # the name the policy files' keyword (gate_index) and older code use
 OBS_CLIP = 10.0
 
 

@@ -39,7 +39,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from .base import Policy
+from .base import Policy, action_units
 from .checks import nonnegative_number, positive_int, positive_number
 
 __all__ = [
@@ -287,21 +287,20 @@ class LQRBatch:
         self, config: Any, rho: float, horizon: int, park: float, gain: float, rho_change: float = 0.0
     ) -> None:
         _check_config(config)
-        from beam_env.envs.base import BeamBatch
+        from beam_env.envs.engine import BeamBatch
 
         self.cfg = config
         self.rho, self.horizon, self.park, self.gain = rho, horizon, park, gain
         self.rho_change = float(rho_change)
         self._model = BeamBatch(config, 1)  # its steppers and tables, one per payload
         lo, hi = config.x0_bounds
-        self._lo, self._range = lo, hi - lo
-        self.step_travel = 2.0 * config.actuator_speed * config.dt / self._range
+        self.step_travel = 2.0 * config.actuator_speed * config.dt / (hi - lo)
         """Full-speed travel in one control step, action units."""
         self._loads: tuple[NDArray[np.float64], ...] = ()
 
     def position(self, state: dict[str, Any]) -> NDArray[np.float64]:
         """The blocks' achieved positions in action units, shape (N,)."""
-        return 2.0 * (np.asarray(state["x0"], dtype=np.float64) - self._lo) / self._range - 1.0
+        return action_units(state["x0"], self.cfg.x0_bounds)
 
     def start(self, state: dict[str, Any]) -> None:
         """Read new episodes (all beams just reset): their arm loads and the blocks' starts."""

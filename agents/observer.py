@@ -35,7 +35,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from beam_env.envs.base import BeamBatch, BeamConfig
+from beam_env.envs.config import BeamConfig
+from beam_env.envs.engine import BeamBatch
 from beam_env.envs.instruments import GAUGE_HALF_DEPTH, INSTRUMENTS
 
 from .base import beam_env_of

@@ -26,8 +26,7 @@ name                   policy
                        (``agents/pretrained/es-{EnvName}.json``; :mod:`agents.es_policy`)
 =====================  =====================================================================
 
-Extending it (issue 5 adds learned agents): register a factory under a new name, or a loader for
-paths to saved models::
+Extending it: register a factory under a new name, or a loader for paths to saved models::
 
     from agents.registry import register_policy, register_path_loader
     register_policy("ppo", lambda env_id, **kw: MyPPOPolicy(env_id, **kw), "PPO, shipped model")

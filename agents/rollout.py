@@ -66,7 +66,7 @@ class RolloutBatch:
     """
 
     def __init__(self, config: Any, n: int, horizon: int, park: float) -> None:
-        from beam_env.envs.base import BeamBatch
+        from beam_env.envs.engine import BeamBatch
 
         positive_int("n", n)
         positive_int("horizon", horizon)

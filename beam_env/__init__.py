@@ -14,10 +14,14 @@ id                                 model                                    clas
 ``beam_env/SlidingMassBeam-v0``    model 2: sliding block (Eqs 71-89)        SlidingMassBeamEnv
 ``.../MovableSupportVibration-v0`` model 1, vibration tier                   MovableSupportVibrationEnv
 ``.../SlidingMassVibration-v0``    model 2, vibration tier                   SlidingMassVibrationEnv
+``.../MovableSupportVibration-v1`` model 1, the tier through the -v1 loop    MovableSupportVibrationV1Env
+``.../SlidingMassVibration-v1``    model 2, the tier through the -v1 loop    SlidingMassVibrationV1Env
 =================================  ======================================  ==============
 
 The vibration tier scores the tip's vibration about its quasi-static equilibrium (``objective=
-"vibration"``) on fast indexing moves; the -v0 envs above score the whole tip deflection.
+"vibration"``) on fast indexing moves; the plain -v0 envs above score the whole tip deflection. The
+-v1 ids observe through instruments with latency, move through a real drive and randomize the plant
+(docs/v1_tier.md). The functional form of any id: :class:`beam_env.envs.functional.BeamFuncEnv`.
 """
 
 from __future__ import annotations

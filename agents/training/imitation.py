@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from agents.base import action_units
 from agents.checks import nonnegative_number, positive_int, positive_number
 from agents.es_policy import GATE, OBS_CLIP, X0, MLPParams, config_layout, mlp_actions, obs_layout
 
@@ -201,11 +202,7 @@ def labelled_rollouts(
         xs.append(obs.astype(np.float32))
         label = u / top
         if measured_x0 is not None:
-            position = (
-                2.0 * (np.asarray(state["x0"]) - cfg.x0_bounds[0]) / (cfg.x0_bounds[1] - cfg.x0_bounds[0])
-                - 1.0
-            )
-            label = label + (position - obs[:, measured_x0]) / relative
+            label = label + (action_units(state["x0"], cfg.x0_bounds) - obs[:, measured_x0]) / relative
         ys.append(np.clip(label, -1.0, 1.0).astype(np.float32))
         action = ctl.commands(state, u)
         if act is not None:

@@ -5,8 +5,9 @@ A newcomer's path through one step: :meth:`BeamEnv.step` (here) -> :class:`~.eng
 mode table's stepper) -> :mod:`beam_env.physics.modal_step` (the exact modal step). The settings
 are :class:`~.config.BeamConfig` (:mod:`.config`); the frames are drawn by :mod:`.rendering`.
 
-The names below the env (the config, the engine and their constants) are re-exported here, where
-they were defined before the split.
+The constants and builders that lived here before the engine split (``OBJECTIVES``, ``OBS_BOUND``,
+``OBS_NAMES``, ``CHUNK_STEPS``, ``build_table``, ``headless``) still resolve from this module with a
+``DeprecationWarning`` naming their home; they go in beam_env 0.3.0.
 """
 
 from __future__ import annotations
@@ -19,28 +20,28 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
+from beam_env._deprecation import moved_names
 from beam_env.physics import BeamParams
 
-from .config import OBJECTIVES, OBS_BOUND, OBS_NAMES, BeamConfig
-from .engine import CHUNK_STEPS, BeamBatch, build_table
-from .rendering import TRACE_LENGTH, BeamRenderer, headless
+from .config import BeamConfig
+from .engine import BeamBatch
+from .rendering import TRACE_LENGTH, BeamRenderer
 from .scenarios import DEFAULT_SCENARIO, Episode, Scenario
 
-__all__ = [
-    "OBJECTIVES",
-    "BeamBatch",
-    "BeamConfig",
-    "BeamEnv",
-    "CHUNK_STEPS",
-    "ConfigProperties",
-    "OBS_BOUND",
-    "OBS_NAMES",
-    "TRACE_LENGTH",
-    "build_table",
-    "check_rng_state",
-    "check_trace",
-    "headless",
-]
+__all__ = ["BeamEnv", "ConfigProperties", "check_action", "check_rng_state", "check_trace"]
+
+# the names this module re-exported before the engine split: their homes (each access warns)
+__getattr__, _moved_dir = moved_names(
+    __name__,
+    {
+        "OBJECTIVES": "beam_env.envs.config",
+        "OBS_BOUND": "beam_env.envs.config",
+        "OBS_NAMES": "beam_env.envs.config",
+        "CHUNK_STEPS": "beam_env.envs.loads",
+        "build_table": "beam_env.envs.plants",
+        "headless": "beam_env.envs.rendering",
+    },
+)
 
 
 # ---------------------------------------------------------------------- the single env

@@ -38,23 +38,22 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from beam_env.physics.table import StackedStepper, TabulatedStepper, payload_projection
+from beam_env.physics.table import StackedStepper, TabulatedStepper
 
-from . import loads, outputs
+from . import episodes, loads, outputs
 from .actuator import Actuator, Grid
 from .config import BeamConfig
+from .episodes import NO_EVENT
 from .loads import CHUNK_STEPS
 from .loop import ControlLoop
 from .observation import STATE_ENTRIES, ObservationScaling, References, raw_observation
-from .plants import build_table, payload_static_state, plant_stepper, plant_table, stacked, stepper
+from .plants import build_table, plant_stepper, plant_table, stacked, stepper
 from .scalar_path import ScalarPath
 from .scenarios import Episode
 from .state import ENGINE_ARRAYS, LOOP_ARRAYS, BatchState, check_state
 from .uncertainty import Randomization
 
-__all__ = ["CHUNK_STEPS", "BeamBatch", "build_table"]
-
-NO_EVENT = np.iinfo(np.int64).max  # BeamBatch.next_event of a beam whose payload stays
+__all__ = ["BeamBatch"]
 
 
 class BeamBatch:
@@ -228,52 +227,22 @@ class BeamBatch:
         self.group_params[g] = self.tables[g].params
 
     def _regroup(self) -> None:
+        """Index the beams by group (which stepper each steps on)."""
         if self.randomization is not None:  # many possible groups, few present
             self._groups = [(int(g), np.flatnonzero(self.group == g)) for g in np.unique(self.group)]
             return
         self._groups = [(g, np.flatnonzero(self.group == g)) for g in range(len(self.payloads))]
         self._groups = [(g, sel) for g, sel in self._groups if sel.size]
 
-    # ------------------------------------------------------------------ reset
+    # ------------------------------------------------------------------ episodes (:mod:`.episodes`)
     def draw_x0(self, rng: np.random.Generator, episode: Episode) -> float:
         """The start of the support or block, m: the scenario's ``x0_init``, or drawn from ``rng``."""
-        sc = self.cfg.scenario
-        lo, hi = self.cfg.x0_bounds
-        if sc.x0_init is not None:
-            return float(np.clip(sc.x0_init * self.cfg.params.length, lo, hi))
-        return float(rng.uniform(lo, hi))
+        return episodes.draw_x0(self, rng, episode)
 
     def check_x0(self, x0: Any) -> float:
-        """Check a reset option x0.
-
-        Parameters
-        ----------
-        x0 : Any
-            The start of the support or block, m.
-
-        Returns
-        -------
-        float
-            ``x0`` as a float.
-
-        Raises
-        ------
-        ValueError
-            If ``x0`` is not a number inside ``x0_bounds``.
-        """
-        numeric = isinstance(x0, (int, float, np.integer, np.floating)) or (
-            isinstance(x0, np.ndarray) and x0.ndim == 0 and x0.dtype.kind in "iuf"
-        )
-        if isinstance(x0, (bool, np.bool_)) or not numeric:
-            raise ValueError(f"options['x0'] must be a number in metres, got {x0!r}")
-        v = float(x0)
-        lo, hi = self.cfg.x0_bounds
-        if not (math.isfinite(v) and lo <= v <= hi):
-            raise ValueError(
-                f"options['x0'] must lie in x0_bounds=({lo!r}, {hi!r}) m (the beam is "
-                f"[0, {self.cfg.params.length!r}] m), got {x0!r}"
-            )
-        return v
+        """Check a reset option x0 (m): it as a float; ``ValueError`` if it is not a number inside
+        ``x0_bounds`` (:func:`~.episodes.check_x0`)."""
+        return episodes.check_x0(self, x0)
 
     def reset_beam(self, i: int, rng: np.random.Generator, x0: float | None) -> None:
         """Draw a new episode for a beam and set its initial state.
@@ -297,107 +266,20 @@ class BeamBatch:
         self.start_episode(i, ep, x0, rng)
 
     def start_episode(self, i: int, ep: Episode, x0: float, rng: np.random.Generator | None = None) -> None:
-        """Start beam i on a given episode at x0 (m), at rest as the scenario says.
-
-        What :meth:`reset_beam` does after its draws; a model of the plant (an observer's, a
-        planner's) starts on the episode it is told this way.
-
-        Parameters
-        ----------
-        i : int
-            The beam.
-        ep : Episode
-            The episode (with a ``plant`` if this batch randomizes, else without).
-        x0 : float
-            The start of the support or block, m (checked already, :meth:`check_x0`).
-        rng : numpy.random.Generator, optional
-            Where the sensor noise's seed is drawn from (needed with noisy sensors).
-        """
-        c = self.cfg
-        if (ep.plant is None) != (self.randomization is None):
-            raise ValueError(
-                "the episode's plant must be given exactly when the batch randomizes (randomize=)"
-            )
-        g = self.group_of(ep)
-        self.episodes[i] = ep
-        self.group[i] = g
-        self.steps[i] = 0
-        self.events_done[i] = 0
-        self.next_event[i] = self._event_step(ep, 0)
-        self.x0[i] = x0
-        self.x0_dot[i] = 0.0
-        self.x0_command[i] = x0
-        self.projection_energy[i] = 0.0
-        self.effort[i] = 0.0
-        self.coriolis_load[i] = 0.0  # the block starts at rest
-        idx = int(self.grid.index(np.array([x0]))[0])
-        self.idx[i] = idx
-        arm0 = loads.fill_chunk(self, i, 0)  # its first node is t = 0
-        if c.preview:
-            loads.fill_preview(self, i)
-        table = self.tables[g]
-        accel0 = float(self.accel_nodes[i, 0, 0])
-        theta_ddot0 = float(self.theta_ddot_nodes[i, 0, 0])
-        shape = c.scenario.initial_shape
-        if shape == "payload-static":
-            q, qdot = payload_static_state(self.steppers[g], idx)
-            self.q[i], self.qdot[i] = q, qdot
-        elif shape == "static-equilibrium":
-            gamma = table.gamma[idx]
-            self.q[i] = -(gamma[:, 0] * accel0 + gamma[:, 1] * theta_ddot0) / table.omega[idx] ** 2
-            self.qdot[i] = 0.0
-        else:
-            self.q[i] = 0.0
-            self.qdot[i] = 0.0
-        theta0 = arm0.theta[:1]
-        self.arm[i] = (theta0[0], arm0.theta_dot[0], np.cos(theta0)[0], np.sin(theta0)[0])
-        self.theta_ddot[i] = theta_ddot0
-        self.accel[i] = accel0
-        sel = np.array([i])
-        self.step_outputs(self.steppers[g], sel, self.idx[sel], self.q[sel], self.qdot[sel])
-        if self.loop is not None:
-            self.loop.reset_beam(i, rng)
+        """Start beam i on a given episode at x0 (m), at rest as the scenario says
+        (:func:`~.episodes.start_episode`): what :meth:`reset_beam` does after its draws; a model of
+        the plant (an observer's, a planner's) starts on the episode it is told this way. ``rng``
+        is where the sensor noise's seed is drawn from (needed with noisy sensors)."""
+        episodes.start_episode(self, i, ep, x0, rng)
 
     def finish_reset(self) -> None:
         """Regroup the beams by payload after the resets of a step."""
         self._regroup()
 
-    # ------------------------------------------------------------------ pick and release
-    def _event_step(self, ep: Episode, k: int) -> int:
-        """The control step at whose start event k of the episode happens (NO_EVENT if none)."""
-        if k >= len(ep.payload_events):
-            return NO_EVENT
-        return int(round(ep.payload_events[k][0] / self.cfg.dt))
-
     def payload_events(self, active: NDArray[np.bool_] | None) -> None:
-        """Change the payload of every (active) beam whose next event is now (see Scenario.pick_and_release).
-
-        The beam keeps its deflection and velocity: its modal state is projected onto the new
-        payload's modes at its grid point (:func:`~beam_env.physics.table.payload_projection`), and
-        its outputs at the current time are recomputed with the new payload. Part of :meth:`step`.
-        """
-        due = self.steps == self.next_event
-        if active is not None:
-            due &= active
-        if not due.any():
-            return
-        c = self.cfg
-        self.q, self.qdot = self.q.copy(), self.qdot.copy()
-        for i in np.flatnonzero(due):
-            ep = self.episodes[i]
-            k = int(self.events_done[i])
-            g_old, g_new = int(self.group[i]), int(ep.payload_events[k][1])  # type: ignore[union-attr]
-            x_grid = float(self.table.x0[self.idx[i]])
-            p = payload_projection(
-                self.group_params[g_new], self.group_params[g_old], c.kind, x_grid, c.n_modes
-            )
-            self.q[i], self.qdot[i] = p @ self.q[i], p @ self.qdot[i]
-            self.group[i] = g_new
-            self.events_done[i] = k + 1
-            self.next_event[i] = self._event_step(ep, k + 1)  # type: ignore[arg-type]
-            sel = np.array([i])
-            self.step_outputs(self.steppers[g_new], sel, self.idx[sel], self.q[sel], self.qdot[sel])
-        self._regroup()
+        """Change the payload of every (active) beam whose next event is now (pick and release;
+        :func:`~.episodes.payload_events`). Part of :meth:`step`."""
+        episodes.payload_events(self, active)
 
     # ------------------------------------------------------------------ step
     def command(self, action: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -1,7 +1,7 @@
 """The mode tables and steppers of a batch's plants, cached: each payload's nominal plant and the
 randomized plants (EI and damping scaled, :mod:`.uncertainty`).
 
-Each builder is cached in-process, bounded in bytes (:mod:`.memo`); the mode tables also cache on
+Each builder is cached in-process, bounded in bytes (:mod:`.memory_cache`); the mode tables also cache on
 disk (:class:`~beam_env.physics.table.ModeTable`). The randomized plants of one payload have its
 modes, so their steppers share the nominal stepper's move products (``TabulatedStepper(like=)``).
 """
@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 from beam_env.physics import BeamParams, PhysicsOptions
 from beam_env.physics.table import ModeTable, StackedStepper, TabulatedStepper
 
-from .memo import bounded_cache
+from .memory_cache import bounded_cache
 
 __all__ = ["build_table", "payload_static_state", "plant_stepper", "plant_table", "stacked", "stepper"]
 
@@ -25,7 +25,7 @@ def build_table(
 ) -> ModeTable:
     """The mode table of one model and payload.
 
-    Cached in-process (bounded in bytes, :mod:`.memo`); :class:`~beam_env.physics.table.ModeTable`
+    Cached in-process (bounded in bytes, :mod:`.memory_cache`); :class:`~beam_env.physics.table.ModeTable`
     also caches on disk.
 
     Parameters

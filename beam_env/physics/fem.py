@@ -1,8 +1,12 @@
-"""Moved to :mod:`beam_env.physics.reference.fem`; this module re-exports it (the old import path).
+"""Deprecated: moved to :mod:`beam_env.physics.reference.fem`; the old path warns and goes in 0.3.0.
 
-The finite-element reference model now lives in ``beam_env/physics/reference/fem.py``.
+Import from ``beam_env.physics.reference.fem``; every name accessed here is that module's, with a
+``DeprecationWarning``.
 """
 
-from .reference.fem import *  # noqa: F403
-from .reference.fem import KINDS as KINDS  # public, not in __all__
-from .reference.fem import __all__ as __all__
+from beam_env._deprecation import moved_names
+
+from .reference import fem as _new
+
+__all__ = list(_new.__all__)
+__getattr__, __dir__ = moved_names(__name__, {name: _new.__name__ for name in __all__ + ["KINDS"]})

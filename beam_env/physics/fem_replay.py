@@ -1,8 +1,12 @@
-"""Moved to :mod:`beam_env.physics.reference.fem_replay`; this module re-exports it (the old import path).
+"""Deprecated: moved to :mod:`beam_env.physics.reference.fem_replay`; the old path warns and goes in 0.3.0.
 
-The FEM replay of environment trajectories now lives in ``beam_env/physics/reference/fem_replay.py``.
+Import from ``beam_env.physics.reference.fem_replay``; every name accessed here is that module's, with a
+``DeprecationWarning``.
 """
 
-from .reference.fem_replay import *  # noqa: F403
-from .reference.fem_replay import __all__ as __all__
-from .reference.fem_replay import _engine as _engine  # private, but imported by old benchmarks and tests
+from beam_env._deprecation import moved_names
+
+from .reference import fem_replay as _new
+
+__all__ = list(_new.__all__)
+__getattr__, __dir__ = moved_names(__name__, {name: _new.__name__ for name in __all__})

@@ -1,7 +1,12 @@
-"""Moved to :mod:`beam_env.physics.reference.laplace`; this module re-exports it (the old import path).
+"""Deprecated: moved to :mod:`beam_env.physics.reference.laplace`; the old path warns and goes in 0.3.0.
 
-The paper's Laplace-transform route now lives in ``beam_env/physics/reference/laplace.py``.
+Import from ``beam_env.physics.reference.laplace``; every name accessed here is that module's, with a
+``DeprecationWarning``.
 """
 
-from .reference.laplace import *  # noqa: F403
-from .reference.laplace import __all__ as __all__
+from beam_env._deprecation import moved_names
+
+from .reference import laplace as _new
+
+__all__ = list(_new.__all__)
+__getattr__, __dir__ = moved_names(__name__, {name: _new.__name__ for name in __all__})

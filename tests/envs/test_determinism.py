@@ -10,7 +10,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from beam_env.envs.engine import CHUNK_STEPS
+from beam_env.envs.loads import CHUNK_STEPS
 from beam_env.physics import PhysicsOptions
 
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+import pytest
+
 import beam_env
 
 PACKAGE = Path(beam_env.__file__).parent
@@ -56,16 +58,21 @@ def test_physics_does_not_import_envs():
         assert not any(i.startswith("beam_env.envs") for i in _imports(path)), path
 
 
-def test_the_old_import_paths_still_work():
-    from beam_env.envs import base, config, engine, rendering
+def test_the_old_import_paths_warn_and_still_work():
+    from beam_env.envs import base, config, loads, plants, rendering
 
-    for name in ("BeamConfig", "OBJECTIVES", "OBS_BOUND", "OBS_NAMES"):
-        assert getattr(base, name) is getattr(config, name)
-    for name in ("BeamBatch", "CHUNK_STEPS", "build_table"):
-        assert getattr(base, name) is getattr(engine, name)
-    for name in ("TRACE_LENGTH", "headless"):
-        assert getattr(base, name) is getattr(rendering, name)
-    assert base.BeamBatch.objective_value and base.BeamBatch.beam_integral
+    homes = {"OBJECTIVES": config, "OBS_BOUND": config, "OBS_NAMES": config, "CHUNK_STEPS": loads}
+    homes |= {"build_table": plants, "headless": rendering}
+    for name, home in homes.items():
+        with pytest.warns(DeprecationWarning, match=f"0.3.0; import it from {home.__name__}"):
+            assert getattr(base, name) is getattr(home, name)
+        assert name not in base.__all__
+    with pytest.raises(AttributeError, match="no attribute 'nothing_here'"):
+        base.nothing_here  # noqa: B018
+    from beam_env.envs import memo, memory_cache  # the in-process cache's old module name
+
+    with pytest.warns(DeprecationWarning, match="0.3.0; import it from beam_env.envs.memory_cache"):
+        assert memo.clear_memory_cache is memory_cache.clear_memory_cache
 
 
 def _private_names_of_envs() -> set[str]:

@@ -137,12 +137,13 @@ def test_importing_the_package_and_the_environments_loads_no_reference_solver() 
 
 
 @pytest.mark.parametrize("old, new", sorted(SHIMS.items()))
-def test_the_old_module_paths_re_export_the_reference_solvers(old: str, new: str) -> None:
+def test_the_old_module_paths_warn_and_resolve_to_the_reference_solvers(old: str, new: str) -> None:
     shim = importlib.import_module(f"beam_env.physics.{old}")
     impl = importlib.import_module(f"beam_env.physics.{new}")
     assert shim.__all__ == impl.__all__
     for name in impl.__all__:
-        assert getattr(shim, name) is getattr(impl, name), name
+        with pytest.warns(DeprecationWarning, match=f"0.3.0; import it from beam_env.physics.{new}"):
+            assert getattr(shim, name) is getattr(impl, name), name
     assert f"beam_env.physics.{new}" in (shim.__doc__ or ""), "the shim's docstring names the new home"
 
 

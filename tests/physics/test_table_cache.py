@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import beam_env  # noqa: F401 - registers the environments
-from beam_env.envs import memo
-from beam_env.envs.base import build_table
+from beam_env.envs import memory_cache as memo
+from beam_env.envs.plants import build_table
 from beam_env.physics import BeamParams
 from beam_env.physics import table as table_module
 from beam_env.physics.table import ModeTable, TableCacheWarning, clear_cache
