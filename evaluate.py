@@ -36,10 +36,10 @@ import sys
 import time
 from pathlib import Path
 
-from agents.evaluation import paired_difference, run_episode, summarize
-from agents.evaluation_args import check_writable, parse_seeds
-from agents.evaluation_envs import env_kwargs, policy_envs
-from agents.evaluation_report import print_table, save_bar_chart, save_plot
+from agents.evaluation.args import check_writable, parse_seeds
+from agents.evaluation.envs import env_kwargs, policy_envs
+from agents.evaluation.episodes import paired_difference, run_episode, summarize
+from agents.evaluation.report import print_table, save_bar_chart, save_plot
 
 
 # ---------------------------------------------------------------------- arguments

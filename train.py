@@ -14,7 +14,7 @@ step, and so ``n_timesteps``, ``--timesteps``, ``--eval-freq`` and ``--save-freq
 env steps.
 
 The run directory (``--out DIR``, default ``runs/{algo}-{EnvName}-s{seed}-{date}-{time}``) is laid out
-as :mod:`agents.run_directory` describes; the seeds of every ``reset(seed=...)`` are listed in
+as :mod:`agents.files.run_directory` describes; the seeds of every ``reset(seed=...)`` are listed in
 :mod:`agents.training.seeds` (0 - 9_999 are never used: they are reserved for reported results).
 ``--seed S`` also seeds torch, numpy and the action-space sampling (SAC's warm-up) through SB3.
 
@@ -38,8 +38,8 @@ import sys
 import time
 from pathlib import Path
 
-from agents.run_directory import RunDirectory, RunFileError
-from agents.sb3_policy import ENV_ATTRIBUTE, REPEAT_ATTRIBUTE, ModelFileError, env_name
+from agents.files.run_directory import RunDirectory, RunFileError
+from agents.learned.sb3_policy import ENV_ATTRIBUTE, REPEAT_ATTRIBUTE, ModelFileError, env_name
 from agents.training.errors import UsageError
 from agents.training.run_config import ALGOS, DEFAULT_ENV, RunConfig
 
@@ -50,8 +50,8 @@ EXIT_INTERRUPTED = 130
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(
         description="Train PPO, SAC or ES on a beam_env environment, then compare it with the baselines.",
-        epilog="The run directory: agents/run_directory.py; seeds: agents/training/seeds.py; Ctrl-C and "
-        "--resume: train.py's docstring.",
+        epilog="The run directory: agents/files/run_directory.py; seeds: agents/training/seeds.py; "
+        "Ctrl-C and --resume: train.py's docstring.",
     )
     p.add_argument(
         "--algo",
@@ -205,7 +205,7 @@ def train(args: argparse.Namespace) -> int:
 
     model, venv = build_model(cfg, run_dir, state if resuming else None, dummy_vec_env=args.dummy_vec_env)
     repeat = cfg.action_repeat
-    setattr(model, REPEAT_ATTRIBUTE, repeat)  # saved in every zip of the run (agents.sb3_policy reads it)
+    setattr(model, REPEAT_ATTRIBUTE, repeat)  # saved in every zip of the run (sb3_policy reads it)
     setattr(model, ENV_ATTRIBUTE, cfg.env_id)  # so is the env it is made for
     logger, formats = make_logger(run_dir, segment)
     model.set_logger(logger)

@@ -1,10 +1,24 @@
 """Policies for the beam_env environments, and the registry of their command-line names.
 
-Baselines: the paper's stepwise optimizer (``baseline``, :mod:`.stepwise`), ``fixed`` and
-``best-fixed`` (:mod:`.fixed`). References that know the episode: ``oracle`` and ``oracle-mpc``
-(:mod:`.oracle`), ``oracle-lqr`` (:mod:`.lqr`), ``oracle-rollout`` (:mod:`.rollout`). Learned agents:
-``es`` (:mod:`.es_policy`), ``ppo`` and ``sac`` (:mod:`.sb3_policy`, :mod:`.sb3_gated`). The -v1
-observer: :mod:`.observer`. ``python evaluate.py --list`` prints them all.
+The rooms (each a subpackage; imports run one way, ``tests/agents/test_layout.py``):
+
+* ``baselines/``: the paper's stepwise optimizer (``baseline``, :mod:`.baselines.stepwise`),
+  ``fixed`` and ``best-fixed`` (:mod:`.baselines.fixed`);
+* ``references/``: policies that know the episode: ``oracle`` and ``oracle-mpc``
+  (:mod:`.references.oracle`), ``oracle-lqr`` (:mod:`.references.lqr`), ``oracle-rollout``
+  (:mod:`.references.rollout`);
+* ``learned/``: the ES agents' MLP (:mod:`.learned.es_policy`, ``es``), SB3 loading
+  (:mod:`.learned.sb3_policy`, ``ppo`` and ``sac``) and that MLP as SB3 policies
+  (:mod:`.learned.sb3_gated`);
+* ``files/``: the one atomic writer (:mod:`.files.atomic`), safe loading (:mod:`.files.safe_loading`:
+  no pickle runs unless trusted; :mod:`.files.vecnormalize`), a run's files (:mod:`.files.run_directory`);
+* ``evaluation/``: running episodes and their statistics, the scripts' arguments, envs and report;
+* ``training/``: train.py's parts (run config, envs, callbacks, model, comparison, ES, DAgger).
+
+Beside them: :mod:`.base` (the Policy interface), :mod:`.registry` (the names), :mod:`.observer`
+(the -v1 Kalman filter, a policy component), :mod:`.native_vec_env` (an SB3 VecEnv over the native
+vector env), :mod:`.action_repeat`, :mod:`.checks`. The modules' old flat names still import, with
+a ``DeprecationWarning`` (:mod:`._moved`). ``python evaluate.py --list`` prints every policy.
 
     from agents import load_policy
     policy = load_policy("baseline")
@@ -13,11 +27,14 @@ observer: :mod:`.observer`. ``python evaluate.py --list`` prints them all.
     action, _ = policy.predict(obs, deterministic=True)
 """
 
-from .base import Lookahead, Policy, clone_env
-from .fixed import BestFixedPolicy, FixedPolicy
-from .oracle import CEMOracle, RecedingHorizonOracle
-from .registry import POLICIES, load_policy, policy_names, register_path_loader, register_policy
-from .stepwise import StepwiseOptimizer
+from agents import _moved
+from agents.base import Lookahead, Policy, clone_env
+from agents.baselines.fixed import BestFixedPolicy, FixedPolicy
+from agents.baselines.stepwise import StepwiseOptimizer
+from agents.references.oracle import CEMOracle, RecedingHorizonOracle
+from agents.registry import POLICIES, load_policy, policy_names, register_path_loader, register_policy
+
+_moved.install()  # the old flat module names (agents.oracle, ...) resolve, with a warning
 
 __all__ = [
     "POLICIES",

@@ -35,11 +35,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from agents.base import beam_env_of
 from beam_env.envs.config import BeamConfig
 from beam_env.envs.engine import BeamBatch
 from beam_env.envs.instruments import GAUGE_HALF_DEPTH, INSTRUMENTS
-
-from .base import beam_env_of
 
 __all__ = ["ModalObserver"]
 

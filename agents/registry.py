@@ -23,7 +23,7 @@ name                   policy
                        first moves, 40 steps simulated), knowing the episode: the support's
                        feedback reference and DAgger teacher
 ``es``                 the shipped evolution-strategies agent of the env
-                       (``agents/pretrained/es-{EnvName}.json``; :mod:`agents.es_policy`)
+                       (``agents/pretrained/es-{EnvName}.json``; :mod:`agents.learned.es_policy`)
 =====================  =====================================================================
 
 Extending it: register a factory under a new name, or a loader for paths to saved models::
@@ -44,15 +44,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from agents.base import Policy
+from agents.baselines.fixed import BestFixedPolicy, FixedPolicy
+from agents.baselines.stepwise import StepwiseOptimizer
+from agents.learned.sb3_policy import NOT_SHIPPED, SHIPPED, load_sb3_policy, path_loader
+from agents.references.lqr import CoriolisLQR
+from agents.references.oracle import VIBRATION_BUDGET, CEMOracle, RecedingHorizonOracle
+from agents.references.rollout import RolloutOracle
 from beam_env import V1_ENV_IDS, VIBRATION_ENV_IDS
-
-from .base import Policy
-from .fixed import BestFixedPolicy, FixedPolicy
-from .lqr import CoriolisLQR
-from .oracle import VIBRATION_BUDGET, CEMOracle, RecedingHorizonOracle
-from .rollout import RolloutOracle
-from .sb3_policy import NOT_SHIPPED, SHIPPED, load_sb3_policy, path_loader
-from .stepwise import StepwiseOptimizer
 
 __all__ = [
     "NOT_SHIPPED_ES",
@@ -141,8 +140,8 @@ def policy_names() -> list[str]:
 def shipped_agents(env_id: str) -> list[str]:
     """The names of the learned agents shipped for ``env_id`` (``ppo``, ``sac``, ``es``; files in
     ``agents/pretrained/``), in that order."""
-    from .sb3_policy import shipped_files
-    from .training.es_run import shipped_es_file
+    from agents.learned.sb3_policy import shipped_files
+    from agents.training.es_run import shipped_es_file
 
     names = [n for n in SHIPPED if shipped_files(n, env_id)[0].is_file()]
     return names + ["es"] * shipped_es_file(env_id).is_file()
@@ -243,8 +242,8 @@ NOT_SHIPPED_ES: dict[str, str] = {env_id: NOT_SHIPPED[("ppo", env_id)] for env_i
 
 def _shipped_es(env_id: str | None, **kwargs: Any) -> Policy:
     """The shipped ES agent of ``env_id`` (``agents/pretrained/es-{EnvName}.json``)."""
-    from .es_policy import load_es_policy
-    from .training.es_run import shipped_es_file
+    from agents.learned.es_policy import load_es_policy
+    from agents.training.es_run import shipped_es_file
 
     if kwargs:
         raise ValueError(f"the shipped es agent takes no options, got {sorted(kwargs)}")
@@ -264,9 +263,10 @@ def _shipped_es(env_id: str | None, **kwargs: Any) -> Policy:
 
 
 def _es_path_loader(path: str, env_id: str | None, **kwargs: Any) -> Policy | None:
-    """An ES policy file (``*.json`` of :data:`~agents.es_policy.ES_FORMAT`) or an ES run directory."""
-    from .es_policy import ES_FORMAT, load_es_policy
-    from .run_directory import RunDirectory
+    """An ES policy file (``*.json`` of :data:`~agents.learned.es_policy.ES_FORMAT`) or an ES run
+    directory."""
+    from agents.files.run_directory import RunDirectory
+    from agents.learned.es_policy import ES_FORMAT, load_es_policy
 
     p = Path(path)
     if p.is_dir():

@@ -5,7 +5,7 @@ For each env and candidate scenario it runs, on the same seeds,
 * ``fixed``       the support or block held at its start (the paper's "without minimization"),
 * ``best-fixed``  the best constant x0 command of the episode (searched on the simulator),
 * ``baseline``    the paper's stepwise optimizer (Eqs 67-70, tip objective, robust search),
-* ``oracle``      CEM over x0(t) on the exact simulator knowing the episode (agents/oracle.py),
+* ``oracle``      CEM over x0(t) on the exact simulator knowing the episode (agents/references/oracle.py),
 
 and reports the mean return with its 95% interval, RMS and peak tip deflection, and the paired
 differences oracle - baseline, oracle - best-fixed and baseline - best-fixed (relative to the
@@ -54,7 +54,7 @@ from agents import (  # noqa: E402
     StepwiseOptimizer,
 )
 from agents.base import clip_action  # noqa: E402
-from agents.evaluation import mean_ci, paired_difference, run_episode, summarize  # noqa: E402
+from agents.evaluation.episodes import mean_ci, paired_difference, run_episode, summarize  # noqa: E402
 from beam_env.envs.scenarios import SCENARIOS, get_scenario, register_scenario  # noqa: E402
 from beam_env.physics import BeamParams, PhysicsOptions  # noqa: E402
 
@@ -477,7 +477,7 @@ def main(argv: list[str] | None = None) -> int:
         res = gradient_stalls(command)
         (OUT / "headroom" / "gradient_stalls.json").write_text(json.dumps(res, indent=2) + "\n")
     if args.only:
-        from agents.evaluation_args import parse_seeds
+        from agents.evaluation.args import parse_seeds
 
         seeds = parse_seeds(args.seeds) if args.seeds else None
         for name in args.only.split(","):

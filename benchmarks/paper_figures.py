@@ -32,7 +32,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import beam_env  # noqa: E402, F401 - registers the environments
 from agents import FixedPolicy, StepwiseOptimizer  # noqa: E402
-from agents.evaluation import run_episode  # noqa: E402
+from agents.evaluation.episodes import run_episode  # noqa: E402
 
 FIGURES = ROOT / "docs" / "figures"
 RESULTS = ROOT / "benchmarks" / "results" / "paper_figures.json"

@@ -41,9 +41,9 @@ import gymnasium as gym  # noqa: E402
 
 import beam_env  # noqa: E402
 from agents import BestFixedPolicy  # noqa: E402
-from agents.evaluation import relative_gains, run_episode  # noqa: E402
-from agents.evaluation_args import parse_seeds  # noqa: E402
-from agents.evaluation_envs import plain_env_kwargs  # noqa: E402
+from agents.evaluation.args import parse_seeds  # noqa: E402
+from agents.evaluation.episodes import relative_gains, run_episode  # noqa: E402
+from agents.files.env_kwargs import plain_env_kwargs  # noqa: E402
 from agents.registry import load_policy  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "robustness"

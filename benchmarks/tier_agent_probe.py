@@ -50,8 +50,8 @@ from stable_baselines3 import PPO, SAC  # noqa: E402
 from stable_baselines3.common.vec_env import VecEnvWrapper, VecNormalize  # noqa: E402
 
 import beam_env  # noqa: E402, F401
-from agents.evaluation import relative_gains, run_episode  # noqa: E402
-from agents.evaluation_args import parse_seeds  # noqa: E402
+from agents.evaluation.args import parse_seeds  # noqa: E402
+from agents.evaluation.episodes import relative_gains, run_episode  # noqa: E402
 from agents.native_vec_env import NativeVecEnv  # noqa: E402
 from agents.registry import load_policy  # noqa: E402
 from beam_env.envs.wrappers import ActionRepeat  # noqa: E402
@@ -180,7 +180,7 @@ def score_policy(a: argparse.Namespace, command: str) -> None:
     best-fixed on the validation seeds."""
     seeds = parse_seeds(a.val)
     reference = best_fixed_returns(a.env, seeds)
-    from agents.evaluation_envs import agent_env
+    from agents.evaluation.envs import agent_env
 
     policy = load_policy(a.policy, a.env, **json.loads(a.policy_kwargs))
     env = agent_env(a.env, a.policy, dict(getattr(policy, "env_kwargs", None) or {}), {})  # its own env

@@ -4,7 +4,7 @@ The tier's claim compares an agent with best-fixed, the best constant x0 of each
 with the whole episode known. A user without that knowledge picks one command for every episode. This
 script plays an ES agent (a policy file, on the env keywords it was trained with) and each of
 ``--constants`` constant commands ``linspace(-1, 1, n)`` on the seeds, and writes, per command, the
-agent's per-seed relative gain over it (``agents.evaluation.relative_gains``); also the agent's gain
+agent's per-seed relative gain over it (``agents.evaluation.episodes.relative_gains``); also the agent's gain
 over the best command of each episode on that grid (the grid's best-fixed) and over the one command
 that is best on the same seeds (chosen knowing them: an optimistic constant).
 
@@ -25,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.es_policy import load_es_policy
-from agents.evaluation import relative_gains
-from agents.evaluation_args import parse_seeds
+from agents.evaluation.args import parse_seeds
+from agents.evaluation.episodes import relative_gains
+from agents.learned.es_policy import load_es_policy
 from agents.training.es import constant_returns, episode_returns_batch
 
 

@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT))
 import gymnasium as gym  # noqa: E402
 
 import beam_env  # noqa: E402, F401
-from agents.evaluation import run_episode  # noqa: E402
+from agents.evaluation.episodes import run_episode  # noqa: E402
 from agents.registry import load_policy  # noqa: E402
 
 ENV = "beam_env/SlidingMassVibration-v0"

@@ -1,10 +1,11 @@
 """How ``oracle-rollout``'s settings were picked: a small grid on the support tier's validation seeds.
 
-Plays :class:`agents.rollout.RolloutBatch` (the controller of ``oracle-rollout``) for every point of
-the grid below on ``beam_env/MovableSupportVibration-v0``, all seeds in one native vector env, and
-scores it as the tier's study does: the per-seed relative gain over best-fixed (searched here on the
-same seeds). The grid is the points tried, in the order they were tried: the horizon with the support
-parked at the high bound (where the best constants lie), then two other parking positions.
+Plays :class:`agents.references.rollout.RolloutBatch` (the controller of ``oracle-rollout``) for
+every point of the grid below on ``beam_env/MovableSupportVibration-v0``, all seeds in one native
+vector env, and scores it as the tier's study does: the per-seed relative gain over best-fixed
+(searched here on the same seeds). The grid is the points tried, in the order they were tried: the
+horizon with the support parked at the high bound (where the best constants lie), then two other
+parking positions.
 
     python benchmarks/tier_rollout.py --json benchmarks/results/tier_agents/rollout_sweep.json
 
@@ -24,10 +25,10 @@ import gymnasium as gym
 import numpy as np
 
 import beam_env  # noqa: F401 - registers the env ids
-from agents.evaluation import relative_gains
-from agents.evaluation_args import parse_seeds
+from agents.evaluation.args import parse_seeds
+from agents.evaluation.episodes import relative_gains
+from agents.references.rollout import RolloutBatch
 from agents.registry import load_policy
-from agents.rollout import RolloutBatch
 from agents.training.comparison import episode_returns
 
 ENV = "beam_env/MovableSupportVibration-v0"

@@ -22,9 +22,9 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import beam_env  # noqa: F401 - registers the env ids
-from agents.es_policy import obs_layout
-from agents.evaluation import relative_gains
-from agents.evaluation_envs import plain_env_kwargs
+from agents.evaluation.episodes import relative_gains
+from agents.files.env_kwargs import plain_env_kwargs
+from agents.learned.es_policy import obs_layout
 from agents.training.es import _population_returns, constant_returns
 from agents.training.imitation import DaggerSettings, dagger
 

@@ -29,8 +29,8 @@ import gymnasium as gym
 import numpy as np
 
 import beam_env  # noqa: F401 - registers the env ids
-from agents.evaluation import relative_gains
-from agents.lqr import RHO_CHANGE, CoriolisLQR, LQRBatch
+from agents.evaluation.episodes import relative_gains
+from agents.references.lqr import RHO_CHANGE, CoriolisLQR, LQRBatch
 from agents.training.es import constant_returns
 from benchmarks.tier_v1_teachers import COMMANDS, play
 

@@ -2,10 +2,10 @@
 
 Plays each agent (a registry name such as ``es``, a model zip, a run directory or an ES policy file;
 each on the env keywords it was trained with) and ``best-fixed`` on the seeds and writes, per agent,
-its per-seed relative gain over best-fixed (``agents.evaluation.relative_gains``: mean, 95 % Student-t
-interval, seeds won) and over the first agent. The validation seeds 20000-20999 are the ones train.py
-compares on; the held-out 100-139 are for the final table (``benchmarks/vibration_tier.py``), not for
-choosing.
+its per-seed relative gain over best-fixed (``agents.evaluation.relative_gains``: mean, 95 %
+Student-t interval, seeds won) and over the first agent. The validation seeds 20000-20999 are the
+ones train.py compares on; the held-out 100-139 are for the final table
+(``benchmarks/vibration_tier.py``), not for choosing.
 
     python benchmarks/tier_validation.py --agents es,runs/ppo-x --seeds 20000-20019 \
         --json benchmarks/results/tier_agents/ppo/validation.json
@@ -20,8 +20,8 @@ import sys
 import time
 from pathlib import Path
 
-from agents.evaluation import relative_gains
-from agents.evaluation_args import parse_seeds
+from agents.evaluation.args import parse_seeds
+from agents.evaluation.episodes import relative_gains
 from agents.registry import load_policy
 from agents.training.comparison import episode_returns
 

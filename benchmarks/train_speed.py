@@ -50,7 +50,7 @@ sys.path.insert(0, str(ROOT))
 
 import beam_env  # noqa: E402, F401 - registers the ids
 from agents.action_repeat import action_repeat_of  # noqa: E402
-from agents.sb3_policy import PRETRAINED_DIR, SHIPPED, env_name  # noqa: E402
+from agents.learned.sb3_policy import PRETRAINED_DIR, SHIPPED, env_name  # noqa: E402
 from agents.training.hyperparams import (  # noqa: E402
     algo_kwargs,
     normalize_kwargs,

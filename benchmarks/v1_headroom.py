@@ -44,7 +44,7 @@ import gymnasium as gym  # noqa: E402
 import vibration_tier as vt  # noqa: E402  (the -v0 tier study: its policies, FEM replay and statistics)
 
 import beam_env  # noqa: E402
-from agents.evaluation import run_episode  # noqa: E402
+from agents.evaluation.episodes import run_episode  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "v1_tier"
 POLICIES = ("best-fixed", "baseline", "oracle")
@@ -120,7 +120,7 @@ def env_records(name: str) -> dict:
 
 def phase_agents(env_id: str, seeds: list[int], command: str, agents: list[str]) -> None:
     """Record learned agents on the seeds (``{name}_env.agents.json.gz``)."""
-    from agents.evaluation_envs import plain_env_kwargs
+    from agents.files.env_kwargs import plain_env_kwargs
     from agents.registry import load_policy
 
     path = OUT / f"{vt.env_name(env_id)}_env.agents.json.gz"

@@ -4,7 +4,7 @@ Phases (each writes its raw output under ``benchmarks/results/vibration_tier/``)
 
 * ``--phase env``: on each tier id and seed, run ``fixed``, ``best-fixed``, ``baseline`` (the paper's
   stepwise optimizer on the vibration objective, per step) and ``oracle`` (CEM over x0(t) with
-  :data:`agents.oracle.VIBRATION_BUDGET`), and record each step's x0 command and achieved x0, the
+  :data:`agents.references.oracle.VIBRATION_BUDGET`), and record each step's x0 command and achieved x0, the
   return, and the sums of the squared tip deflection and vibration (``{EnvName}_env.json.gz``;
   resumable, seed by seed). The tip traces are not kept (50 MB of JSON): replaying the commands on
   the env at the seed gives them again, bit for bit on the machine that recorded them.
@@ -54,8 +54,8 @@ import gymnasium as gym  # noqa: E402
 
 import beam_env  # noqa: E402
 from agents import BestFixedPolicy, CEMOracle, FixedPolicy, StepwiseOptimizer  # noqa: E402
-from agents.evaluation import relative_gains, run_episode  # noqa: E402
-from agents.oracle import VIBRATION_BUDGET  # noqa: E402
+from agents.evaluation.episodes import relative_gains, run_episode  # noqa: E402
+from agents.references.oracle import VIBRATION_BUDGET  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "vibration_tier"
 POLICIES = ("fixed", "best-fixed", "baseline", "oracle")
@@ -170,7 +170,7 @@ def phase_agents(env_id: str, seeds: list[int], command: str, names: list[str]) 
     ``names`` are what ``evaluate.py --policies`` takes: a shipped agent (``ppo``, ``sac``) or a model
     path; each is recorded under its name, with its repr and the env settings it was trained with.
     """
-    from agents.evaluation_envs import agent_env
+    from agents.evaluation.envs import agent_env
     from agents.registry import load_policy
 
     path = OUT / f"{env_name(env_id)}_agents.json.gz"

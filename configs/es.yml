@@ -6,7 +6,7 @@ beam_env/SlidingMassVibration-v0:
   # The modal state (a modal observer), the tip vibration (tip sensor less the calibrated static
   # deflection) and a 0.4 s preview of the arm's planned angular acceleration, every 10 ms (the
   # robot's motion controller knows its plan), with the payload. The MLP is first taught by
-  # oracle-lqr (agents/lqr.py) with DAgger (agents/training/imitation.py): 6 rounds of 256 episodes;
+  # oracle-lqr (agents/references/lqr.py) with DAgger (agents/training/imitation.py): 6 rounds of 256 episodes;
   # then 15 ES generations fine-tune it on the tier's own score. Its command is at most two steps of
   # full-speed travel from where the block is (relative = 2 x 0.005 m / 0.45 m).
   env_kwargs:
@@ -32,7 +32,7 @@ beam_env/SlidingMassVibration-v0:
   imitate_epochs: 15
 
 beam_env/MovableSupportVibration-v0:
-  # The support tier. The MLP is first taught by oracle-rollout (agents/rollout.py: the best of three
+  # The support tier. The MLP is first taught by oracle-rollout (agents/references/rollout.py: the best of three
   # first moves, each followed by parking the support at its high bound, 0.5 l, 40 steps simulated) with DAgger:
   # 6 rounds of 128 episodes, a 256-unit student. The student alone loses to best-fixed; 60 ES
   # generations then fine-tune it on the tier's own score. Observed: the modal state (a modal observer), the tip vibration, a 0.4 s
@@ -65,7 +65,7 @@ beam_env/SlidingMassVibration-v1:
   # The -v1 tier: the policy sees only the instruments (one step late), the robot's plan and the
   # nominal payload, with history=8: the readings of the 8 steps before and the last 8 commands.
   # The teacher is oracle-lqr with the drive's acceleration in its model (rho_change 0.01,
-  # agents/lqr.py), parked mid-beam. Not a winning recipe (yet): see
+  # agents/references/lqr.py), parked mid-beam. Not a winning recipe (yet): see
   # benchmarks/results/tier_agents_v1/README.md for what this run and the alternatives measured.
   env_kwargs:
     history: 8

@@ -44,7 +44,7 @@ beam_env/MovableSupportBeam-v0:
 beam_env/SlidingMassVibration-v0:
   # The vibration tier (`python train.py --algo ppo --env ...`; without --algo the tier trains ES,
   # configs/es.yml). Not an rl_zoo3 entry: the policy and the start are train.py's own
-  # (agents/training/warm_start.py). The actor is the ES policy's MLP (agents/sb3_gated.py), first
+  # (agents/training/warm_start.py). The actor is the ES policy's MLP (agents/learned/sb3_gated.py), first
   # taught by oracle-lqr with DAgger (8 rounds of 256 episodes, as the shipped es agent was), then
   # PPO: 200 critic-only gradient steps, then small steps (lr 1e-5, clip 0.1). PPO from random
   # weights never beat best-fixed here; from the student it keeps the student's gain and adds none

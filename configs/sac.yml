@@ -47,7 +47,7 @@ beam_env/MovableSupportBeam-v0:
 beam_env/SlidingMassVibration-v0:
   # The vibration tier (`python train.py --algo sac --env ...`). Not an rl_zoo3 entry: the policy and
   # the start are train.py's own (agents/training/warm_start.py). The actor is the ES policy's MLP
-  # (agents/sb3_gated.py: GatedSACPolicy), started from the DAgger student of configs/ppo.yml's run
+  # (agents/learned/sb3_gated.py: GatedSACPolicy), started from the DAgger student of configs/ppo.yml's run
   # (oracle-lqr, 8 rounds of 256 episodes, 256 units, seed 1; the same weights as the shipped ppo's
   # start); 10,000 critic-only gradient steps, then the actor at 1/10 of the critics' learning rate,
   # held near the student by a behaviour-cloning term (anchor=10). Without the anchor SAC lost the

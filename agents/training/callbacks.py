@@ -14,11 +14,10 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 
-from agents.run_directory import RunDirectory
-
-from .checkpoint_files import save_model, save_replay_buffer, save_vecnormalize
-from .envs import env_rng_states
-from .seeds import EVAL_SEED_BASE
+from agents.files.run_directory import RunDirectory
+from agents.training.checkpoint_files import save_model, save_replay_buffer, save_vecnormalize
+from agents.training.envs import env_rng_states
+from agents.training.seeds import EVAL_SEED_BASE
 
 __all__ = ["AtomicCheckpoint", "GracefulInterrupt", "TimestepEval", "say"]
 

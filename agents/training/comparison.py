@@ -15,18 +15,17 @@ from typing import Any
 
 import numpy as np
 
-from agents.atomic_files import atomic_text
-from agents.evaluation import mean_ci, relative_gains, run_episode
-from agents.run_directory import RunDirectory
-
-from .run_config import RunConfig
-from .seeds import evaluation_seeds, validation_seeds
+from agents.evaluation.episodes import mean_ci, relative_gains, run_episode
+from agents.files.atomic import atomic_text
+from agents.files.run_directory import RunDirectory
+from agents.training.run_config import RunConfig
+from agents.training.seeds import evaluation_seeds, validation_seeds
 
 __all__ = ["compare_with_baselines", "episode_returns", "final_comparison", "print_comparison"]
 
 
 def episode_returns(policy: Any, env_id: str, env_kwargs: dict[str, Any], seeds: list[int]) -> list[float]:
-    """The return of each episode ``reset(seed=s)`` (:func:`agents.evaluation.run_episode`).
+    """The return of each episode ``reset(seed=s)`` (:func:`agents.evaluation.episodes.run_episode`).
 
     Parameters
     ----------
@@ -82,7 +81,7 @@ def compare_with_baselines(
         "relative_gains": {"baseline", "best-fixed"}}``: each policy's returns, mean with its 95 %
         half-width and wall time; the paired difference agent - baseline (``mean``, ``ci95``
         half-width, ``agent_better_on``); the best-fixed policy's entry; the agent's per-seed
-        relative gains over each reference (:func:`agents.evaluation.relative_gains`).
+        relative gains over each reference (:func:`agents.evaluation.episodes.relative_gains`).
 
     Raises
     ------
@@ -126,8 +125,8 @@ def final_comparison(run_dir: RunDirectory, cfg: RunConfig) -> dict[str, Any]:
     dict
         What ``comparison.json`` holds (:func:`compare_with_baselines`, and the evaluation seeds').
     """
+    from agents.learned.sb3_policy import load_sb3_policy
     from agents.registry import load_policy
-    from agents.sb3_policy import load_sb3_policy
 
     if cfg.algo == "es":
         from agents.training.es_run import load_run_policy

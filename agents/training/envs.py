@@ -8,11 +8,10 @@ from typing import Any
 
 import gymnasium as gym
 
-from agents.run_directory import RunDirectory
-
-from .hyperparams import wrap_action_repeat
-from .run_config import RunConfig
-from .seeds import EVAL_SEED_BASE, train_seed
+from agents.files.run_directory import RunDirectory
+from agents.training.hyperparams import wrap_action_repeat
+from agents.training.run_config import RunConfig
+from agents.training.seeds import EVAL_SEED_BASE, train_seed
 
 __all__ = ["TrainingSeeds", "env_rng_states", "make_eval_env", "make_train_env"]
 

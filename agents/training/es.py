@@ -1,4 +1,4 @@
-"""Evolution strategies (OpenAI-ES) for the deterministic MLP policy of :mod:`agents.es_policy`.
+"""Evolution strategies (OpenAI-ES) for the deterministic MLP policy of :mod:`agents.learned.es_policy`.
 
 Why ES here. On the vibration tier the score is the per-seed relative gain over ``best-fixed``, the
 best constant of each episode, and what beats that constant is a fast, precisely timed dither of
@@ -33,13 +33,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from agents.checks import positive_int, positive_number
-from agents.es_policy import GATE, X0, ESPolicy, MLPParams, mlp_actions, obs_layout, split_weights
+from agents.evaluation.batch import constant_returns, episode_returns_batch
+from agents.learned.es_policy import GATE, X0, ESPolicy, MLPParams, mlp_actions, obs_layout, split_weights
 
 __all__ = [
     "ESSettings",
     "ESTrainer",
-    "constant_returns",
-    "episode_returns_batch",
     "observation_statistics",
 ]
 
@@ -68,7 +67,7 @@ class ESSettings:
     hidden : int
         Hidden tanh units of the MLP.
     relative : float
-        The largest command offset from the achieved x0, in action units (:mod:`agents.es_policy`).
+        The largest command offset from the achieved x0, in action units (:mod:`agents.learned.es_policy`).
     pool : int
         Training episodes (seeds) the generations draw from.
     constants : int
@@ -82,13 +81,13 @@ class ESSettings:
         rank among the members on that episode: every episode weighs alike, and one episode with a
         huge gain or loss cannot decide the ranking) or ``"mean-gain"`` (the members' mean gains).
     init : str
-        An ES policy file (:func:`agents.es_policy.load_es_policy`; a path relative to the working
+        An ES policy file (:func:`agents.learned.es_policy.load_es_policy`; a path relative to the working
         directory) to start the search from: its weights and observation statistics become the first
         centre. It must have been made for the same env, env keywords, ``hidden`` and ``relative``.
         ``""`` (the default) starts from random weights.
     imitate : str
-        A teacher to start from instead: ``"oracle-lqr"`` (:mod:`agents.lqr`, the block) or
-        ``"oracle-rollout"`` (:mod:`agents.rollout`, the support) teaches the MLP by DAgger
+        A teacher to start from instead: ``"oracle-lqr"`` (:mod:`agents.references.lqr`, the block) or
+        ``"oracle-rollout"`` (:mod:`agents.references.rollout`, the support) teaches the MLP by DAgger
         (:mod:`agents.training.imitation`) before the first generation; ``""`` (the default): none.
     imitate_rounds, imitate_episodes, imitate_epochs, imitate_learning_rate, imitate_batch_size,
     imitate_park, imitate_rho_change
@@ -147,7 +146,7 @@ class ESSettings:
         """
         if not self.imitate:
             return None
-        from .imitation import DaggerSettings
+        from agents.training.imitation import DaggerSettings
 
         return DaggerSettings(
             teacher=self.imitate, rounds=self.imitate_rounds, episodes=self.imitate_episodes,
@@ -180,75 +179,6 @@ class ESSettings:
         return (self.population + 1) * self.episodes * n_steps
 
 
-# ---------------------------------------------------------------------- rollouts on the vector env
-MAX_BEAMS = 1024
-"""The largest vector env :func:`constant_returns` makes."""
-
-
-def _vector_env(env_id: str, env_kwargs: dict[str, Any], n: int) -> Any:
-    import gymnasium as gym
-
-    import beam_env  # noqa: F401 - registers the ids
-
-    return gym.make_vec(env_id, num_envs=n, **env_kwargs)
-
-
-def episode_returns_batch(
-    env_id: str, env_kwargs: dict[str, Any], seeds: list[int], act: Callable[[NDArray[np.float32]], NDArray]
-) -> NDArray[np.float64]:
-    """The return of one episode per seed, all beams stepped as one native vector env.
-
-    Parameters
-    ----------
-    env_id, env_kwargs
-        The env.
-    seeds
-        One seed per beam (``reset(seed=seeds)``).
-    act
-        ``act(observations (n, d)) -> actions (n,)`` in [-1, 1].
-
-    Returns
-    -------
-    ndarray, shape (n,)
-    """
-    env = _vector_env(env_id, env_kwargs, len(seeds))
-    try:
-        obs, _ = env.reset(seed=[int(s) for s in seeds])
-        total = np.zeros(len(seeds))
-        while True:
-            obs, reward, terminated, truncated, _ = env.step(np.asarray(act(obs), np.float32).reshape(-1, 1))
-            total += reward
-            if np.all(terminated | truncated):
-                return total
-    finally:
-        env.close()
-
-
-def constant_returns(
-    env_id: str, env_kwargs: dict[str, Any], seeds: list[int], n_constants: int
-) -> NDArray[np.float64]:
-    """Returns of the constant commands ``linspace(-1, 1, n_constants)`` on every seed.
-
-    The seeds are played in vector envs of at most :data:`MAX_BEAMS` beams (a beam's numbers do not
-    depend on the others in its batch, so the split changes no result; it bounds the memory, which
-    a -v1 env's per-beam loads and plants make large).
-
-    Returns
-    -------
-    ndarray, shape (seeds, constants)
-    """
-    commands = np.linspace(-1.0, 1.0, n_constants)
-    seeds = [int(s) for s in seeds]
-    per_chunk = max(1, MAX_BEAMS // n_constants)
-    parts = []
-    for i in range(0, len(seeds), per_chunk):
-        chunk = seeds[i : i + per_chunk]
-        beams = np.repeat(np.asarray(chunk), n_constants)
-        column = np.tile(commands, len(chunk))
-        parts.append(episode_returns_batch(env_id, env_kwargs, list(beams), lambda obs, c=column: c))
-    return np.concatenate(parts).reshape(len(seeds), n_constants)
-
-
 def observation_statistics(
     env_id: str, env_kwargs: dict[str, Any], seeds: list[int], relative: float, rng: np.random.Generator,
     x0_index: int = X0,
@@ -277,7 +207,7 @@ def _population_returns(
     hidden: int, relative: float, layout: tuple[int, int] = (X0, GATE),
 ) -> NDArray[np.float64]:  # fmt: skip
     """Returns of each member (rows of ``thetas``) on every seed, shape (members, seeds); ``layout``
-    the observation's x0 and theta_dot entries (:func:`agents.es_policy.obs_layout`)."""
+    the observation's x0 and theta_dot entries (:func:`agents.learned.es_policy.obs_layout`)."""
     p, e = len(thetas), len(seeds)
     d = mean.size
     w1, b1, w2, b2 = split_weights(thetas, d, hidden)
@@ -296,7 +226,7 @@ def _gains(returns: NDArray, reference: NDArray) -> NDArray[np.float64]:
 
 # ---------------------------------------------------------------------- the trainer
 class ESTrainer:
-    """OpenAI-ES on :class:`~agents.es_policy.ESPolicy` (see the module docstring).
+    """OpenAI-ES on :class:`~agents.learned.es_policy.ESPolicy` (see the module docstring).
 
     Parameters
     ----------
@@ -324,7 +254,7 @@ class ESTrainer:
     ) -> None:  # fmt: skip
         if len(train_seeds) != settings.pool:
             raise ValueError(f"train_seeds must hold pool={settings.pool} seeds, got {len(train_seeds)}")
-        from agents.evaluation_envs import plain_env_kwargs
+        from agents.files.env_kwargs import plain_env_kwargs
 
         self.env_id, self.env_kwargs, self.s = env_id, dict(env_kwargs), settings
         self._make_kwargs = plain_env_kwargs(self.env_kwargs)  # options / params mappings as objects
@@ -346,7 +276,7 @@ class ESTrainer:
         if initial is not None:  # the centre and statistics of a policy made before
             self.mean, self.std, self.theta = initial
         elif settings.imitate:  # the centre taught by the teacher
-            from .imitation import dagger
+            from agents.training.imitation import dagger
 
             self.mean, self.std, self.theta, self.imitation = dagger(
                 env_id, self._make_kwargs, settings.dagger_settings(), settings.hidden, settings.relative,
@@ -384,8 +314,8 @@ class ESTrainer:
             It cannot be read (naming the file and why) or was made for another env, other env
             keywords, another ``hidden`` or ``relative``.
         """
-        from agents.es_policy import load_start_policy
-        from agents.safe_files import ModelFileError
+        from agents.files.safe_loading import ModelFileError
+        from agents.learned.es_policy import load_start_policy
 
         try:
             policy = load_start_policy(path, self.env_id, self.env_kwargs, self.s.hidden, self.s.relative)
@@ -513,7 +443,8 @@ class ESTrainer:
     def policy(
         self, best: bool = True, name: str = "es", provenance: dict[str, Any] | None = None
     ) -> ESPolicy:
-        """The best evaluated centre (or the current one) as an :class:`~agents.es_policy.ESPolicy`."""
+        """The best evaluated centre (or the current one) as an
+        :class:`~agents.learned.es_policy.ESPolicy`."""
         theta = np.asarray(self.best["theta"] if best and self.best["generation"] >= 0 else self.theta)
         params = MLPParams.from_flat(theta, self.mean, self.std, self.s.hidden, self.s.relative, *self.layout)
         return ESPolicy(params, self.env_id, self.env_kwargs, name=name, provenance=provenance)

@@ -20,8 +20,7 @@ from typing import Any
 import yaml
 
 from agents.action_repeat import action_repeat_of
-
-from .errors import UsageError
+from agents.training.errors import UsageError
 
 __all__ = [
     "OWN_KEYS",

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.atomic_files import atomic_write
-from agents.run_directory import RunDirectory
+from agents.files.atomic import atomic_write
+from agents.files.run_directory import RunDirectory
 
 __all__ = ["plot_learning_curve"]
 

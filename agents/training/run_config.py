@@ -17,11 +17,10 @@ from typing import Any
 import numpy as np
 
 from agents.action_repeat import action_repeat_of
-from agents.run_directory import RunDirectory, RunFileError
-
-from .errors import UsageError
-from .hyperparams import check_hyperparams, read_hyperparams
-from .seeds import MAX_SEED_BLOCK, seed_plan
+from agents.files.run_directory import RunDirectory, RunFileError
+from agents.training.errors import UsageError
+from agents.training.hyperparams import check_hyperparams, read_hyperparams
+from agents.training.seeds import MAX_SEED_BLOCK, seed_plan
 
 __all__ = [
     "ALGOS",
@@ -59,12 +58,12 @@ def _check_algo_hyperparams(algo: str, hp: dict[str, Any], new: bool = True) -> 
     new run (a GatedMlpPolicy's ``init`` file must be readable)."""
     if algo != "es":
         check_hyperparams(hp)
-        from .hyperparams import algo_kwargs
-        from .warm_start import check_start
+        from agents.training.hyperparams import algo_kwargs
+        from agents.training.warm_start import check_start
 
         check_start(hp, algo_kwargs(hp).get("policy_kwargs") or {}, read_init=new)
         return
-    from .es import ESSettings
+    from agents.training.es import ESSettings
 
     try:
         ESSettings.from_hyperparams(hp)
@@ -252,7 +251,7 @@ class RunConfig:
         if algo == "es":  # an ES run's "training envs" are its pool of training episodes
             if n_envs is not None:
                 hp["pool"] = int(n_envs)
-            from .es import ESSettings
+            from agents.training.es import ESSettings
 
             hp["n_envs"] = int(hp.get("pool", ESSettings.pool))
         else:

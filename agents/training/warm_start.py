@@ -1,7 +1,7 @@
 """PPO and SAC started from a taught MLP: the ``policy: GatedMlpPolicy`` entries of ``configs/ppo.yml``
 and ``configs/sac.yml``.
 
-With ``policy: GatedMlpPolicy`` the actor is the ES policy's network (:mod:`agents.sb3_gated`:
+With ``policy: GatedMlpPolicy`` the actor is the ES policy's network (:mod:`agents.learned.sb3_gated`:
 ``GatedMlpPolicy`` for PPO, ``GatedSACPolicy`` for SAC, as SB3's ``MlpPolicy`` names each
 algorithm's own class) and starts from one of
 
@@ -26,17 +26,17 @@ import time
 from pathlib import Path
 from typing import Any
 
-from agents.es_policy import ESPolicy, MLPParams, load_es_policy, load_start_policy, save_es_policy
-from agents.safe_files import ModelFileError, sha256_of
-
-from .errors import UsageError
-from .hyperparams import START_KEYS
-from .seeds import train_seed
+from agents.files.safe_loading import ModelFileError, sha256_of
+from agents.learned.es_policy import ESPolicy, MLPParams, load_es_policy, load_start_policy, save_es_policy
+from agents.training.errors import UsageError
+from agents.training.hyperparams import START_KEYS
+from agents.training.seeds import train_seed
 
 __all__ = ["GATED_POLICY", "START_KEYS", "STUDENT_FILE", "StartPolicy", "check_start", "start_policy"]
 
 GATED_POLICY = "GatedMlpPolicy"
-"""The ``policy`` value that selects the gated policy of the run's algorithm (:mod:`agents.sb3_gated`)."""
+"""The ``policy`` value that selects the gated policy of the run's algorithm
+(:mod:`agents.learned.sb3_gated`)."""
 
 STUDENT_FILE = "student.json"
 ROOT = Path(__file__).resolve().parents[2]
@@ -104,7 +104,7 @@ def check_start(hp: dict[str, Any], policy_kwargs: dict[str, Any], read_init: bo
 
 
 def _dagger_settings(hp: dict[str, Any]) -> Any:
-    from .imitation import DaggerSettings
+    from agents.training.imitation import DaggerSettings
 
     try:
         return DaggerSettings.from_hyperparams(hp)
@@ -154,9 +154,8 @@ def start_policy(
         p = policy.params
         record: dict[str, Any] = {"init": given, "sha256": sha256_of(Path(init).read_bytes())}
     else:
-        from agents.evaluation_envs import plain_env_kwargs
-
-        from .imitation import dagger
+        from agents.files.env_kwargs import plain_env_kwargs
+        from agents.training.imitation import dagger
 
         settings = _dagger_settings(hp)
         hidden, relative = int(policy_kwargs["hidden"]), float(policy_kwargs["relative"])
@@ -176,7 +175,7 @@ def start_policy(
         finally:
             if executor is not None:
                 executor.shutdown()
-        from agents.es_policy import obs_layout
+        from agents.learned.es_policy import obs_layout
 
         p = MLPParams.from_flat(theta, mean, std, hidden, relative, *obs_layout(env_id, env_kwargs))
         record = {

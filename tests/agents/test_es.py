@@ -8,11 +8,12 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from agents.es_policy import ESPolicy, MLPParams, load_es_policy, mlp_actions, save_es_policy
-from agents.evaluation import run_episode
+from agents.evaluation.batch import constant_returns, episode_returns_batch
+from agents.evaluation.episodes import run_episode
+from agents.files.safe_loading import ModelFileError
+from agents.learned.es_policy import ESPolicy, MLPParams, load_es_policy, mlp_actions, save_es_policy
 from agents.registry import load_policy
-from agents.safe_files import ModelFileError
-from agents.training.es import ESSettings, ESTrainer, constant_returns, episode_returns_batch
+from agents.training.es import ESSettings, ESTrainer
 
 ENV = "beam_env/SlidingMassVibration-v0"
 KW = {"observe_vibration": True, "preview": 2, "horizon": 0.1}  # 20-step episodes
@@ -311,7 +312,7 @@ def test_imitation_starts_the_search_and_is_deterministic():
 
 def test_the_dagger_students_torch_forward_is_the_policys_numpy_forward():
     """imitation._Student fits the MLP in torch; its output times relative, added to x0, must be the
-    command agents.es_policy.mlp_actions gives with the same flat weights."""
+    command agents.learned.es_policy.mlp_actions gives with the same flat weights."""
     import torch
 
     from agents.training.imitation import _Student
@@ -350,7 +351,7 @@ def test_the_shipped_support_agent_started_from_the_committed_student_and_beats_
 def test_the_layout_follows_the_observation_and_travels_with_the_file(tmp_path):
     """On -v1 the MLP reads x0 (the encoder) and theta_dot at their -v1 entries; the file records
     them (a -v0 file stays without them) and a policy acts on them."""
-    from agents.es_policy import GATE, X0, obs_layout
+    from agents.learned.es_policy import GATE, X0, obs_layout
 
     v1 = "beam_env/SlidingMassVibration-v1"
     names = gym.make(v1, n_grid=101).unwrapped.config.observation_names()
@@ -373,7 +374,7 @@ def test_the_layout_follows_the_observation_and_travels_with_the_file(tmp_path):
 
 def test_constant_returns_in_chunks_equal_one_batch(monkeypatch):
     """constant_returns splits its beams into vector envs of at most MAX_BEAMS: the same numbers."""
-    import agents.training.es as es
+    import agents.evaluation.batch as es
 
     seeds = [700, 701, 702, 703, 704]
     whole = constant_returns(ENV, {**KW, "horizon": 0.2}, seeds, 5)

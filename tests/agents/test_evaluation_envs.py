@@ -1,11 +1,12 @@
-"""agents.evaluation_envs: which env each policy of evaluate.py runs on."""
+"""agents.evaluation.envs: which env each policy of evaluate.py runs on."""
 
 from __future__ import annotations
 
 import gymnasium as gym
 import pytest
 
-from agents.evaluation_envs import plain_env_kwargs, policy_envs
+from agents.evaluation.envs import policy_envs
+from agents.files.env_kwargs import plain_env_kwargs
 from beam_env.physics import BeamParams, PhysicsOptions
 
 ENV_ID = "beam_env/SlidingMassBeam-v0"

@@ -1,4 +1,4 @@
-"""oracle-lqr (agents/lqr.py): its model is the env's step, its Riccati pass solves the LQ problem,
+"""oracle-lqr (agents/references/lqr.py): its model is the env's step, its Riccati pass solves the LQ problem,
 and on the tier it does better than holding the block where it parks."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from agents.base import Lookahead
-from agents.lqr import CoriolisLQR, episode_loads, lqr_speeds
+from agents.references.lqr import CoriolisLQR, episode_loads, lqr_speeds
 from agents.registry import load_policy
 from beam_env.physics import PhysicsOptions
 
@@ -164,7 +164,7 @@ def test_smooth_riccati_pass_equals_the_least_squares_solution():
     """lqr_speeds_smooth: the first speed is that of the stacked least-squares minimizer of
     sum_j (c z_{j+1} + e_j)^2 + rho u_j^2 + rho_change (u_j - u_{j-1})^2, u_{-1} the speed now (an
     independent route), and with rho_change -> 0 it is lqr_speeds'."""
-    from agents.lqr import lqr_speeds_smooth
+    from agents.references.lqr import lqr_speeds_smooth
 
     h, rho, rc, u_prev = 6, 0.03, 0.02, 0.3
     args, loads, y_ref, rows, offsets = _least_squares_problem(h)
@@ -182,7 +182,7 @@ def test_smooth_riccati_pass_equals_the_least_squares_solution():
 def test_on_v1_it_reads_the_true_plant_and_smooths_for_the_drive():
     """On -v1 (randomized plants, built on first use) the teacher builds the episode's plant, and
     its default rho_change is the drive's (0 on -v0)."""
-    from agents.lqr import RHO_CHANGE
+    from agents.references.lqr import RHO_CHANGE
 
     env = gym.make("beam_env/SlidingMassVibration-v1", n_grid=101)
     obs, _ = env.reset(seed=5)

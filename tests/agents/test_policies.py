@@ -20,7 +20,7 @@ from agents import (
     policy_names,
     register_policy,
 )
-from agents.oracle import knot_commands
+from agents.references.oracle import knot_commands
 from agents.registry import POLICIES
 
 

@@ -1,5 +1,5 @@
-"""oracle-rollout (agents/rollout.py): its choice is the best of its candidates as the single env plays
-them, and a rollout over the whole episode is never worse than its base policy (the rollout
+"""oracle-rollout (agents/references/rollout.py): its choice is the best of its candidates as the
+single env plays them, and a rollout over the whole episode is never worse than its base policy (the rollout
 algorithm's improvement property)."""
 
 from __future__ import annotations
@@ -10,9 +10,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from agents.evaluation import run_episode
+from agents.evaluation.episodes import run_episode
+from agents.references.rollout import MOVES, RolloutBatch, RolloutOracle
 from agents.registry import load_policy
-from agents.rollout import MOVES, RolloutBatch, RolloutOracle
 from agents.training.imitation import labelled_rollouts
 
 ENV = "beam_env/MovableSupportVibration-v0"

@@ -1,4 +1,4 @@
-"""agents.run_directory: the run layout train.py writes and agents.sb3_policy reads back."""
+"""agents.files.run_directory: the run layout train.py writes and agents.learned.sb3_policy reads back."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from agents.atomic_files import atomic_write
-from agents.run_directory import RunDirectory, RunFileError
-from agents.sb3_policy import ModelFileError, _resolve_path, _run_config, stats_candidates
+from agents.files.atomic import atomic_write
+from agents.files.run_directory import RunDirectory, RunFileError
+from agents.learned.sb3_policy import ModelFileError, _resolve_path, _run_config, stats_candidates
 
 
 def test_atomic_write_keeps_the_old_file_on_failure(tmp_path: Path) -> None:
@@ -88,7 +88,7 @@ def test_a_damaged_config_is_named(tmp_path: Path) -> None:
     with pytest.raises(RunFileError, match=r"config\.yml: damaged run config") as info:
         run.read_config()
     assert info.value.reason.endswith("Error")
-    # agents.sb3_policy reads the same file through it and names it too
+    # agents.learned.sb3_policy reads the same file through it and names it too
     with pytest.raises(ModelFileError, match=r"config\.yml: damaged run config .*train\.py writes"):
         _run_config(tmp_path / "model.zip")
 

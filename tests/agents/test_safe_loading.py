@@ -12,9 +12,9 @@ from pathlib import Path
 import gymnasium as gym
 import pytest
 
-import agents.sb3_policy as sb3_policy
-from agents.safe_files import SpaceMismatchError, UnsafeFileError, read_model_file
-from agents.sb3_policy import ModelFileError, WrongEnvError, load_sb3_policy, shipped_files
+import agents.learned.sb3_policy as sb3_policy
+from agents.files.safe_loading import SpaceMismatchError, UnsafeFileError, read_model_file
+from agents.learned.sb3_policy import ModelFileError, WrongEnvError, load_sb3_policy, shipped_files
 
 MASS = "beam_env/SlidingMassBeam-v0"
 SUPPORT = "beam_env/MovableSupportBeam-v0"
@@ -169,14 +169,16 @@ def test_a_zip_that_is_not_a_model_is_named(tmp_path: Path) -> None:
 
 
 def test_trusted_pickled_statistics_convert_to_json(mass_zip: Path, capsys) -> None:
-    from agents.safe_files import main
+    from agents.files.vecnormalize import main
 
     stats_json = mass_zip.with_name("model_vecnormalize.json")
     expected = load_sb3_policy(mass_zip, MASS)
     pkl = mass_zip.with_name("model_vecnormalize.pkl")
     pkl.write_bytes(pickle.dumps(sb3_policy.load_vecnormalize_json(stats_json)))
     stats_json.unlink()
-    with pytest.raises(UnsafeFileError, match=r"python -m agents\.safe_files .*model_vecnormalize\.pkl"):
+    with pytest.raises(
+        UnsafeFileError, match=r"python -m agents\.files\.vecnormalize .*model_vecnormalize\.pkl"
+    ):
         load_sb3_policy(mass_zip, MASS)
     assert main([str(pkl)]) == 0 and "model_vecnormalize.json" in capsys.readouterr().out
     pkl.unlink()

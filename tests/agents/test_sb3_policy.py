@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from agents.action_repeat import action_repeat_of, env_wrapper_specs
-from agents.sb3_policy import ModelFileError, SB3Policy, load_sb3_policy
+from agents.learned.sb3_policy import ModelFileError, SB3Policy, load_sb3_policy
 from beam_env.envs import ActionRepeat
 
 ENV_ID = "beam_env/SlidingMassBeam-v0"
@@ -118,7 +118,7 @@ def test_shipped_agents_decide_as_they_were_trained(tmp_path, monkeypatch) -> No
     says so, and a missing or corrupt JSON is an error rather than an agent acting at the wrong rate."""
     import shutil
 
-    import agents.sb3_policy as sb3_policy
+    import agents.learned.sb3_policy as sb3_policy
 
     for name in ("ppo", "sac"):
         model_path, _ = sb3_policy.shipped_files(name, ENV_ID)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from agents.evaluation import relative_gains
+from agents.evaluation.episodes import relative_gains
 from agents.training.comparison import compare_with_baselines, print_comparison
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from agents.run_directory import RunDirectory
+from agents.files.run_directory import RunDirectory
 from agents.training.errors import UsageError
 from agents.training.hyperparams import check_hyperparams, normalize_kwargs, zoo_eval
 from agents.training.run_config import CONFIG_DIR, RunConfig

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import graphlib
 from pathlib import Path
 
 import pytest
@@ -32,19 +33,10 @@ def test_envs_modules_import_one_way():
     modules = {f"beam_env.envs.{p.stem}": _imports(p) for p in (PACKAGE / "envs").glob("*.py")}
     graph = {m: {i for i in imps if i in modules and i != m} for m, imps in modules.items()}
     graph["beam_env.envs.__init__"] = set()  # the package's own listing imports everything
-    state: dict[str, int] = {}
-
-    def visit(m: str, path: tuple[str, ...]) -> None:
-        if state.get(m) == 2:
-            return
-        assert state.get(m) != 1, f"import cycle: {' -> '.join((*path, m))}"
-        state[m] = 1
-        for n in graph[m]:
-            visit(n, (*path, m))
-        state[m] = 2
-
-    for m in graph:
-        visit(m, ())
+    try:  # the standard library's topological sort names a cycle if there is one
+        tuple(graphlib.TopologicalSorter(graph).static_order())
+    except graphlib.CycleError as exc:
+        raise AssertionError(f"import cycle: {' -> '.join(exc.args[1])}") from None
     for m, imps in modules.items():
         assert not any(i == "agents" or i.startswith("agents.") for i in imps), m
     # the renderer is given what it draws: it needs neither the env nor its module

@@ -11,8 +11,8 @@ The script that made ``student-small-s0.json`` (128 3 64) and ``student-s0.json`
 import sys
 import time
 
-from agents.es_policy import ESPolicy, MLPParams, save_es_policy
-from agents.evaluation_envs import plain_env_kwargs
+from agents.files.env_kwargs import plain_env_kwargs
+from agents.learned.es_policy import ESPolicy, MLPParams, save_es_policy
 from agents.training.imitation import DaggerSettings, dagger
 from agents.training.seeds import train_seed
 

@@ -39,8 +39,8 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from .base import Policy, action_units
-from .checks import nonnegative_number, positive_int, positive_number
+from agents.base import Policy, action_units
+from agents.checks import nonnegative_number, positive_int, positive_number
 
 __all__ = [
     "RHO_CHANGE", "CoriolisLQR", "LQRBatch", "episode_loads", "lqr_speeds", "lqr_speeds_smooth",

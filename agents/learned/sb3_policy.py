@@ -14,7 +14,7 @@
   ``{prefix}_vecnormalize_{N}_steps.json`` (train.py's checkpoints) or, for a run of
   rl_baselines3_zoo, ``{EnvName}/vecnormalize.pkl`` / ``vecnormalize.pkl``.
 
-Loading runs no code from the files (:mod:`agents.safe_files`): the zip is loaded with every pickled
+Loading runs no code from the files (:mod:`agents.files.safe_loading`): the zip is loaded with every pickled
 entry of its ``data`` replaced (SB3's ``custom_objects``: the env's spaces, the algorithm's own
 policy class, schedules rebuilt from their text), and the statistics are JSON. Whatever would need
 a pickle (a custom policy class, ``policy_kwargs`` holding classes, a ``.pkl`` of statistics, as
@@ -48,28 +48,26 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
-from beam_env import V1_ENV_IDS
-
-from .action_repeat import (  # action_repeat_of, env_wrapper_specs, ACTION_REPEAT_PATHS: re-exported
+from agents.action_repeat import (  # action_repeat_of, env_wrapper_specs, ACTION_REPEAT_PATHS: re-exported
     ACTION_REPEAT_PATHS,
     action_repeat_of,
     check_action_repeat,
     env_wrapper_specs,
 )
-from .base import Policy
-from .run_directory import RunDirectory, RunFileError
-from .safe_files import (
+from agents.base import Policy
+from agents.files.run_directory import RunDirectory, RunFileError
+from agents.files.safe_loading import (
     ModelFileError,
     SpaceMismatchError,
     UnsafeFileError,
     describe_space,
-    load_vecnormalize_json,
-    load_vecnormalize_pickle,
     read_model_file,
     safe_custom_objects,
     sha256_of,
     spaces_match,
 )
+from agents.files.vecnormalize import load_vecnormalize_json, load_vecnormalize_pickle
+from beam_env import V1_ENV_IDS
 
 __all__ = [
     "ENV_ATTRIBUTE",
@@ -93,7 +91,7 @@ __all__ = [
     "zoo_hyperparams",
 ]
 
-PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
+PRETRAINED_DIR = Path(__file__).resolve().parents[1] / "pretrained"
 """Where the shipped agents live."""
 
 _V1_WHY = (
@@ -518,7 +516,7 @@ def load_model(
     env: Any = None,
     env_label: str | None = None,
 ) -> Any:
-    """The SB3 model in a zip, loaded without unpickling anything (see :mod:`agents.safe_files`).
+    """The SB3 model in a zip, loaded without unpickling anything (see :mod:`agents.files.safe_loading`).
 
     Parameters
     ----------
@@ -567,8 +565,11 @@ def load_model(
     if trust_pickle:
         objects = dict(overrides or {})
     else:
+        from agents.learned.sb3_gated import GatedMlpPolicy, GatedSACPolicy  # this project's own
+
+        own = {"PPO": (GatedMlpPolicy,), "SAC": (GatedSACPolicy,)}.get(algorithm.__name__, ())
         objects = safe_custom_objects(
-            model_file, algorithm, observation_space, action_space, overrides, env_label
+            model_file, algorithm, observation_space, action_space, overrides, env_label, own_policies=own
         )
     try:
         model = algorithm.load(model_file.stream(), env=env, device=device, custom_objects=objects)

@@ -22,7 +22,7 @@ trains it (from random weights, a saved policy, or a student of ``oracle-lqr`` t
 
 The file (:func:`save_es_policy`, :func:`load_es_policy`) is JSON: weights, the observation
 statistics, the env id and keywords the policy was trained on, and its provenance. Loading runs no
-code and checks every field (:class:`~agents.safe_files.ModelFileError` naming the file and the
+code and checks every field (:class:`~agents.files.safe_loading.ModelFileError` naming the file and the
 field); a shipped file is also checked against the sha256 its provenance file records.
 """
 
@@ -37,11 +37,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from agents.base import Policy
+from agents.files.atomic import atomic_text
+from agents.files.safe_loading import ModelFileError
 from beam_env.envs.config import OBS_NAMES
-
-from .atomic_files import atomic_text
-from .base import Policy
-from .safe_files import ModelFileError
 
 __all__ = [
     "ES_FORMAT",
@@ -87,9 +86,8 @@ def obs_layout(env_id: str, env_kwargs: dict[str, Any]) -> tuple[int, int]:
     ValueError
         The env observes no x0 or theta_dot entry (not a beam_env id).
     """
+    from agents.files.env_kwargs import plain_env_kwargs
     from beam_env.envs.config import env_config
-
-    from .evaluation_envs import plain_env_kwargs
 
     return config_layout(env_config(env_id, **plain_env_kwargs(env_kwargs)))
 

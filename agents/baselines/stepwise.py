@@ -43,7 +43,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
-from .base import Lookahead, Policy, clip_action
+from agents.base import Lookahead, Policy, clip_action
 
 __all__ = ["OBJECTIVES", "SEARCHES", "StepwiseOptimizer"]
 

@@ -10,12 +10,12 @@ module loads both safely, as torch's ``weights_only`` does:
   optionally checks its sha256;
 * :func:`safe_custom_objects` gives, for every pickled entry of ``data``, the object to use instead
   (SB3's ``custom_objects``): the spaces of the env (or rebuilt from the entry's readable text),
-  the policy class among the algorithm's own and this project's (:mod:`agents.sb3_gated`),
+  the policy class among the algorithm's own and this project's (given by the caller),
   schedules rebuilt from their text, None for the training-only buffers. An entry it cannot
   replace is refused (:class:`UnsafeFileError`), naming the opt-in ``trust_pickle=True``
   (``--trust-pickle``) for files the user trusts;
-* VecNormalize statistics are written and read as JSON (:func:`save_vecnormalize_json`,
-  :func:`load_vecnormalize_json`); a ``.pkl`` is read only with ``trust_pickle=True``.
+* VecNormalize statistics are written and read as JSON in :mod:`agents.files.vecnormalize`; a
+  ``.pkl`` is read only with ``trust_pickle=True``.
 """
 
 from __future__ import annotations
@@ -23,36 +23,29 @@ from __future__ import annotations
 import hashlib
 import io
 import json
-import math
 import re
 import zipfile
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from agents._moved import MOVED
+
 __all__ = [
-    "STATS_FORMAT",
     "TRUST_HINT",
     "ModelFile",
     "ModelFileError",
     "SpaceMismatchError",
     "UnsafeFileError",
-    "convert_vecnormalize",
-    "load_vecnormalize_json",
-    "load_vecnormalize_pickle",
     "read_model_file",
     "safe_custom_objects",
-    "save_vecnormalize_json",
     "sha256_of",
     "space_from_entry",
     "spaces_match",
-    "vecnormalize_to_dict",
 ]
-
-STATS_FORMAT = "beam_env.vecnormalize"
-"""The ``format`` field of the JSON VecNormalize statistics."""
 
 TRUST_HINT = (
     "unpickling runs any code the file carries; if you trust this file, pass trust_pickle=True "
@@ -305,25 +298,21 @@ def _schedule_from_entry(entry: dict[str, Any]) -> Any:
     raise ValueError(f"a {kind} (a function or a custom class)")
 
 
-def _own_policy_classes(algorithm: type) -> list[type]:
-    """This project's SB3 policy classes for ``algorithm`` (:mod:`agents.sb3_gated`)."""
-    from .sb3_gated import GatedMlpPolicy, GatedSACPolicy
-
-    return {"PPO": [GatedMlpPolicy], "SAC": [GatedSACPolicy]}.get(algorithm.__name__, [])
-
-
-def _policy_class(algorithm: type, entry: dict[str, Any]) -> type:
+def _policy_class(algorithm: type, entry: dict[str, Any], own: Sequence[type]) -> type:
     """The algorithm's own policy class the entry describes (by its module and __init__'s name), or
-    one of this project's (:func:`_own_policy_classes`): code that is installed, not carried by the file."""
+    one of this project's (``own``): code that is installed, not carried by the file. A module the
+    project has since moved (:data:`agents._moved.MOVED`) names the class at its new home."""
     init = entry.get("__init__")
-    for cls in [*dict.fromkeys(algorithm.policy_aliases.values()), *_own_policy_classes(algorithm)]:
-        if entry.get("__module__") == cls.__module__ and isinstance(init, str):
+    module = entry.get("__module__")
+    module = MOVED.get(module, module) if isinstance(module, str) else module
+    for cls in [*dict.fromkeys(algorithm.policy_aliases.values()), *own]:
+        if module == cls.__module__ and isinstance(init, str):
             if init.startswith(f"<function {cls.__name__}.__init__ "):
                 return cls
     raise ValueError(
         f"a policy class that is not one of {algorithm.__name__}'s own "
         f"({', '.join(sorted(algorithm.policy_aliases))}) nor this project's "
-        f"({', '.join(c.__name__ for c in _own_policy_classes(algorithm)) or 'none'}); "
+        f"({', '.join(c.__name__ for c in own) or 'none'}); "
         f"module {entry.get('__module__')!r}"
     )
 
@@ -349,6 +338,7 @@ def safe_custom_objects(
     action_space: Any = None,
     overrides: dict[str, Any] | None = None,
     env_label: str | None = None,
+    own_policies: Sequence[type] = (),
 ) -> dict[str, Any]:
     """``custom_objects`` for ``algorithm.load`` that leave SB3 nothing to unpickle.
 
@@ -365,6 +355,9 @@ def safe_custom_objects(
         Objects to use for some entries (e.g. train.py's schedules when it resumes).
     env_label : str or None, optional
         The env, for messages.
+    own_policies : sequence of type, optional
+        This project's policy classes for ``algorithm`` that a model may name besides the
+        algorithm's own (the SB3 loader of :mod:`agents.learned.sb3_policy` passes the gated ones).
 
     Returns
     -------
@@ -405,7 +398,7 @@ def safe_custom_objects(
             objects[key] = saved if space is None else space
         elif key == "policy_class":
             try:
-                objects[key] = _policy_class(algorithm, entry)
+                objects[key] = _policy_class(algorithm, entry, own_policies)
             except ValueError as exc:
                 refused.append(f"{key} ({exc})")
         elif key in _SCHEDULES:
@@ -427,258 +420,3 @@ def safe_custom_objects(
     missing = set(model.pickled) - set(objects)
     assert not missing, missing  # every pickled entry is replaced: SB3 unpickles nothing
     return objects
-
-
-# ---------------------------------------------------------------------- VecNormalize statistics
-def vecnormalize_to_dict(vecnormalize: Any) -> dict[str, Any]:
-    """The statistics and settings of a VecNormalize as plain JSON values (floats exact).
-
-    Raises
-    ------
-    ValueError
-        Statistics of dict observations (not supported).
-    """
-
-    def rms(r: Any) -> dict[str, Any]:
-        return {
-            "mean": np.asarray(r.mean, dtype=np.float64).tolist(),
-            "var": np.asarray(r.var, dtype=np.float64).tolist(),
-            "count": float(r.count),
-            "shape": list(np.shape(r.mean)),
-        }
-
-    if getattr(vecnormalize, "norm_obs_keys", None):
-        raise ValueError("VecNormalize statistics of dict observations are not supported")
-    obs_rms = vecnormalize.__dict__.get("obs_rms")
-    if obs_rms is None:  # norm_obs=False keeps none: unit statistics of the right shape (never applied)
-        from stable_baselines3.common.running_mean_std import RunningMeanStd
-
-        obs_rms = RunningMeanStd(shape=vecnormalize.observation_space.shape)
-    return {
-        "format": STATS_FORMAT,
-        "version": 1,
-        "norm_obs": bool(vecnormalize.norm_obs),
-        "norm_reward": bool(vecnormalize.norm_reward),
-        "clip_obs": float(vecnormalize.clip_obs),
-        "clip_reward": float(vecnormalize.clip_reward),
-        "gamma": float(vecnormalize.gamma),
-        "epsilon": float(vecnormalize.epsilon),
-        "obs_rms": rms(obs_rms),
-        "ret_rms": rms(vecnormalize.ret_rms),
-    }
-
-
-def save_vecnormalize_json(vecnormalize: Any, handle: Any) -> None:
-    """Write :func:`vecnormalize_to_dict` as JSON to a binary handle."""
-    handle.write((json.dumps(vecnormalize_to_dict(vecnormalize), indent=1) + "\n").encode("utf-8"))
-
-
-def _stats_error(path: Path, why: str) -> ModelFileError:
-    return ModelFileError(
-        f"{path}: damaged or foreign statistics file ({why}); expected the VecNormalize statistics "
-        f"JSON that train.py writes ({STATS_FORMAT!r})"
-    )
-
-
-def _read_stats(path: Path) -> dict[str, Any]:
-    if not path.is_file():
-        raise ModelFileError(f"{path}: no such file; expected VecNormalize statistics (JSON, train.py)")
-    try:
-        d = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise _stats_error(path, f"{type(exc).__name__}: {exc}") from exc
-    if not isinstance(d, dict) or d.get("format") != STATS_FORMAT or d.get("version") != 1:
-        raise _stats_error(path, "no 'format' field of version 1")
-    try:
-        for key in ("norm_obs", "norm_reward"):
-            if not isinstance(d[key], bool):
-                raise ValueError(f"{key} must be true or false")
-        for key in ("clip_obs", "clip_reward", "gamma", "epsilon"):
-            d[key] = float(d[key])
-            if not math.isfinite(d[key]) or d[key] < 0:
-                raise ValueError(f"{key} must be a finite number >= 0")
-        for key in ("obs_rms", "ret_rms"):
-            r = d[key]
-            shape = tuple(int(v) for v in r["shape"])
-            r["mean"] = np.asarray(r["mean"], dtype=np.float64).reshape(shape)
-            r["var"] = np.asarray(r["var"], dtype=np.float64).reshape(shape)
-            r["count"] = float(r["count"])
-            if not (np.isfinite(r["mean"]).all() and np.isfinite(r["var"]).all() and (r["var"] >= 0).all()):
-                raise ValueError(f"{key}: mean and var must be finite, var >= 0")
-    except (KeyError, TypeError, ValueError) as exc:
-        raise _stats_error(path, f"{type(exc).__name__}: {exc}") from exc
-    return d
-
-
-def load_vecnormalize_json(path: str | Path, venv: Any = None, observation_space: Any = None) -> Any:
-    """A VecNormalize from the JSON statistics at ``path``.
-
-    Without ``venv``: frozen (``training=False``, rewards not normalized), for ``normalize_obs`` only.
-    With ``venv``: wrapping it, with the saved settings, ready to continue training.
-
-    Parameters
-    ----------
-    path : str or Path
-        The JSON statistics (:func:`save_vecnormalize_json`).
-    venv : VecEnv, optional
-        The env to wrap (to continue training).
-    observation_space : gymnasium.spaces.Box, optional
-        Without ``venv``: the env's observation space, to check the statistics' shape against.
-
-    Returns
-    -------
-    VecNormalize
-        The statistics.
-
-    Raises
-    ------
-    ModelFileError
-        Missing, damaged or foreign file, or statistics whose shape is not the observations'.
-    """
-    from gymnasium import spaces
-    from stable_baselines3.common.running_mean_std import RunningMeanStd
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    path = Path(path)
-    d = _read_stats(path)
-    space = venv.observation_space if venv is not None else observation_space
-    shape = d["obs_rms"]["mean"].shape
-    if space is not None and tuple(space.shape) != shape:
-        raise ModelFileError(
-            f"{path}: statistics of observations of shape {shape}, but the env's are {tuple(space.shape)}"
-        )
-
-    def rms(r: dict[str, Any]) -> Any:
-        out = RunningMeanStd(shape=r["mean"].shape)
-        out.mean, out.var, out.count = r["mean"], r["var"], r["count"]
-        return out
-
-    settings = {k: d[k] for k in ("norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma", "epsilon")}
-    if venv is not None:
-        stats = VecNormalize(venv, training=True, **settings)
-        stats.obs_rms, stats.ret_rms = rms(d["obs_rms"]), rms(d["ret_rms"])
-        return stats
-    stats = VecNormalize.__new__(VecNormalize)
-    stats.__setstate__(
-        {
-            **settings,
-            "observation_space": space or spaces.Box(-np.inf, np.inf, shape=shape, dtype=np.float32),
-            "norm_obs_keys": None,
-            "obs_rms": rms(d["obs_rms"]),
-            "ret_rms": rms(d["ret_rms"]),
-            "training": False,
-        }
-    )
-    stats.norm_reward = False
-    stats.class_attributes, stats.returns = {}, np.zeros(0)  # what VecNormalize.__getstate__ drops
-    return stats
-
-
-def load_vecnormalize_pickle(path: str | Path, trust_pickle: bool = False) -> Any:
-    """A frozen VecNormalize from a pickle (``VecNormalize.save``), only with ``trust_pickle=True``.
-
-    Parameters
-    ----------
-    path : str or Path
-        The pickle.
-    trust_pickle : bool, optional
-        Unpickle it (it runs any code the file carries).
-
-    Returns
-    -------
-    VecNormalize
-        The statistics, frozen (``training=False``, rewards not normalized).
-
-    Raises
-    ------
-    UnsafeFileError
-        Without ``trust_pickle`` (nothing is read).
-    ModelFileError
-        Missing, damaged, or not VecNormalize statistics.
-    """
-    import pickle
-
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    path = Path(path)
-    if not path.is_file():
-        raise ModelFileError(f"{path}: no such file; expected VecNormalize statistics")
-    if not trust_pickle:
-        raise UnsafeFileError(
-            f"{path}: refused: VecNormalize statistics in a pickle, which is not read by default; "
-            f"{TRUST_HINT}, or convert it once: python -m agents.safe_files {path} (train.py writes JSON)"
-        )
-    try:
-        with open(path, "rb") as handle:
-            stats = pickle.load(handle)  # noqa: S301 - the user trusts this file (trust_pickle)
-    except Exception as exc:  # a truncated or foreign pickle raises many kinds of errors
-        raise ModelFileError(
-            f"{path}: corrupt or truncated statistics file ({type(exc).__name__}: {exc}); expected "
-            f"VecNormalize statistics written by VecNormalize.save"
-        ) from exc
-    if not isinstance(stats, VecNormalize):
-        raise ModelFileError(f"{path}: holds a {type(stats).__name__}, expected VecNormalize statistics")
-    stats.training = False
-    stats.norm_reward = False
-    return stats
-
-
-# ---------------------------------------------------------------------- converting old statistics
-def convert_vecnormalize(path: str | Path) -> Path:
-    """Write the JSON statistics of a VecNormalize pickle beside it (``x.pkl`` -> ``x.json``).
-
-    This unpickles ``path``: run it only on a file you trust (your own runs of an older train.py,
-    rl_zoo3's ``vecnormalize.pkl``).
-
-    Parameters
-    ----------
-    path : str or Path
-        The pickle (``VecNormalize.save``).
-
-    Returns
-    -------
-    Path
-        The JSON's path.
-
-    Raises
-    ------
-    ModelFileError
-        Missing, damaged, or not VecNormalize statistics.
-    """
-    path = Path(path)
-    stats = load_vecnormalize_pickle(path, trust_pickle=True)
-    out = path.with_suffix(".json")
-    text = json.dumps(vecnormalize_to_dict(stats), indent=1) + "\n"
-    tmp = out.with_name(f".{out.name}.tmp")
-    try:
-        tmp.write_text(text)
-        tmp.replace(out)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return out
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m agents.safe_files FILE.pkl ...``: convert trusted VecNormalize pickles to JSON."""
-    import argparse
-
-    parser = argparse.ArgumentParser(
-        prog="python -m agents.safe_files",
-        description="Convert VecNormalize statistics pickles (VecNormalize.save, rl_zoo3, an older "
-        "train.py) to the JSON the project loads. This unpickles each file: only for files you trust.",
-    )
-    parser.add_argument("files", nargs="+", type=Path, metavar="FILE.pkl")
-    args = parser.parse_args(argv)
-    for path in args.files:
-        if path.suffix != ".pkl":
-            parser.error(f"{path}: expected a .pkl file")
-        try:
-            print(f"{path} -> {convert_vecnormalize(path)}")
-        except ModelFileError as exc:
-            print(f"error: {exc}")
-            return 1
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

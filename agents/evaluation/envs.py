@@ -14,7 +14,9 @@ from typing import Any
 
 import gymnasium as gym
 
-__all__ = ["PolicyEnvs", "agent_env", "env_kwargs", "plain_env_kwargs", "policy_envs"]
+from agents.files.env_kwargs import plain_env_kwargs
+
+__all__ = ["PolicyEnvs", "agent_env", "env_kwargs", "policy_envs"]
 
 
 def _json_object(text: str | None, flag: str) -> dict[str, Any]:
@@ -27,24 +29,6 @@ def _json_object(text: str | None, flag: str) -> dict[str, Any]:
     if not isinstance(value, dict):
         raise ValueError(f"{flag} must be a JSON object, got {text!r}")
     return value
-
-
-def plain_env_kwargs(kwargs: dict[str, Any]) -> dict[str, Any]:
-    """Env keywords from YAML / JSON values as ``gym.make`` takes them.
-
-    ``options`` and ``params`` mappings become :class:`~beam_env.physics.PhysicsOptions` and
-    :meth:`BeamParams.paper(...) <beam_env.physics.BeamParams.paper>`, an ``x0_bounds`` list a tuple.
-    """
-    from beam_env.physics import BeamParams, PhysicsOptions
-
-    out = dict(kwargs)
-    if isinstance(out.get("options"), dict):
-        out["options"] = PhysicsOptions(**out["options"])
-    if isinstance(out.get("params"), dict):
-        out["params"] = BeamParams.paper(**out["params"])
-    if isinstance(out.get("x0_bounds"), list):
-        out["x0_bounds"] = tuple(out["x0_bounds"])
-    return out
 
 
 def env_kwargs(

@@ -38,7 +38,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from .base import Lookahead, Policy, clip_action, clone_env
+from agents.base import Lookahead, Policy, clip_action, clone_env
 
 __all__ = ["VIBRATION_BUDGET", "CEMOracle", "RecedingHorizonOracle", "knot_commands"]
 
@@ -101,7 +101,7 @@ class CEMOracle(Policy):
         Seed of the sampler (the plan is a deterministic function of seed and env state).
     warm_start : tuple of str, optional
         Reference plans put into generation 0: ``"best-fixed"`` (the refined best constant
-        command of :class:`~agents.fixed.BestFixedPolicy`) and ``"baseline"`` (the trajectory
+        command of :class:`~agents.baselines.fixed.BestFixedPolicy`) and ``"baseline"`` (the trajectory
         of the stepwise optimizer, run on a clone of the env). With both, the plan is never worse
         than either reference.
     refinements : tuple of (int, int), optional
@@ -208,8 +208,8 @@ class CEMOracle(Policy):
         list of ndarray
             One command sequence (T,) per warm start, m, T the steps left in the episode.
         """
-        from .fixed import BestFixedPolicy
-        from .stepwise import StepwiseOptimizer
+        from agents.baselines.fixed import BestFixedPolicy
+        from agents.baselines.stepwise import StepwiseOptimizer
 
         plans = []
         n_left = self._env.config.n_steps - int(env_state["batch"]["steps"][0])
@@ -377,7 +377,7 @@ class RecedingHorizonOracle(Policy):
         self._rng = np.random.default_rng(seed)
 
     def reset(self, env: gym.Env | None = None) -> None:
-        from .fixed import BestFixedPolicy
+        from agents.baselines.fixed import BestFixedPolicy
 
         inner = self._require_env(env)
         if inner is not self._env:

@@ -30,8 +30,8 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from .base import Policy, clip_action, repeat_state
-from .checks import positive_int
+from agents.base import Policy, clip_action, repeat_state
+from agents.checks import positive_int
 
 __all__ = ["MOVES", "RolloutBatch", "RolloutOracle"]
 
@@ -78,7 +78,7 @@ class RolloutBatch:
         """Full-speed travel in one control step, m."""
 
     def start(self, state: dict[str, Any]) -> None:
-        """Nothing to read at a reset (the teacher interface of :class:`agents.lqr.LQRBatch`)."""
+        """Nothing to read at a reset (the teacher interface of :class:`agents.references.lqr.LQRBatch`)."""
 
     def targets(self, state: dict[str, Any]) -> NDArray[np.float64]:
         """The x0 command (m, shape (N,)) of the best first move for the batch state ``state``.
