@@ -39,7 +39,9 @@ import time
 from pathlib import Path
 
 from agents.files.run_directory import RunDirectory, RunFileError
-from agents.learned.sb3_policy import ENV_ATTRIBUTE, REPEAT_ATTRIBUTE, ModelFileError, env_name
+from agents.files.safe_loading import ModelFileError
+from agents.learned.catalogue import env_name
+from agents.learned.sb3_files import ENV_ATTRIBUTE, REPEAT_ATTRIBUTE
 from agents.training.errors import UsageError
 from agents.training.run_config import ALGOS, DEFAULT_ENV, RunConfig
 

@@ -8,8 +8,8 @@ The rooms (each a subpackage; imports run one way, ``tests/agents/test_layout.py
   (:mod:`.references.oracle`), ``oracle-lqr`` (:mod:`.references.lqr`), ``oracle-rollout``
   (:mod:`.references.rollout`);
 * ``learned/``: the ES agents' MLP (:mod:`.learned.es_policy`, ``es``), SB3 loading
-  (:mod:`.learned.sb3_policy`, ``ppo`` and ``sac``) and that MLP as SB3 policies
-  (:mod:`.learned.sb3_gated`);
+  (:mod:`.learned.sb3_policy`, ``ppo`` and ``sac``; the shipped ones: :mod:`.learned.catalogue`) and
+  that MLP as SB3 policies (:mod:`.learned.sb3_gated`);
 * ``files/``: the one atomic writer (:mod:`.files.atomic`), safe loading (:mod:`.files.safe_loading`:
   no pickle runs unless trusted; :mod:`.files.vecnormalize`), a run's files (:mod:`.files.run_directory`);
 * ``evaluation/``: running episodes and their statistics, the scripts' arguments, envs and report;

@@ -47,7 +47,8 @@ from typing import Any
 from agents.base import Policy
 from agents.baselines.fixed import BestFixedPolicy, FixedPolicy
 from agents.baselines.stepwise import StepwiseOptimizer
-from agents.learned.sb3_policy import NOT_SHIPPED, SHIPPED, load_sb3_policy, path_loader
+from agents.learned.catalogue import NOT_SHIPPED, SHIPPED
+from agents.learned.sb3_policy import load_sb3_policy, path_loader
 from agents.references.lqr import CoriolisLQR
 from agents.references.oracle import VIBRATION_BUDGET, CEMOracle, RecedingHorizonOracle
 from agents.references.rollout import RolloutOracle
@@ -140,7 +141,7 @@ def policy_names() -> list[str]:
 def shipped_agents(env_id: str) -> list[str]:
     """The names of the learned agents shipped for ``env_id`` (``ppo``, ``sac``, ``es``; files in
     ``agents/pretrained/``), in that order."""
-    from agents.learned.sb3_policy import shipped_files
+    from agents.learned.catalogue import shipped_files
     from agents.training.es_run import shipped_es_file
 
     names = [n for n in SHIPPED if shipped_files(n, env_id)[0].is_file()]

@@ -38,13 +38,11 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+import beam_env
+from beam_env.physics import BeamModel, Excitation
+from beam_env.physics.modes import static_deflection
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import beam_env  # noqa: E402
-from beam_env.physics import BeamModel, Excitation  # noqa: E402
-from beam_env.physics.modes import static_deflection  # noqa: E402
-
 RESULTS = ROOT / "benchmarks" / "results"
 TIP_IDS = tuple(i for i in beam_env.ENV_IDS if i not in beam_env.VIBRATION_ENV_IDS)
 """The -v0 ids: the substep and accuracy studies run on them (the vibration tier's solver settings and

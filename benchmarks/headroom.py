@@ -38,26 +38,23 @@ import sys
 import time
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import gymnasium as gym  # noqa: E402
-
-import beam_env  # noqa: E402, F401 - registers the environments
-from agents import (  # noqa: E402
+import beam_env  # noqa: F401 - registers the environments
+from agents import (
     BestFixedPolicy,
     CEMOracle,
     FixedPolicy,
     RecedingHorizonOracle,
     StepwiseOptimizer,
 )
-from agents.base import clip_action  # noqa: E402
-from agents.evaluation.episodes import mean_ci, paired_difference, run_episode, summarize  # noqa: E402
-from beam_env.envs.scenarios import SCENARIOS, get_scenario, register_scenario  # noqa: E402
-from beam_env.physics import BeamParams, PhysicsOptions  # noqa: E402
+from agents.base import clip_action
+from agents.evaluation.episodes import mean_ci, paired_difference, run_episode, summarize
+from beam_env.envs.scenarios import SCENARIOS, get_scenario, register_scenario
+from beam_env.physics import BeamParams, PhysicsOptions
 
+ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results"
 SUPPORT = "beam_env/MovableSupportBeam-v0"
 MASS = "beam_env/SlidingMassBeam-v0"

@@ -15,19 +15,15 @@ Writes ``benchmarks/results/observer_error.json`` and ``observer_error.md``.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
+import beam_env
+from agents.observer import ModalObserver
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import gymnasium as gym  # noqa: E402
-
-import beam_env  # noqa: E402
-from agents.observer import ModalObserver  # noqa: E402
-
 SEEDS = range(20000, 20003)
 GRID = (0.005, 0.02, 0.08)
 SETTINGS = {

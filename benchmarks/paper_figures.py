@@ -19,21 +19,18 @@ import json
 import sys
 from pathlib import Path
 
+import gymnasium as gym
+import matplotlib
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import gymnasium as gym  # noqa: E402
-import matplotlib  # noqa: E402
-
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-import beam_env  # noqa: E402, F401 - registers the environments
-from agents import FixedPolicy, StepwiseOptimizer  # noqa: E402
-from agents.evaluation.episodes import run_episode  # noqa: E402
+import beam_env  # noqa: F401 - registers the environments
+from agents import FixedPolicy, StepwiseOptimizer
+from agents.evaluation.episodes import run_episode
 
+ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ROOT / "docs" / "figures"
 RESULTS = ROOT / "benchmarks" / "results" / "paper_figures.json"
 MASS = "beam_env/SlidingMassBeam-v0"

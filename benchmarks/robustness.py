@@ -34,18 +34,16 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
+
+import beam_env
+from agents import BestFixedPolicy
+from agents.evaluation.args import parse_seeds
+from agents.evaluation.episodes import relative_gains, run_episode
+from agents.files.env_kwargs import plain_env_kwargs
+from agents.registry import load_policy
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import gymnasium as gym  # noqa: E402
-
-import beam_env  # noqa: E402
-from agents import BestFixedPolicy  # noqa: E402
-from agents.evaluation.args import parse_seeds  # noqa: E402
-from agents.evaluation.episodes import relative_gains, run_episode  # noqa: E402
-from agents.files.env_kwargs import plain_env_kwargs  # noqa: E402
-from agents.registry import load_policy  # noqa: E402
-
 OUT = ROOT / "benchmarks" / "results" / "robustness"
 
 

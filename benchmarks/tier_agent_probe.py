@@ -38,24 +38,21 @@ import sys
 import time
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
+import torch
+from gymnasium import spaces
+from stable_baselines3 import PPO, SAC
+from stable_baselines3.common.vec_env import VecEnvWrapper, VecNormalize
+
+import beam_env  # noqa: F401
+from agents.evaluation.args import parse_seeds
+from agents.evaluation.episodes import relative_gains, run_episode
+from agents.native_vec_env import NativeVecEnv
+from agents.registry import load_policy
+from beam_env.envs.wrappers import ActionRepeat
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import gymnasium as gym  # noqa: E402
-import torch  # noqa: E402
-from gymnasium import spaces  # noqa: E402
-from stable_baselines3 import PPO, SAC  # noqa: E402
-from stable_baselines3.common.vec_env import VecEnvWrapper, VecNormalize  # noqa: E402
-
-import beam_env  # noqa: E402, F401
-from agents.evaluation.args import parse_seeds  # noqa: E402
-from agents.evaluation.episodes import relative_gains, run_episode  # noqa: E402
-from agents.native_vec_env import NativeVecEnv  # noqa: E402
-from agents.registry import load_policy  # noqa: E402
-from beam_env.envs.wrappers import ActionRepeat  # noqa: E402
-
 OUT = ROOT / "benchmarks" / "results" / "tier_agents"
 X0 = 2  # the observation entry of the achieved x0, scaled as the action is
 N_PLAN = 7

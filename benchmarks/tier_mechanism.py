@@ -23,17 +23,14 @@ import shlex
 import sys
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
+import beam_env  # noqa: F401
+from agents.evaluation.episodes import run_episode
+from agents.registry import load_policy
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import gymnasium as gym  # noqa: E402
-
-import beam_env  # noqa: E402, F401
-from agents.evaluation.episodes import run_episode  # noqa: E402
-from agents.registry import load_policy  # noqa: E402
-
 ENV = "beam_env/SlidingMassVibration-v0"
 OUT = ROOT / "benchmarks" / "results" / "tier_agents"
 

@@ -45,20 +45,18 @@ from pathlib import Path
 import gymnasium as gym
 import torch
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import beam_env  # noqa: E402, F401 - registers the ids
-from agents.action_repeat import action_repeat_of  # noqa: E402
-from agents.learned.sb3_policy import PRETRAINED_DIR, SHIPPED, env_name  # noqa: E402
-from agents.training.hyperparams import (  # noqa: E402
+import beam_env  # noqa: F401 - registers the ids
+from agents.action_repeat import action_repeat_of
+from agents.learned.catalogue import PRETRAINED_DIR, SHIPPED, env_name
+from agents.training.hyperparams import (
     algo_kwargs,
     normalize_kwargs,
     read_hyperparams,
     wrap_action_repeat,
 )
-from agents.training.run_config import DEFAULT_ENV  # noqa: E402
+from agents.training.run_config import DEFAULT_ENV
 
+ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results" / "train_speed.json"
 
 

@@ -34,18 +34,14 @@ import sys
 import time
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
+import vibration_tier as vt  # the -v0 tier study (a sibling script): its policies, FEM replay, statistics
+
+import beam_env
+from agents.evaluation.episodes import run_episode
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "benchmarks"))
-
-import gymnasium as gym  # noqa: E402
-import vibration_tier as vt  # noqa: E402  (the -v0 tier study: its policies, FEM replay and statistics)
-
-import beam_env  # noqa: E402
-from agents.evaluation.episodes import run_episode  # noqa: E402
-
 OUT = ROOT / "benchmarks" / "results" / "v1_tier"
 POLICIES = ("best-fixed", "baseline", "oracle")
 LADDER = (5.0, 20.0, 50.0, 100.0, math.inf)

@@ -45,18 +45,15 @@ import sys
 import time
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
+import beam_env
+from agents import BestFixedPolicy, CEMOracle, FixedPolicy, StepwiseOptimizer
+from agents.evaluation.episodes import relative_gains, run_episode
+from agents.references.oracle import VIBRATION_BUDGET
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import gymnasium as gym  # noqa: E402
-
-import beam_env  # noqa: E402
-from agents import BestFixedPolicy, CEMOracle, FixedPolicy, StepwiseOptimizer  # noqa: E402
-from agents.evaluation.episodes import relative_gains, run_episode  # noqa: E402
-from agents.references.oracle import VIBRATION_BUDGET  # noqa: E402
-
 OUT = ROOT / "benchmarks" / "results" / "vibration_tier"
 POLICIES = ("fixed", "best-fixed", "baseline", "oracle")
 COMPARISONS = (("oracle", "best-fixed"), ("oracle", "baseline"), ("baseline", "best-fixed"))
@@ -229,7 +226,6 @@ def phase_budget(env_id: str, seeds: list[int], command: str) -> None:
 
 
 def phase_shares(command: str) -> None:
-    sys.path.insert(0, str(ROOT / "benchmarks"))
     import headroom  # registers the headroom study's candidate scenarios
 
     cands = {name: dict(spec) for name, spec in headroom.CANDIDATES.items()}

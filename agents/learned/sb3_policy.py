@@ -3,7 +3,7 @@
 ``load_sb3_policy(name_or_path, env_id)`` gives a :class:`SB3Policy` (``predict`` like every policy in
 :mod:`agents`) from
 
-* a shipped agent's name, ``"ppo"`` or ``"sac"`` (:data:`SHIPPED`): the files
+* a shipped agent's name, ``"ppo"`` or ``"sac"`` (:data:`~agents.learned.catalogue.SHIPPED`): the files
   ``agents/pretrained/{algo}-{EnvName}.zip`` and ``{algo}-{EnvName}_vecnormalize.json`` for the env id
   (``EnvName`` is the id without its ``beam_env/`` namespace, e.g. ``ppo-SlidingMassBeam-v0.zip``),
   each checked against the sha256 its provenance JSON records;
@@ -23,7 +23,8 @@ SB3's ``VecNormalize.save`` and rl_zoo3 write) is refused with :class:`UnsafeFil
 
 The model must fit the env: its observation and action spaces are compared with the env's
 (:class:`SpaceMismatchError`), and the env it was made for (the run's ``config.yml``, a provenance
-JSON beside the zip, or :data:`ENV_ATTRIBUTE` in the zip) must be the env id it is loaded for.
+JSON beside the zip, or :data:`~agents.learned.sb3_files.ENV_ATTRIBUTE` in the zip) must be the env
+id it is loaded for.
 
 The observation statistics are applied with ``training=False`` (frozen) and rewards are never
 normalized: the policy is fed the env's raw observations, exactly as the other policies are. When
@@ -34,8 +35,9 @@ An agent trained through :class:`beam_env.envs.wrappers.ActionRepeat` (the confi
 ``env_wrapper`` entry) decides every ``repeat`` steps: :class:`SB3Policy` holds each of its actions
 for that many steps of the plain env (:func:`agents.action_repeat.action_repeat_of` reads it from
 the run's ``config.yml``, the shipped agent's provenance JSON or an rl_zoo3 run's
-``<EnvName>/config.yml``; a zip on its own carries it as :data:`REPEAT_ATTRIBUTE`), so it is
-evaluated on exactly the env every other policy sees.
+``<EnvName>/config.yml``; a zip on its own carries it as
+:data:`~agents.learned.sb3_files.REPEAT_ATTRIBUTE`), so it is evaluated on exactly the env every
+other policy sees.
 """
 
 from __future__ import annotations
@@ -45,291 +47,41 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from numpy.typing import NDArray
 
-from agents.action_repeat import (  # action_repeat_of, env_wrapper_specs, ACTION_REPEAT_PATHS: re-exported
-    ACTION_REPEAT_PATHS,
+from agents.action_repeat import (
     action_repeat_of,
     check_action_repeat,
-    env_wrapper_specs,
 )
 from agents.base import Policy
-from agents.files.run_directory import RunDirectory, RunFileError
+from agents.files.run_directory import RunDirectory
 from agents.files.safe_loading import (
     ModelFileError,
     SpaceMismatchError,
-    UnsafeFileError,
     describe_space,
     read_model_file,
     safe_custom_objects,
     sha256_of,
     spaces_match,
 )
-from agents.files.vecnormalize import load_vecnormalize_json, load_vecnormalize_pickle
-from beam_env import V1_ENV_IDS
-
-__all__ = [
-    "ENV_ATTRIBUTE",
-    "PRETRAINED_DIR",
-    "ACTION_REPEAT_PATHS",
-    "NOT_SHIPPED",
-    "SHIPPED",
-    "ModelFileError",
-    "SpaceMismatchError",
-    "UnsafeFileError",
-    "WrongEnvError",
-    "REPEAT_ATTRIBUTE",
-    "action_repeat_of",
-    "env_wrapper_specs",
-    "SB3Policy",
-    "detect_algo",
-    "load_sb3_policy",
-    "path_loader",
-    "shipped_config",
-    "shipped_files",
-    "zoo_hyperparams",
-]
-
-PRETRAINED_DIR = Path(__file__).resolve().parents[1] / "pretrained"
-"""Where the shipped agents live."""
-
-_V1_WHY = (
-    "not shipped: the -v0 tier's recipe (a DAgger student of oracle-lqr or oracle-rollout, then ES, PPO "
-    "or SAC) loses to best-fixed on -v1, whose drive cannot follow those teachers "
-    "(benchmarks/results/tier_agents_v1/README.md)"
+from agents.learned.catalogue import NOT_SHIPPED, SHIPPED, shipped_config, shipped_files
+from agents.learned.sb3_files import (
+    ENV_ATTRIBUTE,
+    REPEAT_ATTRIBUTE,
+    algorithms,
+    detect_algo,
+    load_vecnormalize,
+    run_config,
+    stats_candidates,
+    zip_data,
+    zoo_hyperparams,
 )
-NOT_SHIPPED: dict[tuple[str, str], str] = {
-    ("sac", "beam_env/MovableSupportBeam-v0"): "not shipped: every SAC trained on it lost to the best "
-    "constant position on held-out seeds (README, Results)",
-    **{(name, env_id): _V1_WHY for name in ("ppo", "sac") for env_id in V1_ENV_IDS},
-}
-"""Shipped names deliberately left without an agent for an env, and why."""
 
-SHIPPED: dict[str, dict[str, Any]] = {
-    "ppo": {"algo": "ppo", "normalize": True},
-    "sac": {"algo": "sac", "normalize": True},
-}
-"""Names that resolve to shipped agents: name -> algorithm and whether it was trained with VecNormalize."""
+__all__ = ["SB3Policy", "WrongEnvError", "load_model", "load_sb3_policy", "path_loader"]
 
 
 class WrongEnvError(ModelFileError):
     """A model made for another env than the one it is loaded for."""
-
-
-def env_name(env_id: str) -> str:
-    """``beam_env/SlidingMassBeam-v0`` -> ``SlidingMassBeam-v0`` (the file-name part of an env id)."""
-    return env_id.rsplit("/", 1)[-1].split(":")[-1]
-
-
-def shipped_files(name: str, env_id: str) -> tuple[Path, Path]:
-    """(model zip, VecNormalize statistics JSON) of the shipped agent ``name`` for ``env_id``.
-
-    Parameters
-    ----------
-    name : str
-        A shipped name (:data:`SHIPPED`).
-    env_id : str
-        The env id.
-
-    Returns
-    -------
-    tuple of Path
-        The model zip and the statistics JSON in :data:`PRETRAINED_DIR` (which need not exist).
-
-    Raises
-    ------
-    ValueError
-        ``name`` is not a shipped name.
-    """
-    if name not in SHIPPED:
-        raise ValueError(f"unknown shipped agent {name!r}; shipped: {sorted(SHIPPED)}")
-    stem = f"{SHIPPED[name]['algo']}-{env_name(env_id)}"
-    return PRETRAINED_DIR / f"{stem}.zip", PRETRAINED_DIR / f"{stem}_vecnormalize.json"
-
-
-REPEAT_ATTRIBUTE = "beam_env_action_repeat"
-"""The model attribute train.py sets to the run's action repeat (saved in the zip's data, so a zip
-copied away from its run still decides at its rate)."""
-
-ENV_ATTRIBUTE = "beam_env_env_id"
-"""The model attribute train.py sets to the run's env id (saved in the zip's data, so a zip copied
-away from its run still says which env it was made for)."""
-
-
-def _algorithms() -> dict[str, type]:
-    from stable_baselines3 import PPO, SAC
-
-    return {"ppo": PPO, "sac": SAC}
-
-
-def _zip_data(path: Path) -> dict[str, Any]:
-    """The JSON ``data`` entry of an SB3 model zip.
-
-    Raises
-    ------
-    ModelFileError
-        The file is not one or is damaged.
-    """
-    return read_model_file(path).data
-
-
-def detect_algo(path: str | Path, data: dict[str, Any] | None = None) -> str:
-    """``"ppo"`` or ``"sac"``: the algorithm that saved the model zip at ``path`` (from its data).
-
-    Parameters
-    ----------
-    path : str or Path
-        The model zip.
-    data : dict or None, optional
-        Its ``data`` JSON, if read already (default: read from ``path``).
-
-    Raises
-    ------
-    ModelFileError
-        The file is not an SB3 model zip, is damaged, or is neither PPO nor SAC.
-    """
-    path = Path(path)
-    data = _zip_data(path) if data is None else data
-    if "clip_range" in data or "n_epochs" in data:
-        return "ppo"
-    if "target_entropy" in data or ("ent_coef" in data and "tau" in data):
-        return "sac"
-    raise ModelFileError(f"{path}: a Stable-Baselines3 model, but neither PPO nor SAC (expected one of them)")
-
-
-def _run_config(model_path: Path) -> dict[str, Any] | None:
-    """train.py's config.yml of the run the model belongs to (its folder or the one above), if any."""
-    run = RunDirectory.of_model(model_path)
-    if run is None:
-        return None
-    try:
-        data = run.read_config()
-    except RunFileError as exc:
-        raise ModelFileError(
-            f"{exc.path}: damaged run config ({exc.reason}); expected the config.yml train.py writes "
-            f"(it says how the agent was trained)"
-        ) from exc
-    return data if isinstance(data, dict) and "algo" in data else None
-
-
-class _ZooConfigLoader(yaml.SafeLoader):
-    """SafeLoader for the config.yml rl_zoo3 dumps with Python tags: its OrderedDict becomes a dict, a
-    tuple a tuple, and any other Python object (``nn.Tanh``, ...) the text of its tag. Nothing is
-    imported or called."""
-
-
-def _ordered_dict(loader: yaml.SafeLoader, node: yaml.Node) -> dict[Any, Any]:
-    args = loader.construct_sequence(node, deep=True)
-    return dict(args[0]) if args else {}
-
-
-def _python_tag(loader: yaml.SafeLoader, suffix: str, node: yaml.Node) -> Any:
-    if suffix == "tuple" and isinstance(node, yaml.SequenceNode):
-        return tuple(loader.construct_sequence(node, deep=True))
-    return f"!!python/{suffix}"
-
-
-_ZooConfigLoader.add_constructor(
-    "tag:yaml.org,2002:python/object/apply:collections.OrderedDict", _ordered_dict
-)
-_ZooConfigLoader.add_multi_constructor("tag:yaml.org,2002:python/", _python_tag)
-
-
-def zoo_hyperparams(model_path: Path) -> dict[str, Any] | None:
-    """The hyperparameters of the rl_zoo3 run a model zip belongs to (``<log>/<EnvName>/config.yml``).
-
-    Parameters
-    ----------
-    model_path : Path
-        The model zip.
-
-    Returns
-    -------
-    dict or None
-        The hyperparameters; None when the zip is not in a zoo run folder (no sub-folder with both
-        ``config.yml`` and ``args.yml``).
-
-    Raises
-    ------
-    ModelFileError
-        The zoo's config.yml is there but is not a readable mapping (guessing would risk an agent
-        acting at the wrong rate).
-    """
-    for folder in sorted(p for p in model_path.parent.iterdir() if p.is_dir()):
-        cfg = folder / "config.yml"
-        if cfg.is_file() and (folder / "args.yml").is_file():
-            try:
-                data = yaml.load(cfg.read_text(), Loader=_ZooConfigLoader)  # a SafeLoader
-            except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-                raise ModelFileError(f"{cfg}: cannot read this rl_zoo3 config ({exc})") from exc
-            if not isinstance(data, dict):
-                raise ModelFileError(f"{cfg}: expected the rl_zoo3 hyperparameters (a mapping), got {data!r}")
-            return data
-    return None
-
-
-def stats_candidates(model_path: Path, env_id: str | None = None) -> list[Path]:
-    """Where the VecNormalize statistics of a model zip may be, in the order they are looked for.
-
-    For each name the JSON first, then a pickle, which is read only with ``trust_pickle``.
-
-    Parameters
-    ----------
-    model_path : Path
-        The model zip.
-    env_id : str or None, optional
-        The env id, for an rl_baselines3_zoo run's ``<EnvName>/vecnormalize``.
-
-    Returns
-    -------
-    list of Path
-        The candidate files (which need not exist).
-    """
-    folder = model_path.parent
-    names = RunDirectory.stats_stems(model_path)  # train.py's layout (and the shipped agents')
-    if env_id is not None:  # rl_baselines3_zoo: <log>/<EnvName>/vecnormalize.pkl
-        names.append(f"{env_id.replace('/', '-')}/vecnormalize")
-    names.append("vecnormalize")
-    return [folder / f"{name}{suffix}" for name in names for suffix in (".json", ".pkl")]
-
-
-def load_vecnormalize(path: Path, trust_pickle: bool = False, observation_space: Any = None) -> Any:
-    """A frozen VecNormalize (statistics only, no env).
-
-    Parameters
-    ----------
-    path : Path
-        JSON statistics (train.py), or a pickle written by ``VecNormalize.save`` (a ``.pkl``).
-    trust_pickle : bool, optional
-        Read a pickle (only then).
-    observation_space : gymnasium.spaces.Box, optional
-        The env's observation space, to check the statistics' shape against.
-
-    Returns
-    -------
-    VecNormalize
-        The frozen statistics.
-
-    Raises
-    ------
-    UnsafeFileError
-        A pickle without ``trust_pickle=True``.
-    ModelFileError
-        Missing, damaged or foreign statistics, or statistics whose shape is not the observations'.
-    """
-    path = Path(path)
-    if path.suffix == ".pkl":
-        stats = load_vecnormalize_pickle(path, trust_pickle=trust_pickle)
-        if observation_space is not None and tuple(stats.obs_rms.mean.shape) != tuple(
-            observation_space.shape
-        ):
-            raise ModelFileError(
-                f"{path}: statistics of observations of shape {stats.obs_rms.mean.shape}, but the env's "
-                f"are {tuple(observation_space.shape)}"
-            )
-        return stats
-    return load_vecnormalize_json(path, observation_space=observation_space)
 
 
 class SB3Policy(Policy):
@@ -359,7 +111,7 @@ class SB3Policy(Policy):
     action_repeat : int or None, optional
         Env steps each decision holds its action (default:
         :func:`~agents.action_repeat.action_repeat_of` of the config's hyperparameters; else the
-        model's :data:`REPEAT_ATTRIBUTE`, which train.py saves in the zip; else 1).
+        model's :data:`~agents.learned.sb3_files.REPEAT_ATTRIBUTE`, which train.py saves in the zip; else 1).
 
     Attributes
     ----------
@@ -452,42 +204,6 @@ class SB3Policy(Policy):
         return f"SB3Policy(name={self.name!r}, path={str(self.path)!r}, action_repeat={self.action_repeat})"
 
 
-def shipped_config(model_path: Path) -> dict[str, Any]:
-    """The provenance JSON written beside a shipped agent's zip by ``train.py --ship``.
-
-    Parameters
-    ----------
-    model_path : Path
-        The shipped agent's zip (the JSON is ``{stem}.json`` beside it).
-
-    Returns
-    -------
-    dict
-        The provenance (with a ``hyperparams`` mapping).
-
-    Raises
-    ------
-    ModelFileError
-        The file is missing (it says how the agent decides: its ``env_wrapper``), or is not a JSON
-        object with the agent's hyperparameters.
-    """
-    meta = model_path.with_suffix(".json")
-    if not meta.is_file():
-        raise ModelFileError(
-            f"{meta}: missing; a shipped agent comes with the provenance JSON that train.py --ship writes "
-            f"beside its zip (its hyperparameters say how often the agent decides)"
-        )
-    try:
-        data = json.loads(meta.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ModelFileError(
-            f"{meta}: corrupt provenance file ({exc}); expected the JSON that train.py --ship writes"
-        ) from exc
-    if not isinstance(data, dict) or not isinstance(data.get("hyperparams"), dict):
-        raise ModelFileError(f"{meta}: expected a JSON object with a 'hyperparams' mapping (train.py --ship)")
-    return data
-
-
 def _resolve_path(path: Path) -> Path:
     if path.is_dir():
         model = RunDirectory(path).final_model()
@@ -558,10 +274,10 @@ def load_model(
     path = Path(path)
     model_file = read_model_file(path, sha256=sha256)
     algo = algo or detect_algo(path, model_file.data)
-    algorithms = _algorithms()
-    if algo not in algorithms:
-        raise ValueError(f"unknown algorithm {algo!r}; known: {sorted(algorithms)}")
-    algorithm = algorithms[algo]
+    known = algorithms()
+    if algo not in known:
+        raise ValueError(f"unknown algorithm {algo!r}; known: {sorted(known)}")
+    algorithm = known[algo]
     if trust_pickle:
         objects = dict(overrides or {})
     else:
@@ -650,22 +366,16 @@ def load_sb3_policy(
 
     Parameters
     ----------
-    name_or_path : str or Path
-        A shipped name (:data:`SHIPPED`), a run directory written by train.py or a model zip.
-    env_id : str or None, optional
-        The env it will act in (needed for a shipped name).
-    device : str, optional
-        The torch device.
-    name : str or None, optional
-        The name it is reported under (default: the shipped name, or the run or zip's).
-    action_repeat : int or None, optional
-        Overrides the steps each decision holds (default: from the run's config or the shipped
-        agent's provenance JSON, or an rl_zoo3 run's ``<EnvName>/config.yml``; give it for a model
-        zip trained through ActionRepeat whose config is not beside it).
-    trust_pickle : bool, optional
-        Let the zip's entries and a ``.pkl`` of statistics be unpickled (only for files you trust).
-    env : gymnasium.Env, optional
-        The env whose spaces the model's are checked against.
+    name_or_path : str or Path A shipped name (:data:`~agents.learned.catalogue.SHIPPED`), a run
+    directory written by train.py or a model zip. env_id : str or None, optional The env it will act
+    in (needed for a shipped name). device : str, optional The torch device. name : str or None,
+    optional The name it is reported under (default: the shipped name, or the run or zip's).
+    action_repeat : int or None, optional Overrides the steps each decision holds (default: from the
+    run's config or the shipped agent's provenance JSON, or an rl_zoo3 run's
+    ``<EnvName>/config.yml``; give it for a model zip trained through ActionRepeat whose config is
+    not beside it). trust_pickle : bool, optional Let the zip's entries and a ``.pkl`` of statistics
+    be unpickled (only for files you trust). env : gymnasium.Env, optional The env whose spaces the
+    model's are checked against.
 
     Returns
     -------
@@ -733,12 +443,12 @@ def load_sb3_policy(
             f"directory written by train.py or a Stable-Baselines3 model zip"
         )
     model_path = _resolve_path(path)
-    config = _run_config(model_path)
+    config = run_config(model_path)
     provenance = None if config else _provenance_beside(model_path)
     zoo = None
     if config is None and provenance is None:
         zoo = zoo_hyperparams(model_path)
-    data = _zip_data(model_path)
+    data = zip_data(model_path)
     made_for, source = None, ""
     if config and config.get("env_id"):
         made_for, source = config["env_id"], f"the run's {model_path.parent.name}/config.yml"

@@ -197,9 +197,9 @@ def plot_es_curve(run_dir: RunDirectory, title: str) -> Path | None:
 
 def shipped_es_file(env_id: str) -> Path:
     """``agents/pretrained/es-{EnvName}.json``, the shipped ES agent of an env (which need not exist)."""
-    from agents.learned import sb3_policy  # its PRETRAINED_DIR: the one folder of the shipped agents
+    from agents.learned import catalogue  # its PRETRAINED_DIR: the one folder of the shipped agents
 
-    return sb3_policy.PRETRAINED_DIR / f"es-{sb3_policy.env_name(env_id)}.json"
+    return catalogue.PRETRAINED_DIR / f"es-{catalogue.env_name(env_id)}.json"
 
 
 def ship_es(run_dir: RunDirectory, cfg: RunConfig, resumed_with: str | None) -> list[Path]:

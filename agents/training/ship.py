@@ -1,6 +1,6 @@
 """Shipping a run: its best model and statistics to ``agents/pretrained/``, with a provenance JSON.
 
-The provenance JSON is what :func:`agents.learned.sb3_policy.shipped_config` reads back (the agent's
+The provenance JSON is what :func:`agents.learned.catalogue.shipped_config` reads back (the agent's
 hyperparameters, so its action repeat; the sha256 of its files).
 """
 
@@ -67,7 +67,7 @@ def ship(
     UsageError
         The run has no statistics but the shipped agents of its algorithm use VecNormalize.
     """
-    from agents.learned.sb3_policy import SHIPPED, shipped_files
+    from agents.learned.catalogue import SHIPPED, shipped_files
 
     name = cfg.algo
     model_dst, stats_dst = shipped_files(name, cfg.env_id)

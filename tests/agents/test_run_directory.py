@@ -9,7 +9,10 @@ import yaml
 
 from agents.files.atomic import atomic_write
 from agents.files.run_directory import RunDirectory, RunFileError
-from agents.learned.sb3_policy import ModelFileError, _resolve_path, _run_config, stats_candidates
+from agents.files.safe_loading import ModelFileError
+from agents.learned.sb3_files import run_config as _run_config
+from agents.learned.sb3_files import stats_candidates
+from agents.learned.sb3_policy import _resolve_path
 
 
 def test_atomic_write_keeps_the_old_file_on_failure(tmp_path: Path) -> None:

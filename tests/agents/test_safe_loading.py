@@ -12,9 +12,11 @@ from pathlib import Path
 import gymnasium as gym
 import pytest
 
-import agents.learned.sb3_policy as sb3_policy
-from agents.files.safe_loading import SpaceMismatchError, UnsafeFileError, read_model_file
-from agents.learned.sb3_policy import ModelFileError, WrongEnvError, load_sb3_policy, shipped_files
+import agents.files.vecnormalize as vecnormalize
+import agents.learned.catalogue as catalogue
+from agents.files.safe_loading import ModelFileError, SpaceMismatchError, UnsafeFileError, read_model_file
+from agents.learned.catalogue import shipped_files
+from agents.learned.sb3_policy import WrongEnvError, load_sb3_policy
 
 MASS = "beam_env/SlidingMassBeam-v0"
 SUPPORT = "beam_env/MovableSupportBeam-v0"
@@ -88,7 +90,7 @@ def test_a_payload_in_the_zip_data_is_never_unpickled(mass_zip: Path, tmp_path: 
 def test_pickled_statistics_beside_a_zip_are_refused_without_opt_in(mass_zip: Path) -> None:
     stats_json = mass_zip.with_name("model_vecnormalize.json")
     json_policy = load_sb3_policy(mass_zip, MASS)
-    trusted = sb3_policy.load_vecnormalize_json(stats_json)
+    trusted = vecnormalize.load_vecnormalize_json(stats_json)
     stats_json.unlink()
     pkl = mass_zip.with_name("model_vecnormalize.pkl")
     pkl.write_bytes(pickle.dumps(trusted))
@@ -111,7 +113,7 @@ def test_shipped_agents_are_checked_against_their_sha256(tmp_path: Path, monkeyp
     model, stats = shipped_files("ppo", MASS)
     for path in (model, stats, model.with_suffix(".json")):
         shutil.copy(path, tmp_path / path.name)
-    monkeypatch.setattr(sb3_policy, "PRETRAINED_DIR", tmp_path)
+    monkeypatch.setattr(catalogue, "PRETRAINED_DIR", tmp_path)
     assert load_sb3_policy("ppo", MASS).action_repeat == 10
     with zipfile.ZipFile(tmp_path / model.name, "a") as archive:  # a valid zip, but not the shipped one
         archive.writestr("extra.txt", "changed")
@@ -174,7 +176,7 @@ def test_trusted_pickled_statistics_convert_to_json(mass_zip: Path, capsys) -> N
     stats_json = mass_zip.with_name("model_vecnormalize.json")
     expected = load_sb3_policy(mass_zip, MASS)
     pkl = mass_zip.with_name("model_vecnormalize.pkl")
-    pkl.write_bytes(pickle.dumps(sb3_policy.load_vecnormalize_json(stats_json)))
+    pkl.write_bytes(pickle.dumps(vecnormalize.load_vecnormalize_json(stats_json)))
     stats_json.unlink()
     with pytest.raises(
         UnsafeFileError, match=r"python -m agents\.files\.vecnormalize .*model_vecnormalize\.pkl"
@@ -195,7 +197,7 @@ def test_evaluate_refuses_a_pickle_unless_trusted(mass_zip: Path, capsys) -> Non
 
     stats_json = mass_zip.with_name("model_vecnormalize.json")
     mass_zip.with_name("model_vecnormalize.pkl").write_bytes(
-        pickle.dumps(sb3_policy.load_vecnormalize_json(stats_json))
+        pickle.dumps(vecnormalize.load_vecnormalize_json(stats_json))
     )
     stats_json.unlink()
     argv = ["--policies", str(mass_zip), "--seeds", "0", "--no-plots"]

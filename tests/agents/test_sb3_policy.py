@@ -8,7 +8,8 @@ import pytest
 import yaml
 
 from agents.action_repeat import action_repeat_of, env_wrapper_specs
-from agents.learned.sb3_policy import ModelFileError, SB3Policy, load_sb3_policy
+from agents.files.safe_loading import ModelFileError
+from agents.learned.sb3_policy import SB3Policy, load_sb3_policy
 from beam_env.envs import ActionRepeat
 
 ENV_ID = "beam_env/SlidingMassBeam-v0"
@@ -118,16 +119,16 @@ def test_shipped_agents_decide_as_they_were_trained(tmp_path, monkeypatch) -> No
     says so, and a missing or corrupt JSON is an error rather than an agent acting at the wrong rate."""
     import shutil
 
-    import agents.learned.sb3_policy as sb3_policy
+    import agents.learned.catalogue as catalogue
 
     for name in ("ppo", "sac"):
-        model_path, _ = sb3_policy.shipped_files(name, ENV_ID)
-        expected = action_repeat_of(sb3_policy.shipped_config(model_path)["hyperparams"])
+        model_path, _ = catalogue.shipped_files(name, ENV_ID)
+        expected = action_repeat_of(catalogue.shipped_config(model_path)["hyperparams"])
         assert expected == 10 and load_sb3_policy(name, ENV_ID).action_repeat == expected
-    model_path, stats_path = sb3_policy.shipped_files("ppo", ENV_ID)
+    model_path, stats_path = catalogue.shipped_files("ppo", ENV_ID)
     for path in (model_path, stats_path):
         shutil.copy(path, tmp_path / path.name)
-    monkeypatch.setattr(sb3_policy, "PRETRAINED_DIR", tmp_path)
+    monkeypatch.setattr(catalogue, "PRETRAINED_DIR", tmp_path)
     meta = tmp_path / model_path.with_suffix(".json").name
     with pytest.raises(ModelFileError, match=r"ppo-SlidingMassBeam-v0\.json: missing"):
         load_sb3_policy("ppo", ENV_ID)

@@ -107,3 +107,11 @@ def test_code_above_envs_uses_only_its_public_names():
                     continue  # the class's own attribute (of the same name)
                 found.append(f"{path.name}:{node.lineno}: .{node.attr}")
     assert not found, found
+
+
+def test_benchmark_scripts_import_the_installed_packages():
+    """The studies import beam_env and agents as installed (the README's `pip install -e .`), and each
+    other as scripts of one folder: none edits sys.path."""
+    scripts = sorted((PACKAGE.parent / "benchmarks").glob("*.py"))
+    assert scripts
+    assert not [p.name for p in scripts if "sys.path.insert" in p.read_text()]

@@ -535,7 +535,8 @@ def test_property_profile_symmetric_and_bounded(profile, s):
 def test_property_profile_monotone(profile, s):
     s = np.sort(np.concatenate([np.asarray(s), np.asarray(BREAKS[profile])]))
     m = _unit(profile)
-    assert np.all(np.diff(m.angle(s)) >= -1e-16)
+    # monotone to the polynomial's rounding (a few ulp of the O(1) angle; s = 1 - 1e-16 vs 1: -1.3e-15)
+    assert np.all(np.diff(m.angle(s)) >= -1e-14)
     assert np.all(m.rate(s) >= 0.0)
 
 

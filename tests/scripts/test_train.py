@@ -201,7 +201,8 @@ def test_sac_smoke(tmp_path: Path) -> None:
         "model_replay_buffer_200_steps.npz"
     ]
     assert (out / "best_model.zip").is_file() and not (out / "comparison.json").exists()
-    from agents.learned.sb3_policy import detect_algo, load_sb3_policy
+    from agents.learned.sb3_files import detect_algo
+    from agents.learned.sb3_policy import load_sb3_policy
 
     assert detect_algo(out / "model.zip") == "sac"
     action, _ = load_sb3_policy(out, ENV_ID).predict(np.zeros(9, dtype=np.float32))
@@ -276,7 +277,8 @@ def test_interrupt_then_resume_loses_no_steps(tmp_path: Path) -> None:
 
 
 def test_corrupt_or_missing_model_gives_a_clear_error(ppo_run: Path, tmp_path: Path) -> None:
-    from agents.learned.sb3_policy import ModelFileError, load_sb3_policy
+    from agents.files.safe_loading import ModelFileError
+    from agents.learned.sb3_policy import load_sb3_policy
 
     garbage = tmp_path / "garbage.zip"
     garbage.write_bytes(b"this is not a zip file")
@@ -360,9 +362,9 @@ def test_out_must_be_new(ppo_run: Path, capsys) -> None:
 
 
 def test_ship_copies_the_best_model_with_provenance(ppo_run: Path, tmp_path: Path, monkeypatch) -> None:
-    import agents.learned.sb3_policy as sb3_policy
+    import agents.learned.catalogue as catalogue
 
-    monkeypatch.setattr(sb3_policy, "PRETRAINED_DIR", tmp_path)
+    monkeypatch.setattr(catalogue, "PRETRAINED_DIR", tmp_path)
     assert run_train("--resume", ppo_run, "--ship") == 0  # a finished run: ship it, train nothing
     assert (tmp_path / "ppo-SlidingMassBeam-v0.zip").read_bytes() == (ppo_run / "best_model.zip").read_bytes()
     assert (tmp_path / "ppo-SlidingMassBeam-v0_vecnormalize.json").is_file()
@@ -370,10 +372,13 @@ def test_ship_copies_the_best_model_with_provenance(ppo_run: Path, tmp_path: Pat
     meta = json.loads((tmp_path / "ppo-SlidingMassBeam-v0.json").read_text())
     assert meta["algo"] == "ppo" and meta["env_id"] == ENV_ID and meta["num_timesteps"] == 384
     assert meta["command"].startswith("python train.py") and meta["wall_s"] > 0
-    policy = sb3_policy.load_sb3_policy("ppo", ENV_ID)
+    from agents.files.safe_loading import ModelFileError
+    from agents.learned.sb3_policy import load_sb3_policy
+
+    policy = load_sb3_policy("ppo", ENV_ID)
     assert policy.name == "ppo" and policy.vecnormalize is not None
-    with pytest.raises(sb3_policy.ModelFileError, match="no shipped sac agent"):
-        sb3_policy.load_sb3_policy("sac", ENV_ID)
+    with pytest.raises(ModelFileError, match="no shipped sac agent"):
+        load_sb3_policy("sac", ENV_ID)
 
 
 @pytest.mark.parametrize("name", ["ppo", "sac"])
@@ -383,7 +388,9 @@ def test_ship_copies_the_best_model_with_provenance(ppo_run: Path, tmp_path: Pat
 def test_shipped_agents_load_and_act(name: str, env_id: str) -> None:
     import gymnasium as gym
 
-    from agents.learned.sb3_policy import NOT_SHIPPED, ModelFileError, load_sb3_policy, shipped_files
+    from agents.files.safe_loading import ModelFileError
+    from agents.learned.catalogue import NOT_SHIPPED, shipped_files
+    from agents.learned.sb3_policy import load_sb3_policy
 
     model_path, stats_path = shipped_files(name, env_id)
     if (name, env_id) in NOT_SHIPPED:  # deliberately not shipped: a clear error that says why
@@ -509,9 +516,9 @@ def test_es_run_resumes_bit_for_bit_and_loads_as_policy(tmp_path: Path, monkeypa
         policy.env_kwargs["horizon"] == 0.1
         and policy.provenance["best_generation"] == a["best"]["generation"]
     )
-    import agents.learned.sb3_policy as sb3_policy
+    import agents.learned.catalogue as catalogue
 
-    monkeypatch.setattr(sb3_policy, "PRETRAINED_DIR", tmp_path / "pretrained")
+    monkeypatch.setattr(catalogue, "PRETRAINED_DIR", tmp_path / "pretrained")
     assert run_train("--resume", run.path, "--ship", "--compare-episodes", 0) == 0
     shipped = json.loads((tmp_path / "pretrained" / "es-SlidingMassVibration-v0.json").read_text())
     assert shipped["provenance"]["validation"]["env"] == ES_ENV
