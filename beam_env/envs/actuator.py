@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -46,8 +47,7 @@ class Grid:
         return int((x0 - self.first) * self.inv_spacing + 0.5)
 
 
-@dataclasses.dataclass(frozen=True)
-class ActuatorPath:
+class ActuatorPath(NamedTuple):
     """The actuator over one control step of ``ns`` substeps (arrays of N beams).
 
     Attributes

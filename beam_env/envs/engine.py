@@ -355,10 +355,9 @@ class BeamBatch:
             groups = [(self.steppers[g], sel[active[sel]], 0) for g, sel in self._groups]
             groups = [e for e in groups if e[1].size]
         self.x0_command = command if active is None else np.where(active, command, self.x0_command)
-        path = self.actuator.path(
+        x, v, targets, x0_dot_sub, x0_ddot_sub = self.actuator.path(
             self.x0, self.x0_dot, command, ns, self.grid, self.need_x0_dot, self.need_x0_ddot
         )
-        x, v, targets, x0_dot_sub, x0_ddot_sub = path.x, path.v, path.targets, path.x0_dot, path.x0_ddot
         whole = active is None and len(groups) == 1
         need_thd = self.need_theta_dot
         for st, sel, rows in groups:

@@ -146,6 +146,8 @@ STATE_ENTRIES: tuple[StateEntry, ...] = (
 TIME_LEFT = 8
 """The index of ``time_left`` (its space is [0, 1])."""
 
+_SOURCES = tuple((e.source, e.column) for e in STATE_ENTRIES)  # what raw_observation reads, entry by entry
+
 _OPTIONAL_ROWS = (
     ("9 ... 8+n", "modal displacements q_k (``observe_modes``)", "m kg^0.5", "q / (y_ref M^0.5)"),
     ("9+n ... 8+2n", "modal velocities (``observe_modes``)", "m kg^0.5/s", "qdot / (v_ref M^0.5)"),
@@ -236,10 +238,10 @@ def raw_observation(batch: Any, sel: NDArray[np.int64] | None = None) -> NDArray
     c = batch.cfg
     rows = batch.all_beams if sel is None else sel
     obs = np.empty((rows.size, batch.state_observation_size))
-    for j, e in enumerate(STATE_ENTRIES):
-        a = getattr(batch, e.source)
-        if e.column is not None:
-            a = a[:, e.column]
+    for j, (source, column) in enumerate(_SOURCES):
+        a = getattr(batch, source)
+        if column is not None:
+            a = a[:, column]
         obs[:, j] = a if sel is None else a[sel]
     pick = (lambda a: a) if sel is None else (lambda a: a[sel])  # noqa: E731
     col = len(STATE_ENTRIES)
