@@ -63,7 +63,7 @@ LOOP_ARRAYS: tuple[str, ...] = (
 """The arrays of a batch with sensors or latency (:class:`~.loop.ControlLoop`)."""
 
 
-@dataclasses.dataclass(frozen=True, eq=False)
+@dataclasses.dataclass(frozen=True, eq=False, repr=False)
 class BatchState(Mapping[str, Any]):
     """Everything that changes in an episode, for N beams (see ``BeamBatch`` for each array's meaning).
 
@@ -105,6 +105,12 @@ class BatchState(Mapping[str, Any]):
     sensor_noise_table: NDArray[np.float64] | None = None
     encoder_prev: NDArray[np.float64] | None = None
     command_history: NDArray[np.float64] | None = None
+
+    def __repr__(self) -> str:  # the arrays summarized: a state holds every node's loads
+        return (
+            f"BatchState(n={self.n}, steps={self.steps.tolist()}, x0={self.x0.tolist()}, "
+            f"loop={self.has_loop}, config={type(self.config).__name__}(...))"
+        )
 
     @property
     def n(self) -> int:

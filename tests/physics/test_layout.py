@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import ast
+import graphlib
 import importlib
 import subprocess
 import sys
@@ -99,20 +100,10 @@ def test_the_module_level_imports_have_no_cycle() -> None:
     graph = {
         name: _internal(_imports(path, module_level_only=True), modules) for name, path in modules.items()
     }
-    state: dict[str, int] = {}
-
-    def visit(node: str, stack: list[str]) -> None:
-        state[node] = 1
-        for nxt in sorted(graph[node]):
-            if state.get(nxt) == 1:
-                pytest.fail("import cycle: " + " -> ".join([*stack, node, nxt]))
-            if nxt not in state:
-                visit(nxt, [*stack, node])
-        state[node] = 2
-
-    for name in sorted(graph):
-        if name not in state:
-            visit(name, [])
+    try:  # the standard library's topological sort names a cycle if there is one
+        tuple(graphlib.TopologicalSorter(graph).static_order())
+    except graphlib.CycleError as exc:
+        pytest.fail("import cycle: " + " -> ".join(exc.args[1]))
 
 
 def test_reference_solvers_are_imported_only_by_their_old_paths() -> None:
