@@ -31,10 +31,14 @@ from agents import _moved
 from agents.base import Lookahead, Policy, clone_env
 from agents.baselines.fixed import BestFixedPolicy, FixedPolicy
 from agents.baselines.stepwise import StepwiseOptimizer
-from agents.references.oracle import CEMOracle, RecedingHorizonOracle
+from agents.references.oracle import CEMOracle, MPCOracle
 from agents.registry import POLICIES, load_policy, policy_names, register_path_loader, register_policy
+from beam_env._deprecation import moved_names
 
 _moved.install()  # the old flat module names (agents.oracle, ...) resolve, with a warning
+
+# the oracle's class name before it matched its command-line name (oracle-mpc); goes in 0.3.0
+__getattr__, _ = moved_names(__name__, {"RecedingHorizonOracle": "agents.references.oracle:MPCOracle"})
 
 __all__ = [
     "POLICIES",
@@ -43,7 +47,7 @@ __all__ = [
     "FixedPolicy",
     "Lookahead",
     "Policy",
-    "RecedingHorizonOracle",
+    "MPCOracle",
     "StepwiseOptimizer",
     "clone_env",
     "load_policy",

@@ -49,8 +49,8 @@ from agents.baselines.fixed import BestFixedPolicy, FixedPolicy
 from agents.baselines.stepwise import StepwiseOptimizer
 from agents.learned.catalogue import NOT_SHIPPED, SHIPPED
 from agents.learned.sb3_policy import load_sb3_policy, path_loader
-from agents.references.lqr import CoriolisLQR
-from agents.references.oracle import VIBRATION_BUDGET, CEMOracle, RecedingHorizonOracle
+from agents.references.lqr import LQROracle
+from agents.references.oracle import VIBRATION_BUDGET, CEMOracle, MPCOracle
 from agents.references.rollout import RolloutOracle
 from beam_env import V1_ENV_IDS, VIBRATION_ENV_IDS
 
@@ -212,12 +212,12 @@ def _oracle(env_id: str | None, **kwargs: Any) -> CEMOracle:
 register_policy("oracle", _oracle, "CEM over x0(t) knowing the episode")
 register_policy(
     "oracle-lqr",
-    lambda env_id, **kw: CoriolisLQR(**kw),
+    lambda env_id, **kw: LQROracle(**kw),
     "receding-horizon LQR on the exact modal model steering the block's Coriolis load, knowing the episode",
 )
 register_policy(
     "oracle-mpc",
-    lambda env_id, **kw: RecedingHorizonOracle(**kw),
+    lambda env_id, **kw: MPCOracle(**kw),
     "receding-horizon CEM over fast actuator motions, knowing the episode",
 )
 register_policy(

@@ -22,7 +22,8 @@ def moved_names(old: str, homes: dict[str, str]) -> tuple[Callable[[str], Any], 
     old : str
         The old module (its ``__name__``).
     homes : dict of str to str
-        Each old name and the module it lives in now.
+        Each old name and the module it lives in now, as ``"module"`` or, for a name that changed
+        too, ``"module:new_name"``.
 
     Returns
     -------
@@ -35,12 +36,14 @@ def moved_names(old: str, homes: dict[str, str]) -> tuple[Callable[[str], Any], 
         home = homes.get(name)
         if home is None:
             raise AttributeError(f"module {old!r} has no attribute {name!r}")
+        module, _, new = home.partition(":")
+        where = f"import it from {module}" if not new else f"it is {module}.{new}"
         warnings.warn(
-            f"{old}.{name} is deprecated and will be removed in beam_env {REMOVAL}; import it from {home}",
+            f"{old}.{name} is deprecated and will be removed in beam_env {REMOVAL}; {where}",
             DeprecationWarning,
             stacklevel=2,
         )
-        return getattr(importlib.import_module(home), name)
+        return getattr(importlib.import_module(module), new or name)
 
     def __dir__() -> list[str]:
         return sorted(homes)

@@ -46,7 +46,7 @@ from agents import (
     BestFixedPolicy,
     CEMOracle,
     FixedPolicy,
-    RecedingHorizonOracle,
+    MPCOracle,
     StepwiseOptimizer,
 )
 from agents.base import clip_action
@@ -245,7 +245,7 @@ def add_policy(name: str, pname: str, command: str) -> dict:
     res = json.loads(path.read_text())
     spec = CANDIDATES[name]
     env = gym.make(spec["env"], scenario=spec["scenario"], **dict(spec.get("kwargs", {})))
-    make = {"oracle-mpc": RecedingHorizonOracle, "best-fixed": BestFixedPolicy}[pname]
+    make = {"oracle-mpc": MPCOracle, "best-fixed": BestFixedPolicy}[pname]
     t0 = time.perf_counter()
     episodes = [run_episode(env, make(), s) for s in res["seeds"]]
     r = summarize(episodes)

@@ -30,7 +30,7 @@ import numpy as np
 
 import beam_env  # noqa: F401 - registers the env ids
 from agents.evaluation.episodes import relative_gains
-from agents.references.lqr import RHO_CHANGE, CoriolisLQR, LQRBatch
+from agents.references.lqr import RHO_CHANGE, LQRBatch, LQROracle
 from agents.training.es import constant_returns
 from benchmarks.tier_v1_teachers import COMMANDS, play
 
@@ -97,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
     returns, _ = scores["val"]
     ref = returns.max(axis=1)
     fixed = returns[np.arange(len(val)), pred.argmax(axis=1)]
-    d = CoriolisLQR()
+    d = LQROracle()
     lqr = play(ENV, val, lambda c, s: LQRBatch(c, d.rho, d.horizon, park, d.gain, RHO_CHANGE))
     best_park = COMMANDS[returns.argmax(axis=1)]
     out = {

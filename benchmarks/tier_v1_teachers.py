@@ -34,7 +34,7 @@ import numpy as np
 
 import beam_env  # noqa: F401 - registers the env ids
 from agents.evaluation.episodes import relative_gains
-from agents.references.lqr import CoriolisLQR, LQRBatch
+from agents.references.lqr import LQRBatch, LQROracle
 from agents.references.rollout import RolloutBatch
 from agents.training.es import constant_returns
 
@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     a, b = (int(x) for x in args.seeds.split("-"))
     seeds = list(range(a, b + 1))
-    d = CoriolisLQR()
+    d = LQROracle()
     out: dict[str, Any] = {
         "command": shlex.join(["python", "-m", "benchmarks.tier_v1_teachers", *sys.argv[1:]]),
         "seeds": seeds, "lqr_settings": {"rho": d.rho, "horizon": d.horizon, "gain": d.gain}, "rows": [],

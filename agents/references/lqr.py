@@ -41,9 +41,10 @@ from numpy.typing import NDArray
 
 from agents.base import Policy, action_units
 from agents.checks import nonnegative_number, positive_int, positive_number
+from beam_env._deprecation import moved_names
 
 __all__ = [
-    "RHO_CHANGE", "CoriolisLQR", "LQRBatch", "episode_loads", "lqr_speeds", "lqr_speeds_smooth",
+    "RHO_CHANGE", "LQROracle", "LQRBatch", "episode_loads", "lqr_speeds", "lqr_speeds_smooth",
     "resolve_rho_change",
 ]  # fmt: skip
 
@@ -262,7 +263,7 @@ def _check_config(cfg: Any) -> None:
 
 
 class LQRBatch:
-    """The controller of :class:`CoriolisLQR` for N beams stepped in lockstep (a native vector env's).
+    """The controller of :class:`LQROracle` for N beams stepped in lockstep (a native vector env's).
 
     It reads the beams' states as ``get_state()["batch"]`` gives them (of a single env or of a vector
     env made with ``gym.make_vec``): the modal states, grid points, payload groups, steps and episodes.
@@ -272,10 +273,10 @@ class LQRBatch:
     config : beam_env.envs.config.BeamConfig
         The env's config (model 2 with the Coriolis option, one substep per step).
     rho, horizon, park, gain
-        As :class:`CoriolisLQR`'s; ``park`` may also be an array, one parking command per beam (a
+        As :class:`LQROracle`'s; ``park`` may also be an array, one parking command per beam (a
         teacher that knows each episode's best constant: ``imitate_park`` of DAgger).
     rho_change : float, optional
-        As :class:`CoriolisLQR`'s, resolved (0: the speed is the input, :func:`lqr_speeds`).
+        As :class:`LQROracle`'s, resolved (0: the speed is the input, :func:`lqr_speeds`).
 
     Raises
     ------
@@ -354,7 +355,7 @@ class LQRBatch:
         return np.clip(self.position(state) + u / speed * self.step_travel, -1.0, 1.0)
 
 
-class CoriolisLQR(Policy):
+class LQROracle(Policy):
     """``oracle-lqr``: the block's speed from a receding-horizon LQR on the exact modal model.
 
     Parameters
@@ -425,6 +426,10 @@ class CoriolisLQR(Policy):
 
     def __repr__(self) -> str:
         return (
-            f"CoriolisLQR(rho={self.rho}, horizon={self.horizon}, park={self.park}, gain={self.gain}, "
+            f"LQROracle(rho={self.rho}, horizon={self.horizon}, park={self.park}, gain={self.gain}, "
             f"rho_change={self.rho_change})"
         )
+
+
+# the class's name before it matched its command-line name (oracle-lqr); goes in 0.3.0
+__getattr__, _ = moved_names(__name__, {"CoriolisLQR": f"{__name__}:LQROracle"})

@@ -39,8 +39,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from agents.base import Lookahead, Policy, clip_action, clone_env
+from beam_env._deprecation import moved_names
 
-__all__ = ["VIBRATION_BUDGET", "CEMOracle", "RecedingHorizonOracle", "knot_commands"]
+__all__ = ["VIBRATION_BUDGET", "CEMOracle", "MPCOracle", "knot_commands"]
 
 VIBRATION_BUDGET: dict[str, Any] = {
     "n_knots": 21,
@@ -318,7 +319,7 @@ class CEMOracle(Policy):
         return clip_action(self.plan[k], self._env.x0_bounds).reshape(1), state
 
 
-class RecedingHorizonOracle(Policy):
+class MPCOracle(Policy):
     """Receding-horizon CEM on the exact simulator: a short-horizon probe of fast block motions.
 
     At every step it copies the env's true state, searches the next ``horizon`` steps' actuator
@@ -429,3 +430,7 @@ class RecedingHorizonOracle(Policy):
         shifted = np.concatenate([best_u[1:], best_u[-1:]])
         self._mean = np.pad(shifted, (0, self.horizon - shifted.size), mode="edge")
         return clip_action(best_first, cfg.x0_bounds).reshape(1), state
+
+
+# the class's name before it matched its command-line name (oracle-mpc); goes in 0.3.0
+__getattr__, _ = moved_names(__name__, {"RecedingHorizonOracle": f"{__name__}:MPCOracle"})

@@ -50,7 +50,7 @@ class DaggerSettings:
     Attributes
     ----------
     teacher : str
-        The teacher, ``"oracle-lqr"`` (:class:`agents.references.lqr.CoriolisLQR` with its
+        The teacher, ``"oracle-lqr"`` (:class:`agents.references.lqr.LQROracle` with its
         defaults; the block) or ``"oracle-rollout"`` (:class:`agents.references.rollout.RolloutOracle`
         with its defaults; the support).
     rounds : int
@@ -71,7 +71,7 @@ class DaggerSettings:
         (``benchmarks/results/tier_agents_v1/README.md``).
     rho_change : float or None
         ``oracle-lqr``'s weight of the block's speed change
-        (:class:`agents.references.lqr.CoriolisLQR`); None: its default for the env's drive.
+        (:class:`agents.references.lqr.LQROracle`); None: its default for the env's drive.
     """
 
     teacher: str = "oracle-lqr"
@@ -134,9 +134,9 @@ def _teacher(
 
         ref = RolloutOracle()
         return RolloutBatch(config, n, ref.horizon, ref.park)
-    from agents.references.lqr import CoriolisLQR, LQRBatch, resolve_rho_change
+    from agents.references.lqr import LQRBatch, LQROracle, resolve_rho_change
 
-    lqr = CoriolisLQR(rho_change=rho_change)
+    lqr = LQROracle(rho_change=rho_change)
     change = resolve_rho_change(lqr.rho_change, config)
     where: Any = lqr.park if park is None else np.asarray(park, dtype=np.float64)
     return LQRBatch(config, lqr.rho, lqr.horizon, where, lqr.gain, change)

@@ -110,3 +110,18 @@ def test_a_model_zip_naming_an_old_class_path_loads_safely(tmp_path):
     policy = load_policy("ppo", "beam_env/SlidingMassVibration-v0")
     assert type(policy.model.policy).__module__ == "agents.learned.sb3_gated"
     assert importlib.import_module("agents.learned.sb3_gated").GatedMlpPolicy is type(policy.model.policy)
+
+
+def test_the_reference_classes_are_named_for_their_command_line_names_and_the_old_names_warn():
+    from agents.references import lqr, oracle
+    from agents.registry import POLICIES
+
+    assert {"oracle-lqr", "oracle-mpc", "oracle-rollout", "oracle"} <= set(POLICIES)
+    for module, old, new in (
+        (lqr, "CoriolisLQR", "LQROracle"),
+        (oracle, "RecedingHorizonOracle", "MPCOracle"),
+    ):
+        with pytest.warns(DeprecationWarning, match=f"0.3.0; it is {module.__name__}.{new}"):
+            assert getattr(module, old) is getattr(module, new)
+    with pytest.warns(DeprecationWarning, match="MPCOracle"):
+        assert agents.RecedingHorizonOracle is oracle.MPCOracle

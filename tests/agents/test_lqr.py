@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from agents.base import Lookahead
-from agents.references.lqr import CoriolisLQR, episode_loads, lqr_speeds
+from agents.references.lqr import LQROracle, episode_loads, lqr_speeds
 from agents.registry import load_policy
 from beam_env.physics import PhysicsOptions
 
@@ -95,7 +95,7 @@ def test_riccati_pass_equals_the_least_squares_solution():
 def test_it_beats_holding_the_block_at_its_parking_place():
     env = gym.make(ENV)
     lqr = load_policy("oracle-lqr", ENV)
-    hold = CoriolisLQR(rho=1e9)  # the same path to the same place, no dither
+    hold = LQROracle(rho=1e9)  # the same path to the same place, no dither
     for seed in (30_001, 30_002):
         rets = []
         for p in (lqr, hold):
@@ -118,7 +118,7 @@ def test_it_beats_holding_the_block_at_its_parking_place():
 )  # fmt: skip
 def test_bad_parameters_name_themselves(kwargs, name):
     with pytest.raises(ValueError, match=name):
-        CoriolisLQR(**kwargs)
+        LQROracle(**kwargs)
 
 
 @pytest.mark.parametrize(
@@ -130,12 +130,12 @@ def test_envs_without_the_input_it_steers_are_refused(env_id, kwargs):
     env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
     with pytest.raises(ValueError, match="oracle-lqr"):
-        CoriolisLQR().reset(env)
+        LQROracle().reset(env)
 
 
 def test_predict_before_reset_says_so():
     with pytest.raises(ValueError, match="reset"):
-        CoriolisLQR().predict(np.zeros(9, np.float32))
+        LQROracle().predict(np.zeros(9, np.float32))
 
 
 def test_dagger_rollouts_follow_the_single_env_teacher():
@@ -147,7 +147,7 @@ def test_dagger_rollouts_follow_the_single_env_teacher():
     rel = 0.03
     obs, labels = labelled_rollouts(ENV, kw, np.array([30_003, 30_004]), rel, None, 0.0)
     env = gym.make(ENV, **kw)
-    policy = CoriolisLQR()
+    policy = LQROracle()
     for b, seed in enumerate((30_003, 30_004)):
         o, _ = env.reset(seed=seed)
         policy.reset(env)
@@ -186,7 +186,7 @@ def test_on_v1_it_reads_the_true_plant_and_smooths_for_the_drive():
 
     env = gym.make("beam_env/SlidingMassVibration-v1", n_grid=101)
     obs, _ = env.reset(seed=5)
-    policy = CoriolisLQR()
+    policy = LQROracle()
     policy.reset(env)
     assert policy._ctl.rho_change == RHO_CHANGE
     g = int(env.unwrapped.get_state()["batch"]["group"][0])
@@ -195,11 +195,11 @@ def test_on_v1_it_reads_the_true_plant_and_smooths_for_the_drive():
     )
     for _ in range(5):
         obs, *_ = env.step(policy.predict(obs)[0])
-    v0 = CoriolisLQR()
+    v0 = LQROracle()
     v0.reset(_setup()[0])
     assert v0._ctl.rho_change == 0.0
     with pytest.raises(ValueError, match="rho_change"):
-        CoriolisLQR(rho_change=-1.0)
+        LQROracle(rho_change=-1.0)
 
 
 def test_v1_labels_make_the_students_command_the_teachers():

@@ -12,8 +12,8 @@ from agents import (
     CEMOracle,
     FixedPolicy,
     Lookahead,
+    MPCOracle,
     Policy,
-    RecedingHorizonOracle,
     StepwiseOptimizer,
     clone_env,
     load_policy,
@@ -113,7 +113,7 @@ def test_oracle_plays_its_plan_and_is_no_worse_than_its_warm_starts(maneuver_env
 
 def test_receding_horizon_oracle_runs_inside_the_bounds(maneuver_env):
     env = maneuver_env
-    probe = RecedingHorizonOracle(horizon=3, population=4, elite=2, iterations=1)
+    probe = MPCOracle(horizon=3, population=4, elite=2, iterations=1)
     total, x0 = run(env, probe, seed=6)
     lo, hi = env.unwrapped.x0_bounds
     assert np.all((x0 >= lo) & (x0 <= hi)) and np.isfinite(total)
