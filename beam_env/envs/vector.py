@@ -142,12 +142,6 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
             self._rngs[i] = rng
         return rng
 
-    def set_beam_rng(self, i: int, rng: np.random.Generator) -> None:
-        """Give beam i the generator ``rng`` (its next reset draws from it)."""
-        if not isinstance(rng, np.random.Generator):
-            raise ValueError(f"rng must be a numpy Generator, got {type(rng).__name__}")
-        self._rngs[i] = rng
-
     # ------------------------------------------------------------------ API
     def reset(
         self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
