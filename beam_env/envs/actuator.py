@@ -42,10 +42,6 @@ class Grid:
         # x0 stays inside x0_bounds, the table's range, so the index needs no clipping
         return ((x0 - self.first) * self.inv_spacing + 0.5).astype(np.int64)
 
-    def index_one(self, x0: float) -> int:
-        """:meth:`index` of one position."""
-        return int((x0 - self.first) * self.inv_spacing + 0.5)
-
 
 class ActuatorPath(NamedTuple):
     """The actuator over one control step of ``ns`` substeps (arrays of N beams).

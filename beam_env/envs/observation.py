@@ -26,6 +26,7 @@ from beam_env.physics.params import STANDARD_GRAVITY
 
 __all__ = [
     "STATE_ENTRIES",
+    "STATE_SOURCES",
     "ObservationScaling",
     "References",
     "StateEntry",
@@ -146,7 +147,8 @@ STATE_ENTRIES: tuple[StateEntry, ...] = (
 TIME_LEFT = 8
 """The index of ``time_left`` (its space is [0, 1])."""
 
-_SOURCES = tuple((e.source, e.column) for e in STATE_ENTRIES)  # what raw_observation reads, entry by entry
+STATE_SOURCES: tuple[tuple[str, int | None], ...] = tuple((e.source, e.column) for e in STATE_ENTRIES)
+"""Each state entry's batch array and column (None: the whole array): what the readouts read."""
 
 _OPTIONAL_ROWS = (
     ("9 ... 8+n", "modal displacements q_k (``observe_modes``)", "m kg^0.5", "q / (y_ref M^0.5)"),
@@ -238,7 +240,7 @@ def raw_observation(batch: Any, sel: NDArray[np.int64] | None = None) -> NDArray
     c = batch.cfg
     rows = batch.all_beams if sel is None else sel
     obs = np.empty((rows.size, batch.state_observation_size))
-    for j, (source, column) in enumerate(_SOURCES):
+    for j, (source, column) in enumerate(STATE_SOURCES):
         a = getattr(batch, source)
         if column is not None:
             a = a[:, column]

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from beam_env.physics.table import TabulatedStepper
 
 from . import loads
-from .observation import STATE_ENTRIES
+from .observation import STATE_SOURCES
 
 __all__ = ["ScalarPath"]
 
@@ -40,15 +40,15 @@ class ScalarPath:
         c = batch.cfg
         self.b = batch
         self._advance_one = not (c.options.centrifugal or c.options.moving_mass)  # advance_one applies
-        self._lo, self._range = c.x0_bounds[0], batch.refs.range
+        self._lo, self._range = batch.refs.low, batch.refs.range
         self._move = batch.actuator.move_one
         self._grid0, self._inv_spacing = batch.grid.first, batch.grid.inv_spacing
         self._inv_h = 1.0 / c.h
         # the observation: each entry's batch array (fetched at once) and, per entry, its index into
         # that array, scale, offset and bounds as Python numbers
-        self._arrays = operator.attrgetter(*(e.source for e in STATE_ENTRIES))
-        sc, d = batch.scaling, len(STATE_ENTRIES)
-        at = [(0,) if e.column is None else (0, e.column) for e in STATE_ENTRIES]
+        self._arrays = operator.attrgetter(*(source for source, _ in STATE_SOURCES))
+        sc, d = batch.scaling, len(STATE_SOURCES)
+        at = [(0,) if column is None else (0, column) for _, column in STATE_SOURCES]
         self._entries = tuple(
             zip(at, *(a[:d].tolist() for a in (sc.scale, sc.offset, sc.low, sc.high)), strict=True)
         )

@@ -126,14 +126,6 @@ class BatchState(Mapping[str, Any]):
         """The names of the state's per-beam arrays (the loop's too if it has them)."""
         return ENGINE_ARRAYS + LOOP_ARRAYS if self.has_loop else ENGINE_ARRAYS
 
-    @classmethod
-    def from_mapping(cls, state: Mapping[str, Any]) -> BatchState:
-        """A state from a mapping of its fields (a state saved as a dict; the check comes first)."""
-        if isinstance(state, BatchState):
-            return state
-        names = ENGINE_ARRAYS + tuple(k for k in LOOP_ARRAYS if k in state)
-        return cls(**{k: state[k] for k in names}, episodes=tuple(state["episodes"]), config=state["config"])
-
     # the mapping view: what get_state's dict had (compared and hashed as an object: it holds arrays)
     __eq__ = object.__eq__
     __hash__ = object.__hash__

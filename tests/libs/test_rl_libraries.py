@@ -19,24 +19,29 @@ ENV = "beam_env/SlidingMassBeam-v0"
 SHORT = {"horizon": 0.1, "n_grid": 101}  # 20 steps an episode: several autoresets in a few hundred
 
 
+def _collected_frames(env, frames_per_batch: int, total_frames: int) -> int:
+    """The frames TorchRL's Collector gathers from ``env`` with a random policy."""
+    from torchrl.collectors import Collector
+
+    collector = Collector(env, policy=None, frames_per_batch=frames_per_batch, total_frames=total_frames)
+    frames = sum(batch.numel() for batch in collector)
+    collector.shutdown()
+    return frames
+
+
 def test_torchrl_gymenv_and_its_collector():
     pytest.importorskip("torchrl")
-    from torchrl.collectors import Collector
     from torchrl.envs import GymEnv
 
     env = GymEnv(f"beam_env:{ENV}", **SHORT)  # TorchRL retries without the keywords an env refuses
     rollout = env.rollout(50, break_when_any_done=False)
     assert rollout.batch_size == (50,) and rollout["next", "reward"].shape == (50, 1)
     assert int(rollout["next", "truncated"].sum()) == 2  # two 20-step episodes ended
-    collector = Collector(env, policy=None, frames_per_batch=100, total_frames=300)
-    frames = sum(batch.numel() for batch in collector)
-    collector.shutdown()
-    assert frames == 300
+    assert _collected_frames(env, 100, 300) == 300
 
 
 def test_torchrl_wraps_the_native_vector_env_in_same_step_mode():
     pytest.importorskip("torchrl")
-    from torchrl.collectors import Collector
     from torchrl.envs import GymWrapper
 
     native = gym.make_vec(ENV, 4, vectorization_mode="vector_entry_point", autoreset_mode="SameStep", **SHORT)
@@ -44,10 +49,7 @@ def test_torchrl_wraps_the_native_vector_env_in_same_step_mode():
     assert env.batch_size == (4,)
     rollout = env.rollout(30, break_when_any_done=False)
     assert rollout.batch_size == (4, 30) and int(rollout["next", "done"].sum()) == 4
-    collector = Collector(env, policy=None, frames_per_batch=200, total_frames=400)
-    frames = sum(batch.numel() for batch in collector)
-    collector.shutdown()
-    assert frames == 400
+    assert _collected_frames(env, 200, 400) == 400
 
 
 def test_skrl_wrap_env_detects_the_native_vector_env_and_the_single_env():
