@@ -4,13 +4,16 @@ Run from the repository root::
 
     python benchmarks/env_speed.py          # a few minutes; writes benchmarks/results/env_speed.{json,md}
     python benchmarks/env_speed.py --quick    # a shorter smoke run (does not overwrite the results)
+    git worktree add /tmp/base <old-commit>
+    python benchmarks/env_speed.py --baseline /tmp/base   # the vector env before and after, one run
 
 Speed
     * single env through ``gym.make`` with a new random action every step, measured in the same run
       as ``Pendulum-v1`` (also through ``gym.make``): rounds of alternating bursts, the ratio taken
       per round; wall-clock and CPU (process) time are both reported, the ratio on CPU time is the
       one least disturbed by other load on the machine;
-    * the native vector env with 256 beams, env-steps per second (N x vector steps / s);
+    * the native vector env with 256 and 1024 beams, env-steps per second (N x vector steps / s),
+      with ``--baseline`` also under an older checkout, alternated in fresh processes;
     * the cost of ``n_substeps`` > 1.
 
 Accuracy
@@ -31,6 +34,7 @@ import argparse
 import json
 import os
 import platform
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -95,23 +99,69 @@ def single_env_speed(rounds: int, burst: int) -> dict:
     return out
 
 
-def vector_env_speed(n_envs: int, n_steps: int) -> dict:
+def vector_env_speed(beams: tuple[int, ...], n_steps: int | None = None, rounds: int = 3) -> dict:
+    """Env-steps/s of the native vector env of each id and beam count: the best of ``rounds`` bursts
+    of ``n_steps`` steps (default: the episode's length, so that every beam resets once in a burst),
+    after a warm-up of one episode and its autoreset (the -v1 ids build a randomized plant the
+    first time one is drawn: that is start-up, not a step)."""
     out = {}
     for env_id in beam_env.ENV_IDS:
-        vec = gym.make_vec(env_id, num_envs=n_envs)
-        vec.reset(seed=0)
-        rng = np.random.default_rng(0)
-        actions = [rng.uniform(-1, 1, (n_envs, 1)).astype(np.float32) for _ in range(n_steps)]
-        for a in actions[:20]:
-            vec.step(a)
-        best_wall = best_cpu = 0.0
-        for _ in range(3):
-            w0, c0 = time.perf_counter(), time.process_time()
-            for a in actions:
-                vec.step(a)  # autoresets included
-            best_wall = max(best_wall, n_envs * n_steps / (time.perf_counter() - w0))
-            best_cpu = max(best_cpu, n_envs * n_steps / (time.process_time() - c0))
-        out[env_id] = {"num_envs": n_envs, "env_steps_per_s_wall": best_wall, "env_steps_per_s_cpu": best_cpu}
+        for n_envs in beams:
+            vec = gym.make_vec(env_id, num_envs=n_envs)
+            vec.reset(seed=0)
+            horizon = vec.unwrapped.batch.cfg.n_steps
+            steps = n_steps or horizon
+            rng = np.random.default_rng(0)
+            actions = [rng.uniform(-1, 1, (n_envs, 1)).astype(np.float32) for _ in range(steps)]
+            for k in range(horizon + 2):
+                vec.step(actions[k % steps])
+            best_wall = best_cpu = 0.0
+            for _ in range(rounds):
+                w0, c0 = time.perf_counter(), time.process_time()
+                for a in actions:
+                    vec.step(a)  # autoresets included
+                best_wall = max(best_wall, n_envs * steps / (time.perf_counter() - w0))
+                best_cpu = max(best_cpu, n_envs * steps / (time.process_time() - c0))
+            out[f"{env_id} x{n_envs}"] = {
+                "env_id": env_id,
+                "num_envs": n_envs,
+                "env_steps_per_s_wall": best_wall,
+                "env_steps_per_s_cpu": best_cpu,
+            }
+            vec.close()
+    return out
+
+
+def vector_env_speed_before_after(
+    baseline: Path, beams: tuple[int, ...], n_steps: int | None, pairs: int
+) -> dict:
+    """:func:`vector_env_speed` of the baseline code (a checkout, for instance ``git worktree add``
+    of an older commit, on ``PYTHONPATH``) and of this checkout, each in fresh processes, alternated
+    ``pairs`` times on the same machine; the best of each."""
+    runs: dict[str, list[dict]] = {"before": [], "after": []}
+    for _ in range(pairs):
+        for which in ("before", "after"):
+            env = dict(os.environ)
+            if which == "before":
+                env["PYTHONPATH"] = str(baseline.resolve())
+            else:
+                env.pop("PYTHONPATH", None)
+            cmd = [
+                sys.executable,
+                str(Path(__file__).resolve()),
+                "--vector-only",
+                "--beams",
+                *map(str, beams),
+            ]
+            if n_steps:
+                cmd += ["--n-steps", str(n_steps)]
+            res = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True, cwd=ROOT)
+            runs[which].append(json.loads(res.stdout.strip().splitlines()[-1]))
+    out = {}
+    for key in runs["after"][0]:
+        best = {w: max(r[key]["env_steps_per_s_cpu"] for r in runs[w]) for w in runs}
+        out[key] = {**runs["after"][0][key], "before_cpu": best["before"], "after_cpu": best["after"]}
+        out[key]["speedup"] = best["after"] / best["before"]
     return out
 
 
@@ -218,22 +268,43 @@ def accuracy(n_steps: int, fine: int = 10) -> dict:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="short run; prints, does not write results")
+    parser.add_argument("--beams", type=int, nargs="+", default=[256, 1024], help="vector env sizes")
+    parser.add_argument(
+        "--n-steps", type=int, default=None, help="vector steps per timed burst (default: one episode)"
+    )
+    parser.add_argument(
+        "--baseline",
+        type=Path,
+        default=None,
+        help="a checkout of older code (git worktree add DIR REV): the vector env section is measured "
+        "under it and under this checkout, alternated, and both are recorded",
+    )
+    parser.add_argument("--vector-only", action="store_true", help=argparse.SUPPRESS)  # --baseline's worker
     args = parser.parse_args()
     quick = args.quick
+    beams = tuple(args.beams)
+    n_steps = args.n_steps
+    if args.vector_only:
+        print(json.dumps(vector_env_speed(beams, n_steps, rounds=2)))
+        return 0
     t_start = time.time()
     speed = single_env_speed(rounds=3 if quick else 15, burst=1000 if quick else 3000)
     for name, entry in speed.items():
         print(name, json.dumps(entry), flush=True)
-    vector = vector_env_speed(256, 50 if quick else 400)
+    if args.baseline is not None:
+        vector = vector_env_speed_before_after(args.baseline, beams, n_steps, pairs=1 if quick else 2)
+    else:
+        vector = vector_env_speed(beams, n_steps, rounds=1 if quick else 3)
     for name, entry in vector.items():
-        single = speed[name]["steps_per_s_cpu_median"]
-        entry["ratio_to_single_env_cpu"] = entry["env_steps_per_s_cpu"] / single
+        single = speed[entry["env_id"]]["steps_per_s_cpu_median"]
+        entry["ratio_to_single_env_cpu"] = entry.get("after_cpu", entry["env_steps_per_s_cpu"]) / single
         print(name, json.dumps(entry), flush=True)
     substeps = substep_cost(500 if quick else 2000)
     print(json.dumps(substeps, indent=1), flush=True)
     acc = accuracy(40 if quick else 200)
     results = {
-        "command": "python benchmarks/env_speed.py",
+        "command": "python benchmarks/env_speed.py"
+        + ("" if args.baseline is None else f" --baseline {args.baseline} (a worktree of the old commit)"),
         "machine": {
             "python": platform.python_version(),
             "numpy": np.__version__,
@@ -250,7 +321,9 @@ def main() -> int:
         "notes": (
             "single_env rates: through gym.make, a new random action every step; the ratio to Pendulum-v1 "
             "is the median over rounds of per-round ratios. vector_env: env-steps/s of the native vector "
-            "env with 256 beams; ratio_to_single_env_cpu divides by the single env's median CPU rate. "
+            "env (CPU time, best burst, after one episode of warm-up), before_cpu/after_cpu the baseline "
+            "code's and this checkout's with --baseline; ratio_to_single_env_cpu divides by the single "
+            "env's median CPU rate. "
             "accuracy: tip deflection of the tabulated env against BeamModel with exact modes at the "
             "unquantized actuator path; 'same path' isolates the table (x0 quantization to the grid), "
             "'10 substeps' adds the coarse path of n_substeps."
@@ -285,18 +358,28 @@ def _markdown(r: dict) -> str:
             f"| {name} | {e['steps_per_s_cpu_median']:.0f} | {e['steps_per_s_wall_median']:.0f} | "
             f"{e['ratio_to_pendulum_cpu']:.3f} | {e['ratio_to_pendulum_wall']:.3f} |"
         )
-    lines += [
-        "",
-        "## Native vector env",
-        "",
-        "| env | beams | env-steps/s CPU | x single env |",
-        "|---|---|---|---|",
-    ]
-    for name, e in r["vector_env"].items():
-        lines.append(
-            f"| {name} | {e['num_envs']} | {e['env_steps_per_s_cpu']:.0f} | "
-            f"{e['ratio_to_single_env_cpu']:.1f} |"
-        )
+    lines += ["", "## Native vector env (env-steps/s, CPU time, autoresets included)", ""]
+    before_after = any("before_cpu" in e for e in r["vector_env"].values())
+    if before_after:
+        lines += [
+            "Before: the baseline code (`--baseline`); after: this checkout; alternated in fresh processes.",
+            "",
+            "| env | beams | before | after | speedup | x single env |",
+            "|---|---|---|---|---|---|",
+        ]
+    else:
+        lines += ["| env | beams | env-steps/s CPU | x single env |", "|---|---|---|---|"]
+    for e in r["vector_env"].values():
+        if before_after:
+            lines.append(
+                f"| {e['env_id']} | {e['num_envs']} | {e['before_cpu']:.0f} | {e['after_cpu']:.0f} | "
+                f"{e['speedup']:.2f} | {e['ratio_to_single_env_cpu']:.1f} |"
+            )
+        else:
+            lines.append(
+                f"| {e['env_id']} | {e['num_envs']} | {e['env_steps_per_s_cpu']:.0f} | "
+                f"{e['ratio_to_single_env_cpu']:.1f} |"
+            )
     lines += ["", "## n_substeps (single env, CPU steps/s)", ""]
     for name, v in r["single_env_cpu_steps_per_s_by_n_substeps"].items():
         lines.append(f"* {name}: {v:.0f}")

@@ -38,7 +38,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from beam_env.physics.table import StackedStepper, TabulatedStepper
+from beam_env.physics.stacked import StackedStepper
+from beam_env.physics.table import TabulatedStepper
 
 from . import episodes, loads, outputs
 from .actuator import Actuator, Grid
@@ -59,9 +60,10 @@ __all__ = ["BeamBatch"]
 class BeamBatch:
     """N beams of one model stepped as arrays (the engine of the single and the vector envs).
 
-    The beams may carry different payloads (one mode table and stepper per payload); they are
-    stepped together on the steppers stacked (:class:`~beam_env.physics.table.StackedStepper`), or
-    group by group with the centrifugal and moving-mass options. All per-beam quantities are arrays
+    The beams may carry different payloads and, with ``randomize``, different plants (one mode table
+    and stepper per payload or plant: a *group*); they are stepped together on the steppers stacked
+    (:class:`~beam_env.physics.stacked.StackedStepper`), or group by group with the centrifugal
+    option or the moving mass's exact step. All per-beam quantities are arrays
     with leading axis N (the fields of :class:`~.state.BatchState`).
 
     The array path below is the one definition of a step. A batch of one also has a fast path on
@@ -98,17 +100,26 @@ class BeamBatch:
         """The nominal plant's stepper of each payload (what a controller's model is)."""
         # mixed payloads step as one gather on the steppers stacked (not with the options whose
         # matrices are rebuilt per beam, nor for one beam, which has its own path)
-        self._stack: StackedStepper | None = None
+        self.stack: StackedStepper | None = None
+        """The steppers stacked, which the array path steps every beam on at once (None: group by
+        group); with ``randomize`` its slots are the plant groups, filled as they appear."""
         self.randomization: Randomization | None = c.randomize or None
         """The per-episode plant parameters' ranges (``randomize``), None for the nominal plant."""
         self.group_nominal_payload = self._payload_masses  # the nominal payload of each group, kg
         self.group_payload = self._payload_masses  # the true payload of each group, kg
         self.group_ei: NDArray[np.float64] | None = None  # with randomize: each group's EI scale
         self.group_damping: NDArray[np.float64] | None = None  # and its damping ratio
+        stackable = (
+            n > 1
+            and not c.options.centrifugal
+            and not (c.options.moving_mass and c.options.moving_mass_step != "perturbation")
+        )
         if self.randomization is not None:
             self._plant_groups(self.randomization)
-        elif n > 1 and len(self.steppers) > 1 and not (c.options.centrifugal or c.options.moving_mass):
-            self._stack = stacked(tuple(self.steppers))
+            if stackable:  # slots for every plant, filled as the plants appear (ensure_group)
+                self.stack = StackedStepper(self.steppers, self._plant_family, like=self.nominal_steppers[0])
+        elif stackable and len(self.steppers) > 1:
+            self.stack = stacked(tuple(self.steppers))
         self.table = self.nominal_steppers[0].table  # every table shares the grid
         self.nodes = self.nominal_steppers[0].nodes
         self.n_nodes = self.nodes.size
@@ -200,6 +211,8 @@ class BeamBatch:
         self.group_params = [None] * total  # type: ignore[list-item]
         self.tables = [None] * total  # type: ignore[list-item]
         self.steppers = [None] * total  # type: ignore[list-item]
+        # the plants of one true payload have its modes (EI and damping do not change them)
+        self._plant_family = np.unique(self.group_payload, return_inverse=True)[1]
 
     def group_of(self, ep: Episode) -> int:
         """The group (stepper index) of an episode's plant at its start, its stepper built if new."""
@@ -225,6 +238,8 @@ class BeamBatch:
         self.tables[g] = plant_table(*key)
         self.steppers[g] = plant_stepper(*key, c.h, c.options)
         self.group_params[g] = self.tables[g].params
+        if self.stack is not None:
+            self.stack.fill(g, self.steppers[g])
 
     def _regroup(self) -> None:
         """Index the beams by group (which stepper each steps on)."""
@@ -346,9 +361,9 @@ class BeamBatch:
                 loads.fill_chunk(self, int(i), int(steps[i] // cs))
         # (stepper, beams, row offsets): one entry per payload group, or one for all on the stack
         groups: list[tuple[TabulatedStepper, NDArray[np.int64], NDArray[np.int64] | int]]
-        if self._stack is not None:
+        if self.stack is not None:
             sel_all = self.all_beams if active is None else np.flatnonzero(active)
-            groups = [(self._stack, sel_all, self._stack.row_offset[self.group[sel_all]])]
+            groups = [(self.stack, sel_all, self.stack.row_offset[self.group[sel_all]])]
         elif active is None:
             groups = [(self.steppers[g], sel, 0) for g, sel in self._groups]
         else:

@@ -99,6 +99,8 @@ class ControlLoop:
             + [noise_sigma("strain", c.sensor_noise)] * self.n_gauges
         )
         self._strain: dict[int, StrainTable] = {}
+        self._strain_stack: StrainTable | None = None  # on a stack: the groups' tables stacked
+        self._strain_filled = np.zeros(0, dtype=bool)  # which of its slots are filled
         n_noise = 1 + self.n_gauges
         batch.sensed = np.zeros((n, self.history + self.delay + 1, d))
         batch.command_queue = np.zeros((n, self.action_delay))
@@ -213,6 +215,28 @@ class ControlLoop:
             self._strain[g] = table
         return table
 
+    def _stacked_strain(self, groups: NDArray[np.int64]) -> StrainTable:
+        """The strain tables of the batch's stack (:attr:`BeamBatch.stack`), row for row as its
+        rows; a plant's rows are filled the first time one of ``groups`` is on it."""
+        b = self.b
+        stack = b.stack
+        if self._strain_stack is None:
+            first = self.strain_table(int(groups[0]))
+            rows = stack.row_offset.size * first.modes.shape[0]  # type: ignore[union-attr]
+            self._strain_stack = StrainTable(
+                first.positions,
+                np.zeros((rows, *first.modes.shape[1:])),
+                np.zeros((rows, *first.residual.shape[1:])),
+            )
+            self._strain_filled = np.zeros(stack.row_offset.size, dtype=bool)  # type: ignore[union-attr]
+        if not self._strain_filled[groups].all():
+            for g in np.unique(groups[~self._strain_filled[groups]]):
+                one = self.strain_table(int(g))
+                r = slice(int(stack.row_offset[g]), int(stack.row_offset[g]) + one.modes.shape[0])  # type: ignore[union-attr]
+                self._strain_stack.modes[r], self._strain_stack.residual[r] = one.modes, one.residual
+                self._strain_filled[g] = True
+        return self._strain_stack
+
     def _raw(self, sel: NDArray[np.int64]) -> NDArray[np.float64]:
         """The raw (SI) observation vectors of beams ``sel`` now, measured entries with their noise."""
         b = self.b
@@ -223,22 +247,30 @@ class ControlLoop:
         idx, q, qdot = b.idx[sel], b.q[sel], b.qdot[sel]
         accel, theta_ddot = b.accel[sel], b.theta_ddot[sel]
         groups = b.group[sel]
-        tip_acc = np.empty(m)
-        curv = np.empty((m, self.n_gauges))
-        for g in np.unique(groups):
-            mask = groups == g
-            st = b.steppers[int(g)]
-            t = st.table
-            i = idx[mask]
-            omega = t.omega[i]
-            gamma = t.gamma[i]
-            force = -(gamma[:, :, 0] * accel[mask, None] + gamma[:, :, 1] * theta_ddot[mask, None])
-            if c.options.coriolis:
-                force = force - t.block_gamma[i] * b.coriolis_load[sel][mask, None]
-            zeta = t.params.damping_ratio
-            qddot = force - 2.0 * zeta * omega * qdot[mask] - omega**2 * q[mask]
-            tip_acc[mask] = (t.tip[i] * qddot).sum(axis=1)
-            curv[mask] = self.strain_table(int(g)).curvature(i, q[mask], accel[mask], theta_ddot[mask])
+        cor = b.coriolis_load[sel] if c.options.coriolis else None
+        if b.stack is not None:  # every plant at once, on the stack's rows: the same numbers
+            stack = b.stack
+            zeta = stack.slot_damping[groups][:, None]
+            rows = idx + stack.row_offset[groups]
+            tip_acc, curv = _modal_readings(
+                stack.table, zeta, self._stacked_strain(groups), rows, q, qdot, accel, theta_ddot, cor
+            )
+        else:
+            tip_acc, curv = np.empty(m), np.empty((m, self.n_gauges))
+            for g in np.unique(groups):
+                mask = groups == g
+                t = b.steppers[int(g)].table
+                tip_acc[mask], curv[mask] = _modal_readings(
+                    t,
+                    t.params.damping_ratio,
+                    self.strain_table(int(g)),
+                    idx[mask],
+                    q[mask],
+                    qdot[mask],
+                    accel[mask],
+                    theta_ddot[mask],
+                    None if cor is None else cor[mask],
+                )
         a = tip_acc + accel + c.params.length * theta_ddot
         eps = -GAUGE_HALF_DEPTH * curv
         x_enc = self._encoder(b.x0[sel])
@@ -266,3 +298,26 @@ class ControlLoop:
         if self._d > 8 + s:  # the optional entries, as the engine's observation has them
             out[:, 8 + s :] = raw_observation(b, sel)[:, len(STATE_ENTRIES) :]
         return out
+
+
+def _modal_readings(
+    t: Any,
+    zeta: float | NDArray[np.float64],
+    strain: StrainTable,
+    i: NDArray[np.int64],
+    q: NDArray[np.float64],
+    qdot: NDArray[np.float64],
+    accel: NDArray[np.float64],
+    theta_ddot: NDArray[np.float64],
+    coriolis_load: NDArray[np.float64] | None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The tip's acceleration relative to the arm (the kept modes' ``q_ddot`` from the modal
+    equations) and the gauges' curvature of beams at rows ``i`` of table ``t`` (a mode table, or a
+    stack's rows with ``zeta`` per beam, shape (m, 1))."""
+    omega = t.omega[i]
+    gamma = t.gamma[i]
+    force = -(gamma[:, :, 0] * accel[:, None] + gamma[:, :, 1] * theta_ddot[:, None])
+    if coriolis_load is not None:
+        force = force - t.block_gamma[i] * coriolis_load[:, None]
+    qddot = force - 2.0 * zeta * omega * qdot - omega**2 * q
+    return (t.tip[i] * qddot).sum(axis=1), strain.curvature(i, q, accel, theta_ddot)

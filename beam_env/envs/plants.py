@@ -12,7 +12,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from beam_env.physics import BeamParams, PhysicsOptions
-from beam_env.physics.table import ModeTable, StackedStepper, TabulatedStepper
+from beam_env.physics.stacked import StackedStepper
+from beam_env.physics.table import ModeTable, TabulatedStepper
 
 from .memory_cache import bounded_cache
 

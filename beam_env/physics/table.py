@@ -33,10 +33,12 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from beam_env._deprecation import moved_names
 
 from . import modal_step
 from .modes import compute_modes, mass_inner_product, static_deflection_parts, validate_x0, x0_limits
@@ -45,7 +47,6 @@ from .params import BeamParams, PhysicsOptions
 __all__ = [
     "DEFAULT_CACHE_MAX_MB",
     "ModeTable",
-    "StackedStepper",
     "TableCacheWarning",
     "TabulatedStepper",
     "TABLE_VERSION",
@@ -774,6 +775,12 @@ class TabulatedStepper:
             jumps[kmax - k, k:] = jump_down[k]
         return kmax, jumps
 
+    def _shared_rows(self, rows: Any) -> Any:
+        """The rows of the arrays the plants of one set of modes share (the move products, the block
+        matrices) for rows of the others: the rows themselves, except on a stack
+        (:class:`~beam_env.physics.stacked.StackedStepper`)."""
+        return rows
+
     # ------------------------------------------------------------------ state changes
     def move(
         self,
@@ -812,10 +819,12 @@ class TabulatedStepper:
             e0 = self.energy(idx, q, qdot) if energy is None else energy
             z = np.stack([q, qdot], axis=2)[0]
             kmax = self._kmax
+            r = int(self._shared_rows(i))  # the row of the move products
             while i != j:
                 k = max(-kmax, min(kmax, j - i))
-                z = self._jumps[kmax + k, i] @ z
+                z = self._jumps[kmax + k, r] @ z
                 i += k
+                r += k
             q1, v1 = z[None, :, 0], z[None, :, 1]
             return q1, v1, self.energy(target, q1, v1) - e0
         idx = np.asarray(idx, dtype=np.int64)
@@ -825,6 +834,8 @@ class TabulatedStepper:
         e0 = self.energy(idx, q, qdot) if energy is None else energy
         z = np.stack([q, qdot], axis=2)  # (N, n, 2)
         cur = idx.copy()
+        rows = self._shared_rows(cur)  # the rows of the move products (cur itself, but on a stack)
+        shared = rows is not cur
         kmax = self._kmax
         while True:
             step = np.clip(target - cur, -kmax, kmax)
@@ -832,10 +843,11 @@ class TabulatedStepper:
                 break
             moving = step != 0
             if moving.all():
-                z = self._jumps[kmax + step, cur] @ z
+                z = self._jumps[kmax + step, rows] @ z
             else:
-                z[moving] = self._jumps[kmax + step[moving], cur[moving]] @ z[moving]
+                z[moving] = self._jumps[kmax + step[moving], rows[moving]] @ z[moving]
             cur = cur + step
+            rows = rows + step if shared else cur
         q, qdot = z[:, :, 0], z[:, :, 1]
         return q, qdot, self.energy(target, q, qdot) - e0
 
@@ -971,7 +983,8 @@ class TabulatedStepper:
         if moving.size == 0:
             return
         i = idx[moving]
-        gm, hm, g = self._block_first[i], self._block_second[i], self._g[i]  # type: ignore[index]
+        f = self._shared_rows(i)
+        gm, hm, g = self._block_first[f], self._block_second[f], self._g[i]  # type: ignore[index]
         xd_m, xdd_m = xd[moving], xdd[moving]
         s = self.nodes  # (p + 1,) in [0, 1]
         f0 = self._mm_modal_force(gm, hm, xd_m, xdd_m, q[moving], qdot[moving])
@@ -1232,79 +1245,9 @@ class TabulatedStepper:
         return np.stack([s.q for s in states]), np.stack([s.qdot for s in states])
 
 
-@dataclass(frozen=True)
-class _StackedRows:
-    """The table rows a :class:`StackedStepper` reads, stacked: row ``g * G + i`` is grid point i of
-    stepper g."""
-
-    omega: NDArray[np.float64]
-    tip: NDArray[np.float64]
-    residual: NDArray[np.float64]
+# StackedStepper moved to .stacked (its own module); the old path warns
+__getattr__, _moved_dir = moved_names(__name__, {"StackedStepper": "beam_env.physics.stacked"})
 
 
-class StackedStepper(TabulatedStepper):
-    """Several steppers on one grid (one per payload) as one, so a batch of mixed payloads is one gather.
-
-    Beam b at grid point i of stepper g uses row ``g * G + i`` (G grid points): pass
-    ``idx + row_offset[g]`` wherever a :class:`TabulatedStepper` method takes ``idx``. The arrays
-    are the steppers' own, concatenated, and the methods are :class:`TabulatedStepper`'s, so every
-    beam gets the numbers its own stepper gives, bit for bit. Only the paths without the centrifugal
-    and moving-mass options (whose step matrices are rebuilt per beam) are supported, and only
-    :meth:`move`, :meth:`advance`, :meth:`outputs`, :meth:`static_tip` and :meth:`energy`.
-
-    Parameters
-    ----------
-    steppers : sequence of TabulatedStepper
-        Two or more steppers with the same grid, number of modes, h and options.
-
-    Attributes
-    ----------
-    row_offset : ndarray of int, shape (S,)
-        First row of each stepper.
-
-    Raises
-    ------
-    ValueError
-        If the steppers are fewer than two, differ, or use the centrifugal or moving-mass option.
-    """
-
-    def __init__(self, steppers: list[TabulatedStepper] | tuple[TabulatedStepper, ...]) -> None:  # noqa: D107
-        steppers = list(steppers)
-        if len(steppers) < 2:
-            raise ValueError(f"StackedStepper needs at least 2 steppers, got {len(steppers)}")
-        first = steppers[0]
-        for s in steppers[1:]:
-            if (
-                s.table.x0.shape != first.table.x0.shape
-                or not np.array_equal(s.table.x0, first.table.x0)
-                or s.table.n_modes != first.table.n_modes
-                or s.h != first.h
-                or s.options != first.options
-                or s._kmax != first._kmax
-            ):
-                raise ValueError("StackedStepper needs steppers with one grid, n_modes, h and options")
-        if first.options.centrifugal or first.options.moving_mass:
-            raise ValueError("StackedStepper does not support the centrifugal or moving-mass options")
-        g_pts = first.table.x0.size
-        self.steppers = tuple(steppers)
-        self.h, self.options, self.nodes, self._kmax = first.h, first.options, first.nodes, first._kmax
-        self.row_offset = np.arange(len(steppers), dtype=np.int64) * g_pts
-        self.table = _StackedRows(  # type: ignore[assignment]
-            omega=np.concatenate([s.table.omega for s in steppers]),
-            tip=np.concatenate([s.table.tip for s in steppers]),
-            residual=np.concatenate([s.table.residual for s in steppers]),
-        )
-        self._m = np.concatenate([s._m for s in steppers])
-        self._static_tip = np.concatenate([s._static_tip for s in steppers])
-        self._static_coriolis = np.concatenate([s._static_coriolis for s in steppers])
-        # jumps[kmax + k, g * G + i]: stepper g's move from i to i + k (garbage where i + k leaves
-        # stepper g's grid, which a move inside the grid never reads)
-        self._jumps = np.concatenate([s._jumps for s in steppers], axis=1)
-        self._block_first = self._block_second = None
-        self._mm_force, self._g = False, None
-
-    def deflection_curve(self, *args: Any, **kwargs: Any) -> NoReturn:  # noqa: D102
-        raise NotImplementedError("use the stepper of the beam's own payload (StackedStepper.steppers)")
-
-    def initial_modal_state(self, *args: Any, **kwargs: Any) -> NoReturn:  # noqa: D102
-        raise NotImplementedError("use the stepper of the beam's own payload (StackedStepper.steppers)")
+def __dir__() -> list[str]:  # noqa: D103
+    return sorted(set(globals()) | set(_moved_dir()))

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from beam_env.physics import BeamModel, BeamParams, Excitation, PhysicsOptions
-from beam_env.physics.table import ModeTable, StackedStepper, TabulatedStepper
+from beam_env.physics.stacked import StackedStepper
+from beam_env.physics.table import ModeTable, TabulatedStepper
 
 P = BeamParams.paper()
 
@@ -95,6 +96,66 @@ def test_stacked_steppers_give_each_stepper_s_numbers(table):
             np.testing.assert_array_equal(a[s], b)
 
 
+def test_stacked_plants_in_families_give_each_stepper_s_numbers(table):
+    """Randomized plants (EI and damping of two payloads' tables) in slots filled on first use, the
+    plants of one payload a family sharing its move products; with the moving-mass force on the
+    block. Bit for bit what each beam's own stepper gives, and a move within one family's rows."""
+    options = (
+        PhysicsOptions(coriolis=True, moving_mass=True, moving_mass_step="perturbation")
+        if table.kind == "mass"
+        else PhysicsOptions()
+    )
+    other = ModeTable.build(P.replace(tip_mass=0.5), table.kind, (0.2, 0.8), n_modes=6, n_grid=121)
+    nominal = [TabulatedStepper(t, 0.005, options) for t in (table, other)]
+    plants = []
+    for base, st in zip((table, other), nominal, strict=True):
+        for ei, zeta in ((0.9, 0.02), (1.1, 0.005)):
+            true = base.with_stiffness(
+                base.params.replace(youngs_modulus=base.params.youngs_modulus * ei, damping_ratio=zeta)
+            )
+            plants.append(TabulatedStepper(true, 0.005, options, like=st))
+    families = [0, 0, 1, 1]
+    stack = StackedStepper([None] * 4, families, like=nominal[0])
+    rng = np.random.default_rng(4)
+    n = 8
+    group = np.array([3, 0, 2, 1, 0, 3, 2, 1])
+    for g in np.unique(group):
+        stack.fill(int(g), plants[g])
+    stack.fill(0, plants[1])  # a filled slot stays as it is
+    assert stack.steppers[0] is plants[0]
+    np.testing.assert_array_equal(stack.slot_damping, [0.02, 0.005, 0.02, 0.005])
+    idx = rng.integers(20, 100, n)
+    target = idx + rng.integers(-12, 13, n)
+    q, v = rng.normal(size=(n, 6)) * 1e-4, rng.normal(size=(n, 6)) * 1e-2
+    acc, tdd, thd = rng.normal(size=(n, 5)), rng.normal(size=(n, 5)), rng.normal(size=(n, 5))
+    xd, xdd = rng.normal(size=n), rng.normal(size=n)
+    xd[1] = xdd[1] = 0.0  # one block at rest: the moving-mass force skips it
+    kw = {"x0_dot": xd, "x0_ddot": xdd} if table.kind == "mass" else {}
+    rows = stack.row_offset[group]
+    qb, vb, eb = stack.move(idx + rows, target + rows, q, v)
+    qb, vb = stack.advance(target + rows, qb, vb, acc, tdd, thd if table.kind == "mass" else None, **kw)
+    yb = stack.outputs(target + rows, qb, vb, acc[:, -1], tdd[:, -1])
+    sb = stack.static_tip(target + rows, acc[:, -1], tdd[:, -1])
+    for g, st in enumerate(plants):
+        s = np.flatnonzero(group == g)
+        qs, vs, es = st.move(idx[s], target[s], q[s], v[s])
+        kws = {k: a[s] for k, a in kw.items()}
+        qs, vs = st.advance(
+            target[s], qs, vs, acc[s], tdd[s], thd[s] if table.kind == "mass" else None, **kws
+        )
+        np.testing.assert_array_equal(qb[s], qs)
+        np.testing.assert_array_equal(vb[s], vs)
+        np.testing.assert_array_equal(eb[s], es)
+        for a, b in zip(yb, st.outputs(target[s], qs, vs, acc[s, -1], tdd[s, -1]), strict=True):
+            np.testing.assert_array_equal(a[s], b)
+        np.testing.assert_array_equal(sb[s], st.static_tip(target[s], acc[s, -1], tdd[s, -1]))
+    # one beam, the scalar branch of move: family 1's rows
+    q1, v1, _ = stack.move(idx[:1] + rows[0], target[:1] + rows[0], q[:1], v[:1])
+    q2, v2, _ = plants[3].move(idx[:1], target[:1], q[:1], v[:1])
+    np.testing.assert_array_equal(q1, q2)
+    np.testing.assert_array_equal(v1, v2)
+
+
 def test_stacked_stepper_refuses_what_it_cannot_stack(table):
     st = TabulatedStepper(table, 0.005)
     with pytest.raises(ValueError, match="at least 2"):
@@ -104,6 +165,20 @@ def test_stacked_stepper_refuses_what_it_cannot_stack(table):
     with pytest.raises(ValueError, match="centrifugal"):
         slow = TabulatedStepper(table, 0.005, PhysicsOptions(centrifugal=True))
         StackedStepper([slow, slow])
+    with pytest.raises(ValueError, match="a stepper in steppers or like"):
+        StackedStepper([None, None])
+    with pytest.raises(ValueError, match="families must be 2 integers"):
+        StackedStepper([st, st], families=[0])
+    other = ModeTable.build(P.replace(tip_mass=0.5), table.kind, (0.2, 0.8), n_modes=6, n_grid=121)
+    stack = StackedStepper([st, None], families=[0, 0])
+    with pytest.raises(ValueError, match="other modes than its family"):
+        stack.fill(1, TabulatedStepper(other, 0.005))
+    with pytest.raises(ValueError, match="one grid"):
+        stack.fill(1, TabulatedStepper(table, 0.0025))
+    if table.kind == "mass":
+        exact = TabulatedStepper(table, 0.005, PhysicsOptions(moving_mass=True))
+        with pytest.raises(ValueError, match="perturbation"):
+            StackedStepper([exact, exact])
 
 
 def test_long_moves_follow_every_cell(table):
