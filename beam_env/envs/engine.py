@@ -211,6 +211,7 @@ class BeamBatch:
         self.group_params = [None] * total  # type: ignore[list-item]
         self.tables = [None] * total  # type: ignore[list-item]
         self.steppers = [None] * total  # type: ignore[list-item]
+        self._built: set[int] = set()  # the groups whose stepper this batch holds
         # the plants of one true payload have its modes (EI and damping do not change them)
         self._plant_family = np.unique(self.group_payload, return_inverse=True)[1]
 
@@ -238,13 +239,22 @@ class BeamBatch:
         self.tables[g] = plant_table(*key)
         self.steppers[g] = plant_stepper(*key, c.h, c.options)
         self.group_params[g] = self.tables[g].params
+        self._built.add(g)
         if self.stack is not None:
             self.stack.fill(g, self.steppers[g])
 
     def _regroup(self) -> None:
         """Index the beams by group (which stepper each steps on)."""
         if self.randomization is not None:  # many possible groups, few present
-            self._groups = [(int(g), np.flatnonzero(self.group == g)) for g in np.unique(self.group)]
+            present = np.unique(self.group)
+            self._groups = [(int(g), np.flatnonzero(self.group == g)) for g in present]
+            if self.stack is None:
+                # hold only the plants of the present episodes (a single env would otherwise keep
+                # every plant it met, up to 225 of about 9 MB); the in-process cache, bounded in bytes
+                # (memory_cache), keeps the recent ones for the episodes that draw them again
+                for g in self._built - set(present.tolist()):
+                    self.steppers[g] = self.tables[g] = None  # type: ignore[call-overload]
+                self._built &= set(present.tolist())
             return
         self._groups = [(g, np.flatnonzero(self.group == g)) for g in range(len(self.payloads))]
         self._groups = [(g, sel) for g, sel in self._groups if sel.size]

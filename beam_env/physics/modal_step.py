@@ -23,6 +23,8 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
+from .blas_threads import one_blas_thread
+
 __all__ = ["LOBATTO_DEGREE", "lobatto_nodes", "oscillator_step", "propagate", "coupled_step"]
 
 LOBATTO_DEGREE = 4
@@ -141,7 +143,8 @@ def _van_loan_g(
     a[:, 1, 2] = 1.0
     for j in range(p):
         a[:, 2 + j, 3 + j] = 1.0
-    e = scipy.linalg.expm(a * h)
+    with one_blas_thread():  # threads only spin on 7 x 7 matrices
+        e = scipy.linalg.expm(a * h)
     # s^m = (m! / h^m) tau^m / m!: Taylor coefficients of the monomials in s = tau / h
     taylor = np.diag([math.factorial(m) / h**m for m in range(p + 1)])
     vander = lobatto_nodes(p)[:, None] ** np.arange(p + 1)[None, :]

@@ -266,3 +266,17 @@ def test_history_appends_the_past_readings_and_commands(kind):
     for a in actions[:10]:
         ov, *_ = vec.step(np.repeat(a[None], 2, axis=0))
     assert np.array_equal(ov[0], stacked[10][0])
+
+
+def test_a_single_env_holds_only_its_episode_s_plant():
+    """Without a stack (a batch of one) the randomized plants met before are let go (the bounded
+    in-process cache keeps recent ones): memory does not grow with the episodes."""
+    env = gym.make(V1["mass"], **SMALL)
+    b = env.unwrapped.batch
+    groups = set()
+    for seed in range(12):
+        env.reset(seed=seed)
+        groups.add(int(b.group[0]))
+        held = [g for g, st in enumerate(b.steppers) if st is not None]
+        assert held == [int(b.group[0])]
+    assert len(groups) > 3  # the episodes drew several plants
