@@ -70,9 +70,14 @@ def fill_preview(batch: Any, i: int) -> None:
     """Fill beam i's ``preview_table``: its arm's theta_ddot at ``(k + j stride) dt``, j = 1..preview."""
     b = batch
     c = b.cfg
-    k = np.arange(c.n_steps + 1, dtype=np.float64)[:, None]
-    j = np.arange(1, c.preview + 1, dtype=np.float64)[None, :] * c.preview_stride
-    table = b.episodes[i].arm.theta_ddot((k + j) * c.dt)  # type: ignore[union-attr]
+    k = np.arange(c.n_steps + 1)[:, None]
+    j = np.arange(1, c.preview + 1)[None, :] * c.preview_stride
+    # the (n_steps + 1) x preview times are whole multiples m dt of few distinct m: the arm is
+    # evaluated once at each (the same numbers: m dt is one float however m was summed)
+    m = k + j
+    first = int(m[0, 0])
+    at = b.episodes[i].arm.theta_ddot(np.arange(first, int(m[-1, -1]) + 1, dtype=np.float64) * c.dt)  # type: ignore[union-attr]
+    table = at[m - first]
     if b.n == 1:  # copy on write, as the chunk's loads (fill_chunk)
         fresh = np.asarray(table, dtype=np.float64)[None]
         fresh.setflags(write=False)
