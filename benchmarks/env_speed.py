@@ -49,8 +49,8 @@ from beam_env.physics.modes import static_deflection
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 TIP_IDS = tuple(i for i in beam_env.ENV_IDS if i not in beam_env.VIBRATION_ENV_IDS)
-"""The -v0 ids: the substep and accuracy studies run on them (the vibration tier's solver settings and
-their accuracy against the continuous FEM are in benchmarks/results/vibration_tier.md)."""
+"""The ids the substep and accuracy studies run on: every id but the -v0 vibration tier's (whose
+solver settings and accuracy against the continuous FEM are in benchmarks/results/vibration_tier.md)."""
 
 
 # ---------------------------------------------------------------------- speed

@@ -1,7 +1,8 @@
 """The physics package's layout: imports run one way, the reference solvers stay out of the fast path.
 
-* the fast path (``params``, ``modes``, ``modal_step``, ``table``) imports neither the exact solver
-  (``model``) at module level nor the reference solvers (``reference/``);
+* the fast path (``params``, ``modes``, ``modal_step``, ``blas_threads``, ``table``, ``stacked``)
+  imports neither the exact solver (``model``) at module level nor the reference solvers
+  (``reference/``);
 * nothing in ``beam_env.physics`` imports the environments or gymnasium, and the module-level imports
   between its modules form no cycle;
 * ``import beam_env``, ``import beam_env.physics`` and the environments load no reference solver;
@@ -23,7 +24,7 @@ import pytest
 import beam_env.physics
 
 PHYSICS = Path(beam_env.physics.__file__).resolve().parent
-FAST_PATH = ("params", "modes", "modal_step", "table")
+FAST_PATH = ("params", "modes", "modal_step", "blas_threads", "table", "stacked")
 SHIMS = {"fem": "reference.fem", "laplace": "reference.laplace", "fem_replay": "reference.fem_replay"}
 
 
