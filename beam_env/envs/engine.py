@@ -48,7 +48,7 @@ from .episodes import NO_EVENT
 from .loads import CHUNK_STEPS
 from .loop import ControlLoop
 from .observation import STATE_ENTRIES, ObservationScaling, References, raw_observation
-from .plants import build_table, plant_stepper, plant_table, stacked, stepper
+from .plants import build_table, plant_stack, plant_stepper, plant_table, stacked, stepper
 from .scalar_path import ScalarPath
 from .scenarios import Episode
 from .state import ENGINE_ARRAYS, LOOP_ARRAYS, BatchState, check_state
@@ -117,7 +117,8 @@ class BeamBatch:
         if self.randomization is not None:
             self._plant_groups(self.randomization)
             if stackable:  # slots for every plant, filled as the plants appear (ensure_group)
-                self.stack = StackedStepper(self.steppers, self._plant_family, like=self.nominal_steppers[0])
+                key = (tuple(self._keys), c.h, c.options, self.randomization)
+                self.stack = plant_stack(key, self._plant_family, self.nominal_steppers[0])
         elif stackable and len(self.steppers) > 1:
             self.stack = stacked(tuple(self.steppers))
         self.table = self.nominal_steppers[0].table  # every table shares the grid
@@ -231,6 +232,11 @@ class BeamBatch:
         """Build group g's table and stepper if they are not yet (randomized plants are built on
         first use; a no-op for the nominal groups, which exist from the start)."""
         if self.steppers[g] is not None:
+            return
+        if self.stack is not None and self.stack.steppers[g] is not None:  # built by a batch before
+            st = self.stack.steppers[g]
+            self.steppers[g], self.tables[g], self.group_params[g] = st, st.table, st.table.params
+            self._built.add(g)
             return
         c = self.cfg
         base = c.params.replace(tip_mass=float(self.group_payload[g]))  # nominal EI and damping

@@ -76,12 +76,22 @@ def cache_bytes() -> int:
     return _total
 
 
+_clear_hooks: list[Callable[[], None]] = []
+
+
+def on_clear(hook: Callable[[], None]) -> None:
+    """Have :func:`clear_memory_cache` call ``hook`` too (a cache kept outside the store)."""
+    _clear_hooks.append(hook)
+
+
 def clear_memory_cache() -> None:
-    """Drop every cached value."""
+    """Drop every cached value (and those of the caches registered with :func:`on_clear`)."""
     global _total
     with _lock:
         _store.clear()
         _total = 0
+    for hook in _clear_hooks:
+        hook()
 
 
 def _evict(limit: float) -> None:

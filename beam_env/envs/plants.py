@@ -8,6 +8,10 @@ modes, so their steppers share the nominal stepper's move products (``TabulatedS
 
 from __future__ import annotations
 
+import threading
+from collections import OrderedDict
+from collections.abc import Hashable, Sequence
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -15,9 +19,12 @@ from beam_env.physics import BeamParams, PhysicsOptions
 from beam_env.physics.stacked import StackedStepper
 from beam_env.physics.table import ModeTable, TabulatedStepper
 
-from .memory_cache import bounded_cache
+from .memory_cache import bounded_cache, on_clear
 
-__all__ = ["build_table", "payload_static_state", "plant_stepper", "plant_table", "stacked", "stepper"]
+__all__ = [
+    "MAX_PLANT_STACKS", "build_table", "payload_static_state", "plant_stack", "plant_stepper", "plant_table",
+    "stacked", "stepper",
+]  # fmt: skip
 
 
 @bounded_cache
@@ -65,6 +72,50 @@ def stepper(
 def stacked(steppers: tuple[TabulatedStepper, ...]) -> StackedStepper:
     """The payloads' steppers stacked, so that beams of mixed payloads step as one gather."""
     return StackedStepper(steppers)
+
+
+MAX_PLANT_STACKS = 2
+"""How many randomized configs' plant stacks (:func:`plant_stack`) a process keeps."""
+
+_plant_stacks: OrderedDict[Hashable, StackedStepper] = OrderedDict()
+_plant_stacks_lock = threading.Lock()
+
+
+def plant_stack(key: Hashable, families: Sequence[int], like: TabulatedStepper) -> StackedStepper:
+    """The stack of a randomized config's plants (its slots the plant groups, filled as they appear),
+    shared by every batch of that config in this process.
+
+    An ES generation, a DAgger round or an evaluation makes a new vector env of the same config
+    each time: with the stack shared, each of the up to 225 plants is built and copied into it once
+    per process, not once per env. The :data:`MAX_PLANT_STACKS` most recently used configs' stacks
+    are kept (a stack holds about 5 MB per filled plant); :func:`~.memory_cache.clear_memory_cache`
+    drops them.
+
+    Parameters
+    ----------
+    key : hashable
+        What the plants' steppers depend on (the payloads' nominal beams, grid, h, options and the
+        randomization).
+    families, like
+        As :class:`~beam_env.physics.stacked.StackedStepper`'s.
+    """
+    with _plant_stacks_lock:
+        stack = _plant_stacks.get(key)
+        if stack is None:
+            stack = StackedStepper([None] * len(families), families, like=like)
+            _plant_stacks[key] = stack
+        _plant_stacks.move_to_end(key)
+        while len(_plant_stacks) > MAX_PLANT_STACKS:
+            _plant_stacks.popitem(last=False)
+    return stack
+
+
+def _clear_plant_stacks() -> None:
+    with _plant_stacks_lock:
+        _plant_stacks.clear()
+
+
+on_clear(_clear_plant_stacks)
 
 
 @bounded_cache

@@ -15,8 +15,8 @@ Slots of one *family* are plants with the same modes (a table and its
 projections and block matrices), and the stack holds their move products once, in the family's
 rows. Slots may start empty and be filled on first use (:meth:`StackedStepper.fill`): the arrays are
 allocated zero, and the operating system commits a slot's memory only when the slot is written. A
-filled stepper then reads its step matrices from its slot (a view: the same numbers), so that a
-plant's largest arrays are held once.
+stepper filled into its first stack then reads its step matrices from its slot (a view: the same
+numbers), so that a plant's largest arrays are held once.
 """
 
 from __future__ import annotations
@@ -185,11 +185,14 @@ class StackedStepper(TabulatedStepper):
         self._static_tip[r], self._static_coriolis[r] = stepper._static_tip, stepper._static_coriolis
         if self._g is not None:
             self._g[r] = stepper._g
-        # the stepper reads its step matrices from the slot from now on (the same numbers), so that
-        # the largest per-plant arrays are held once, not twice
-        stepper._m = self._m[r]
-        if self._g is not None:
-            stepper._g = self._g[r]
+        # a stepper that owns its step matrices reads them from the slot from now on (the same
+        # numbers), so that the largest per-plant arrays are held once, not twice; one already
+        # reading another stack's slot is left as it is (a copy here), so that no stack's memory is
+        # kept alive by steppers that moved on
+        if stepper._m.base is None:
+            stepper._m = self._m[r]
+            if self._g is not None and stepper._g.base is None:  # type: ignore[union-attr]
+                stepper._g = self._g[r]
         self.slot_damping[slot] = st.params.damping_ratio
         self.steppers[slot] = stepper
 

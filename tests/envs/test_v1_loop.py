@@ -280,3 +280,24 @@ def test_a_single_env_holds_only_its_episode_s_plant():
         held = [g for g, st in enumerate(b.steppers) if st is not None]
         assert held == [int(b.group[0])]
     assert len(groups) > 3  # the episodes drew several plants
+
+
+def test_vector_envs_of_one_config_share_their_plants():
+    """A second vector env of the same config steps on the first's stack: its plants are built and
+    copied once per process (what an ES generation or an evaluation making a new env relies on)."""
+    from beam_env.envs.memory_cache import clear_memory_cache
+
+    first = gym.make_vec(V1["mass"], num_envs=4, **SMALL)
+    first.reset(seed=3)
+    b1 = first.unwrapped.batch
+    second = gym.make_vec(V1["mass"], num_envs=4, **SMALL)
+    second.reset(seed=3)
+    b2 = second.unwrapped.batch
+    assert b1.stack is b2.stack is not None
+    for g in np.unique(b1.group):
+        assert b2.steppers[g] is b1.steppers[g] is b1.stack.steppers[g]
+    other = gym.make_vec(V1["mass"], num_envs=4, **dict(SMALL, randomize={"ei": (0.8, 1.2)}))
+    assert other.unwrapped.batch.stack is not b1.stack  # another randomization: other plants
+    clear_memory_cache()
+    third = gym.make_vec(V1["mass"], num_envs=4, **SMALL)
+    assert third.unwrapped.batch.stack is not b1.stack
