@@ -5,7 +5,8 @@ at 1e-12, so compare on one).
 For each id: two single-env episodes of 120 steps (observations, rewards, info), with a get_state /
 set_state and a pickle round trip in the middle of the second (the restored env and the pickled copy
 must continue identically), then a native vector env of 3 beams for 130 steps through autoresets.
-``n_grid=201`` keeps the tables small.
+``n_grid=201`` keeps the tables small; ``--wide`` adds a vector env of 48 beams on the default grid
+(many randomized plants in one batch, at full size).
 
     git worktree add /tmp/base <old-commit>
     PYTHONPATH=/tmp/base python benchmarks/rollout_hashes.py > old.txt   # the old code
@@ -69,13 +70,32 @@ def rollout_hash(env_id: str) -> str:
     return h.hexdigest()[:16]
 
 
+def wide_hash(env_id: str, beams: int = 48, steps: int = 320) -> str:
+    """The hash of a native vector env of ``beams`` beams on the default grid (1001 points), random
+    actions for ``steps`` steps across every beam's autoreset: the many-plant batch, at full size."""
+    h = hashlib.sha256()
+    vec = gym.make_vec(env_id, beams, vectorization_mode="vector_entry_point")
+    obs, _ = vec.reset(seed=list(range(500, 500 + beams)))
+    _update(h, obs)
+    rng = np.random.default_rng(1)
+    for _ in range(steps):
+        obs, r, _, _, _ = vec.step(rng.uniform(-1, 1, (beams, 1)).astype(np.float32))
+        _update(h, obs, r)
+    return h.hexdigest()[:16]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("ids", nargs="*", default=list(IDS), help="env ids (default: every registered id)")
+    ap.add_argument(
+        "--wide", action="store_true", help="also a 48-beam vector env on the default grid (wide_hash)"
+    )
     args = ap.parse_args()
     warnings.filterwarnings("ignore", category=DeprecationWarning)  # the -v0 tier ids' version notice
     for env_id in args.ids:
         print(env_id.split("/")[-1], rollout_hash(env_id), flush=True)
+        if args.wide:
+            print(env_id.split("/")[-1], "wide", wide_hash(env_id), flush=True)
 
 
 if __name__ == "__main__":

@@ -69,7 +69,7 @@ beam_env/SlidingMassVibration-v1:
   # benchmarks/results/tier_agents_v1/README.md for what this run and the alternatives measured.
   env_kwargs:
     history: 8
-  n_timesteps: 4704000   # 10 generations of 49 x 32 episodes of 300 steps
+  n_timesteps: 9408000   # 20 generations of 49 x 32 episodes of 300 steps (60 peaked at 15)
   population: 48
   episodes: 32
   sigma: 0.02
