@@ -150,6 +150,13 @@ class ModalObserver:
         """Modal velocities now, m kg^0.5 / s."""
         return self._now()[self.n :]
 
+    def present_state(self) -> Any:
+        """The model of one beam at the present (the estimate, the D steps since the last reading
+        predicted with the commands sent), as ``BeamBatch.get_state()`` gives it: what a controller
+        acting on the estimate reads (``q``, ``qdot``, ``idx``, ``x0``, ``x0_dot``, ``steps``, the
+        nominal ``group`` and the plan's ``episodes``)."""
+        return self._ahead_now().get_state()
+
     def tip_deflection(self) -> float:
         """The estimated tip deflection now, m."""
         return float(self._ahead_now().tip[0])

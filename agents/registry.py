@@ -17,6 +17,8 @@ name                   policy
                        reference, not a controller)
 ``oracle-lqr``         receding-horizon LQR on the exact modal model, steering the block's
                        Coriolis load (model 2), knowing the episode: a feedback reference
+``lqr-observer``       the same LQR on a Kalman filter of the -v1 instruments and the nominal model
+                       (the robot's plan, no episode state): a delay-aware baseline (model 2, -v1)
 ``oracle-mpc``         receding-horizon CEM over fast actuator motions (30 steps ahead), knowing
                        the episode: a probe of what fast block motions can add
 ``oracle-rollout``     one step of policy improvement over "park at the high bound and hold" (three
@@ -50,6 +52,7 @@ from agents.baselines.stepwise import StepwiseOptimizer
 from agents.learned.catalogue import NOT_SHIPPED, SHIPPED
 from agents.learned.sb3_policy import load_sb3_policy, path_loader
 from agents.references.lqr import LQROracle
+from agents.references.lqr_observer import ObserverLQR
 from agents.references.oracle import VIBRATION_BUDGET, CEMOracle, MPCOracle
 from agents.references.rollout import RolloutOracle
 from beam_env import V1_ENV_IDS, VIBRATION_ENV_IDS
@@ -214,6 +217,11 @@ register_policy(
     "oracle-lqr",
     lambda env_id, **kw: LQROracle(**kw),
     "receding-horizon LQR on the exact modal model steering the block's Coriolis load, knowing the episode",
+)
+register_policy(
+    "lqr-observer",
+    lambda env_id, **kw: ObserverLQR(**kw),
+    "oracle-lqr's LQR on a Kalman filter of the -v1 instruments and the nominal model (delay-aware)",
 )
 register_policy(
     "oracle-mpc",
