@@ -19,6 +19,8 @@ name                   policy
                        Coriolis load (model 2), knowing the episode: a feedback reference
 ``lqr-observer``       the same LQR on a Kalman filter of the -v1 instruments and the nominal model
                        (the robot's plan, no episode state): a delay-aware baseline (model 2, -v1)
+``lqr-identify``       the plant identified from the -v1 instruments (every candidate within the
+                       tolerances run beside the arm), a park planned on it, the LQR on it
 ``oracle-mpc``         receding-horizon CEM over fast actuator motions (30 steps ahead), knowing
                        the episode: a probe of what fast block motions can add
 ``oracle-rollout``     one step of policy improvement over "park at the high bound and hold" (three
@@ -52,6 +54,7 @@ from agents.baselines.stepwise import StepwiseOptimizer
 from agents.learned.catalogue import NOT_SHIPPED, SHIPPED
 from agents.learned.sb3_policy import load_sb3_policy, path_loader
 from agents.references.lqr import LQROracle
+from agents.references.lqr_identify import IdentifyLQR
 from agents.references.lqr_observer import ObserverLQR
 from agents.references.oracle import VIBRATION_BUDGET, CEMOracle, MPCOracle
 from agents.references.rollout import RolloutOracle
@@ -222,6 +225,11 @@ register_policy(
     "lqr-observer",
     lambda env_id, **kw: ObserverLQR(**kw),
     "oracle-lqr's LQR on a Kalman filter of the -v1 instruments and the nominal model (delay-aware)",
+)
+register_policy(
+    "lqr-identify",
+    lambda env_id, **kw: IdentifyLQR(**kw),
+    "candidate plants scored against the -v1 instruments, a park planned on the best, oracle-lqr's LQR on it",
 )
 register_policy(
     "oracle-mpc",

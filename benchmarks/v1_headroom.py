@@ -15,8 +15,9 @@ return, the commands and the achieved x0; the FEM phase adds the FEM's return):
     python benchmarks/v1_headroom.py --phase agents --env beam_env/SlidingMassVibration-v1 --agents es,ppo,sac
     python benchmarks/v1_headroom.py --phase table
 
-``--phase agents`` records learned agents (shipped names or paths; each on the env keywords it was
-made with, the same episodes and plants) beside the references, in ``{name}_env.agents.json.gz``;
+``--phase agents`` records agents and controllers (registered names or paths; each on the env
+keywords it was made with, the same episodes and plants) beside the references, in
+``{name}_env.agents.json.gz``;
 the fem phase then replays them too, and the table compares them with best-fixed, the baseline and
 the oracle (its share of the oracle's gain).
 
@@ -115,7 +116,7 @@ def env_records(name: str) -> dict:
 
 
 def phase_agents(env_id: str, seeds: list[int], command: str, agents: list[str]) -> None:
-    """Record learned agents on the seeds (``{name}_env.agents.json.gz``)."""
+    """Record agents and controllers on the seeds (``{name}_env.agents.json.gz``)."""
     from agents.files.env_kwargs import plain_env_kwargs
     from agents.registry import load_policy
 
@@ -224,10 +225,11 @@ def _cells(env_r: dict, fem_r: dict, fem_seeds: list, a: str, b: str, entry: dic
 def _agent_rows(
     name: str, env_data: dict, fem: dict, seeds: list, agents: list[str], entry: dict
 ) -> list[str]:
-    """The learned agents' table: against best-fixed, the baseline and the oracle, env and FEM."""
+    """The agents and controllers' table: against best-fixed, the baseline and the oracle, env and FEM."""
     lines = [
         "",
-        f"### {name}: learned agents (each on its own env keywords; the same episodes and plants)",
+        f"### {name}: agents and controllers that act on the observation "
+        "(each on its own env keywords; the same episodes and plants)",
         "",
         "| comparison | env: mean [95 %] | seeds won | FEM: mean [95 %] | seeds won | sign env = FEM "
         "| share of the oracle's gain |",
