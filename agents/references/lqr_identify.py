@@ -49,10 +49,14 @@ class IdentifyLQR(Policy):
     Parameters
     ----------
     identify : int, optional
-        Steps the block is held while the candidates are scored before the park is chosen (80:
-        0.4 s).
+        Steps the block is held while the candidates are scored before the park is first chosen
+        (1: holding costs more than it tells).
     constants : int, optional
         Constant commands the park is chosen from (spread over [-1, 1]).
+    candidates : int, optional
+        How many of the best-scoring candidates the park is planned over: the constant with the best
+        return averaged over them, each weighted by its likelihood ``exp(-score / 2)`` (1: on the
+        best candidate alone).
     rho, horizon, gain, rho_change
         As :class:`~.lqr.LQROracle`'s.
 
@@ -67,11 +71,12 @@ class IdentifyLQR(Policy):
     needs_env = True
 
     def __init__(
-        self, identify: int = 1, constants: int = 21, rho: float = 0.01, horizon: int = 80, gain: float = 0.3,
-        rho_change: float | None = None,
+        self, identify: int = 1, constants: int = 21, candidates: int = 1, rho: float = 0.01,
+        horizon: int = 80, gain: float = 0.3, rho_change: float | None = None,
     ) -> None:  # fmt: skip
         self.identify = positive_int("identify", identify)
         self.constants = positive_int("constants", constants)
+        self.candidates = positive_int("candidates", candidates)
         self._lqr = LQROracle(rho, horizon, 0.0, gain, rho_change)  # checks the LQR's parameters
         self._cfg: Any = None
         self._ctl: LQRBatch | None = None
@@ -141,29 +146,30 @@ class IdentifyLQR(Policy):
         self._score = np.zeros(len(self._plants))
         self._hold = float(action_units(np.array([x0]), self._cfg.x0_bounds)[0])
 
-    def _best(self) -> dict[str, Any]:
-        """The best-scoring candidate's state, as one beam's ``get_state()``."""
-        i = int(np.argmin(self._score))
+    def _states(self, rows: NDArray[np.int64]) -> dict[str, Any]:
+        """Candidates ``rows``' states, as ``get_state()`` of a batch of them."""
         state = self._bank.get_state()
-        one = {k: (v[i : i + 1] if isinstance(v, np.ndarray) else v) for k, v in state.items()}
-        one["episodes"] = state["episodes"][i : i + 1]
-        return one
+        out = {k: (v[rows] if isinstance(v, np.ndarray) else v) for k, v in state.items()}
+        out["episodes"] = tuple(state["episodes"][int(i)] for i in rows)
+        return out
 
-    def _park(self, state: dict[str, Any]) -> float:
-        """The best constant command (action units) for the rest of the episode on ``state``'s plant."""
+    def _park(self, rows: NDArray[np.int64]) -> float:
+        """The constant command (action units) with the best return for the rest of the episode,
+        averaged over candidates ``rows`` weighted by their likelihoods."""
         from beam_env.envs.engine import BeamBatch
 
-        n = self.constants
-        trial = BeamBatch(self._model_cfg, n, fast=False)
-        copies = {k: (np.repeat(v, n, axis=0) if isinstance(v, np.ndarray) else v) for k, v in state.items()}
-        copies["episodes"] = tuple(state["episodes"]) * n
-        trial.set_state(copies)
-        commands = np.linspace(-1.0, 1.0, n)
-        total = np.zeros(n)
+        n, k = self.constants, len(rows)
+        trial = BeamBatch(self._model_cfg, n * k, fast=False)
+        state = self._states(np.repeat(rows, n))  # candidate-major: n constants per candidate
+        trial.set_state(state)
+        commands = np.tile(np.linspace(-1.0, 1.0, n), k)
+        total = np.zeros(n * k)
         while not trial.truncated().all():
             trial.step(trial.command(commands))
             total += trial.reward()
-        return float(commands[int(np.argmax(total))])
+        weight = np.exp(-0.5 * (self._score[rows] - self._score[rows].min()))
+        expected = (weight[:, None] * total.reshape(k, n)).sum(axis=0) / weight.sum()
+        return float(commands[int(np.argmax(expected))])
 
     # ------------------------------------------------------------------ acting
     def predict(
@@ -188,11 +194,12 @@ class IdentifyLQR(Policy):
         if self._step < self.identify:
             action = np.array([self._hold])
         else:
-            i = int(np.argmin(self._score))
-            best = self._best()
-            if i != self._planned_for:  # a new best candidate: its model and its park for the rest
+            order = np.argsort(self._score, kind="stable")
+            i = int(order[0])
+            best = self._states(order[:1])
+            if i != self._planned_for:  # a new best candidate: its model and the park for the rest
                 self._ctl.start(best)
-                self._ctl.park = self._park(best)
+                self._ctl.park = self._park(order[: self.candidates])
                 self._planned_for = i
             action = self._ctl.commands(best)
         self._bank.step(self._bank.command(np.full(self._bank.n, action[0])))
@@ -202,6 +209,7 @@ class IdentifyLQR(Policy):
     def __repr__(self) -> str:
         q = self._lqr
         return (
-            f"IdentifyLQR(identify={self.identify}, constants={self.constants}, rho={q.rho}, "
+            f"IdentifyLQR(identify={self.identify}, constants={self.constants}, "
+            f"candidates={self.candidates}, rho={q.rho}, "
             f"horizon={q.horizon}, gain={q.gain}, rho_change={q.rho_change})"
         )
