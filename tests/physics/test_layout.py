@@ -144,3 +144,11 @@ def test_physics_options_lives_with_the_parameters_and_keeps_its_old_paths() -> 
 
     assert PhysicsOptions is params.PhysicsOptions is model.PhysicsOptions is table.PhysicsOptions
     assert PhysicsOptions.__module__ == "beam_env.physics.params"
+
+
+def test_the_stacked_stepper_keeps_its_old_path() -> None:
+    from beam_env.physics import stacked, table
+
+    with pytest.warns(DeprecationWarning, match="0.3.0; import it from beam_env.physics.stacked"):
+        assert table.StackedStepper is stacked.StackedStepper
+    assert "StackedStepper" in dir(table)
