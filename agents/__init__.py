@@ -6,7 +6,10 @@ The rooms (each a subpackage; imports run one way, ``tests/agents/test_layout.py
   ``fixed`` and ``best-fixed`` (:mod:`.baselines.fixed`);
 * ``references/``: policies that know the episode: ``oracle`` and ``oracle-mpc``
   (:mod:`.references.oracle`), ``oracle-lqr`` (:mod:`.references.lqr`), ``oracle-rollout``
-  (:mod:`.references.rollout`);
+  (:mod:`.references.rollout`); and the -v1 block's model-based controllers built on the LQR, which
+  know the robot's plan and the plant's tolerances but not the episode's state or true plant:
+  ``lqr-observer`` (:mod:`.references.lqr_observer`) and ``lqr-identify``
+  (:mod:`.references.lqr_identify`);
 * ``learned/``: the ES agents' MLP (:mod:`.learned.es_policy`, ``es``), SB3 loading
   (:mod:`.learned.sb3_policy`, ``ppo`` and ``sac``; the shipped ones: :mod:`.learned.catalogue`) and
   that MLP as SB3 policies (:mod:`.learned.sb3_gated`);
