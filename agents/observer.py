@@ -176,10 +176,7 @@ class ModalObserver:
         if self._present is not None:
             return self._present
         m, b = self.model, self._ahead
-        state = m.get_state()
-        one = {k: (v[:1] if isinstance(v, np.ndarray) else v) for k, v in state.items()}
-        one["episodes"] = state["episodes"][:1]
-        b.set_state(one)
+        b.set_state(m.get_state(rows=[0]))
         b.q = self.z[None, : self.n].copy()
         b.qdot = self.z[None, self.n :].copy()
         for cmd in self._commands:
@@ -236,12 +233,7 @@ class ModalObserver:
 
     def _readings(self, obs: NDArray[np.floating]) -> NDArray[np.float64]:
         """The accelerometer and gauge readings in SI units from a -v1 observation."""
-        loop = self.model.loop
-        k = 1 + self.n_gauges
-        o = np.asarray(obs, dtype=np.float64)[:k]
-        return (o - loop.offset[:k]) / loop.scale[:k]  # type: ignore[union-attr]
+        return self.model.loop.unscale(obs, slice(0, 1 + self.n_gauges))  # type: ignore[union-attr]
 
     def _decode_x0(self, obs: NDArray[np.floating]) -> float:
-        loop = self.model.loop
-        j = 1 + self.n_gauges
-        return float((float(obs[j]) - loop.offset[j]) / loop.scale[j])  # type: ignore[union-attr]
+        return float(self.model.loop.unscale(obs, 1 + self.n_gauges))  # type: ignore[union-attr]

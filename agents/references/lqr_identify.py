@@ -34,7 +34,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.base import Policy, action_units, beam_env_of
+from agents.base import Policy, action_units, beam_env_of, repeat_state
 from agents.checks import positive_int
 
 from .lqr import LQRBatch, LQROracle, resolve_rho_change
@@ -136,22 +136,14 @@ class IdentifyLQR(Policy):
 
     def _start_bank(self, obs: NDArray[np.float64]) -> None:
         """Start every candidate where the encoder reads the block in the reset's observation."""
-        loop = self._bank.loop
-        j = self._n_readings  # the encoder's entry follows the accelerometer and the gauges
         lo, hi = self._cfg.x0_bounds
-        x0 = min(max(float((obs[j] - loop.offset[j]) / loop.scale[j]), lo), hi)  # type: ignore[union-attr]
+        # the encoder's entry follows the accelerometer and the gauges
+        x0 = min(max(float(self._bank.loop.unscale(obs, self._n_readings)), lo), hi)  # type: ignore[union-attr]
         for i, plant in enumerate(self._plants):
             self._bank.start_episode(i, dataclasses.replace(self._episode, plant=plant), x0)
         self._bank.finish_reset()
         self._score = np.zeros(len(self._plants))
         self._hold = float(action_units(np.array([x0]), self._cfg.x0_bounds)[0])
-
-    def _states(self, rows: NDArray[np.int64]) -> dict[str, Any]:
-        """Candidates ``rows``' states, as ``get_state()`` of a batch of them."""
-        state = self._bank.get_state()
-        out = {k: (v[rows] if isinstance(v, np.ndarray) else v) for k, v in state.items()}
-        out["episodes"] = tuple(state["episodes"][int(i)] for i in rows)
-        return out
 
     def _park(self, rows: NDArray[np.int64]) -> float:
         """The constant command (action units) with the best return for the rest of the episode,
@@ -160,8 +152,7 @@ class IdentifyLQR(Policy):
 
         n, k = self.constants, len(rows)
         trial = BeamBatch(self._model_cfg, n * k, fast=False)
-        state = self._states(np.repeat(rows, n))  # candidate-major: n constants per candidate
-        trial.set_state(state)
+        trial.set_state(repeat_state(self._bank.get_state(rows), n))  # n constants per candidate, in a row
         commands = np.tile(np.linspace(-1.0, 1.0, n), k)
         total = np.zeros(n * k)
         while not trial.truncated().all():
@@ -196,7 +187,7 @@ class IdentifyLQR(Policy):
         else:
             order = np.argsort(self._score, kind="stable")
             i = int(order[0])
-            best = self._states(order[:1])
+            best = self._bank.get_state(order[:1])
             if i != self._planned_for:  # a new best candidate: its model and the park for the rest
                 self._ctl.start(best)
                 self._ctl.park = self._park(order[: self.candidates])

@@ -544,16 +544,29 @@ class BeamBatch:
         return self.table.render_x, y
 
     # ------------------------------------------------------------------ state (:mod:`.state`)
-    def get_state(self) -> BatchState:
+    def get_state(self, rows: Any = None) -> BatchState:
         """The batch's state: a copy of every per-beam array (a batch of one shares its read-only
-        load arrays), the episodes and the config the state belongs to."""
+        load arrays), the episodes and the config the state belongs to.
+
+        Parameters
+        ----------
+        rows : array_like of int, optional
+            Only these beams, in this order (what a batch of ``len(rows)`` takes with
+            :meth:`set_state`); only their rows are copied. Default: every beam.
+        """
         arrays: dict[str, Any] = {}
+        if rows is not None:
+            rows = np.asarray(rows, dtype=np.int64)
         for name in self.state_array_names:
             value = getattr(self, name)
-            if isinstance(value, np.ndarray) and value.flags.writeable:
-                value = value.copy()
+            if isinstance(value, np.ndarray):
+                if rows is not None:
+                    value = value[rows]  # a copy of those rows
+                elif value.flags.writeable:
+                    value = value.copy()
             arrays[name] = value
-        return BatchState(**arrays, episodes=tuple(self.episodes), config=self.cfg)
+        episodes = tuple(self.episodes) if rows is None else tuple(self.episodes[int(i)] for i in rows)
+        return BatchState(**arrays, episodes=episodes, config=self.cfg)
 
     def check_state(self, state: Any, where: str = "state") -> None:
         """Check that a state fits this batch, nothing changed (:func:`~.state.check_state`).

@@ -204,6 +204,11 @@ class ControlLoop:
         np.maximum(obs, self.low, out=obs)
         return obs.astype(np.float32)
 
+    def unscale(self, obs: Any, index: int | slice) -> Any:
+        """Entries ``index`` of an observation back in SI units (the instruments' readings, the
+        encoder's x0, ...): the inverse of the observation's scaling, before its clipping."""
+        return (np.asarray(obs, dtype=np.float64)[index] - self.offset[index]) / self.scale[index]
+
     def _encoder(self, x0: NDArray[np.float64]) -> NDArray[np.float64]:
         return x0 if self.exact else _quantize(x0, INSTRUMENTS["x0"].quantum)
 

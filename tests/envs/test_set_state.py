@@ -177,3 +177,30 @@ def test_a_pickled_env_holds_its_state_not_its_tables_and_continues_bit_for_bit(
     vcopy = pickle.loads(data)
     for a in np.random.default_rng(2).uniform(-1, 1, (20, 3, 1)).astype(np.float32):
         assert all(np.array_equal(x, y) for x, y in zip(vec.step(a)[:4], vcopy.step(a)[:4], strict=True))
+
+
+@pytest.mark.parametrize("env_id", ["beam_env/SlidingMassVibration-v1", MASS])
+def test_the_state_of_some_beams_continues_as_those_beams_do(env_id):
+    """get_state(rows): those beams' rows of every array and their episodes, in that order; a batch
+    of that size restored from it steps on bit for bit as those beams of the whole batch."""
+    from beam_env.envs.engine import BeamBatch
+
+    vec = gym.make_vec(env_id, num_envs=5, n_grid=101)
+    vec.reset(seed=[3, 4, 5, 6, 7])
+    b = vec.unwrapped.batch
+    rng = np.random.default_rng(0)
+    for _ in range(7):
+        b.step(b.command(rng.uniform(-1, 1, 5)))
+    rows = [4, 1]
+    whole, part = b.get_state(), b.get_state(rows)
+    for name, value in whole.items():
+        if isinstance(value, np.ndarray):
+            np.testing.assert_array_equal(part[name], value[rows])
+    assert part["episodes"] == (whole["episodes"][4], whole["episodes"][1])
+    small = BeamBatch(b.cfg, 2)
+    small.set_state(part)
+    for _ in range(5):
+        a = rng.uniform(-1, 1, 5)
+        b.step(b.command(a))
+        small.step(small.command(a[rows]))
+        assert np.array_equal(small.q, b.q[rows]) and np.array_equal(small.reward(), b.reward()[rows])
