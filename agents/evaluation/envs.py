@@ -68,8 +68,9 @@ def env_kwargs(
         if scenario is None and env_id is not None:
             from gymnasium.envs.registration import load_env_creator
 
-            cls = load_env_creator(gym.spec(env_id).entry_point)
-            scenario = getattr(cls, "default_scenario", DEFAULT_SCENARIO)
+            spec = gym.spec(env_id)
+            cls = load_env_creator(spec.entry_point)
+            scenario = spec.kwargs.get("scenario") or getattr(cls, "default_scenario", DEFAULT_SCENARIO)
         base = get_scenario(scenario or DEFAULT_SCENARIO)
         for key, value in changes.items():
             if key == "options" and isinstance(value, dict):

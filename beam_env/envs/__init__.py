@@ -1,20 +1,14 @@
 """Gymnasium environments of both models of the paper, their vector versions, scenarios and wrappers."""
 
+from beam_env._deprecation import variant_classes
+
 from .base import BeamEnv
-from .movable_support import MovableSupportBeamEnv, MovableSupportVibrationEnv, MovableSupportVibrationV1Env
+from .movable_support import MovableSupportBeamEnv
 from .scenarios import DEFAULT_SCENARIO, SCENARIOS, Episode, Scenario, get_scenario, register_scenario
-from .sliding_mass import SlidingMassBeamEnv, SlidingMassVibrationEnv, SlidingMassVibrationV1Env
+from .sliding_mass import SlidingMassBeamEnv
 from .state import BatchState
 from .uncertainty import Plant, Randomization
-from .vector import (
-    BeamVectorEnv,
-    MovableSupportBeamVectorEnv,
-    MovableSupportVibrationV1VectorEnv,
-    MovableSupportVibrationVectorEnv,
-    SlidingMassBeamVectorEnv,
-    SlidingMassVibrationV1VectorEnv,
-    SlidingMassVibrationVectorEnv,
-)
+from .vector import BeamVectorEnv, MovableSupportBeamVectorEnv, SlidingMassBeamVectorEnv
 from .wrappers import ActionRepeat
 
 __all__ = [
@@ -27,19 +21,24 @@ __all__ = [
     "Episode",
     "MovableSupportBeamEnv",
     "MovableSupportBeamVectorEnv",
-    "MovableSupportVibrationEnv",
-    "MovableSupportVibrationV1Env",
-    "MovableSupportVibrationV1VectorEnv",
-    "MovableSupportVibrationVectorEnv",
     "Plant",
     "Randomization",
     "Scenario",
     "SlidingMassBeamEnv",
     "SlidingMassBeamVectorEnv",
-    "SlidingMassVibrationEnv",
-    "SlidingMassVibrationV1Env",
-    "SlidingMassVibrationV1VectorEnv",
-    "SlidingMassVibrationVectorEnv",
     "get_scenario",
     "register_scenario",
 ]
+
+__getattr__, __dir__ = variant_classes(
+    __name__,
+    {
+        f"{model}Vibration{v}{kind}": (
+            f"beam_env.envs.{module if kind == 'Env' else 'vector'}:{model}Beam{kind}",
+            f"beam_env/{model}Vibration-{version}",
+        )
+        for model, module in (("MovableSupport", "movable_support"), ("SlidingMass", "sliding_mass"))
+        for v, version in (("", "v0"), ("V1", "v1"))
+        for kind in ("Env", "VectorEnv")
+    },
+)  # the tier ids' classes of 0.1.0, deprecated: the ids are the two env classes with keywords

@@ -74,11 +74,9 @@ class BeamEnv(ConfigProperties, gym.Env):
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
     kind: ClassVar[str] = ""
-    default_x0_bounds: ClassVar[tuple[float, float]] = (0.1, 0.95)
     default_scenario: ClassVar[str] = DEFAULT_SCENARIO
+    """The scenario of ``scenario=None`` (the registered ids set theirs: :mod:`beam_env.registration`)."""
     default_objective: ClassVar[str] = "tip"
-    default_settings: ClassVar[dict[str, Any]] = {}
-    """Other keywords whose default the class sets (a tier id's solver settings)."""
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:

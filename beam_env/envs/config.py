@@ -17,7 +17,7 @@ from gymnasium import spaces
 from beam_env.physics import BeamParams, PhysicsOptions
 from beam_env.physics.modes import x0_limits
 
-from .observation import STATE_ENTRIES, TIME_LEFT
+from .observation import STATE_ENTRIES, TIME_LEFT, optional_entries
 from .scenarios import DEFAULT_SCENARIO, Scenario, get_scenario, reference_deflection
 from .uncertainty import check_randomize
 
@@ -28,6 +28,7 @@ __all__ = [
     "OBS_NAMES",
     "BeamConfig",
     "UnknownKeywordError",
+    "X0_BOUNDS_FRACTION",
     "env_config",
     "sensor_names",
 ]
@@ -45,6 +46,10 @@ OBJECTIVES = ("tip", "beam", "vibration")
   end (``g cos(theta) + a_B^t``, ``x theta_ddot`` and, with the Coriolis option, the block's
   ``2 theta_dot x0_dot``). The predictable sag is left out; what is scored is the vibration about it.
 """
+
+X0_BOUNDS_FRACTION = {"support": (0.1, 0.95), "mass": (0.05, 0.95)}
+"""Each model's default ``x0_bounds`` as fractions of l (``x0_bounds_fraction=None``): the support
+keeps off the clamp, where it pins nothing; the block's centre keeps its ends inside the beam."""
 
 OBS_BOUND = 1.0e4
 """Finite bound of the observation entries that have no natural bound (they are clipped there)."""
@@ -134,7 +139,7 @@ class BeamConfig:
     n_substeps : int
         Substeps per step of the actuator path.
     x0_bounds : tuple[float, float]
-        (low, high) of the support or block, m (default: ``default_x0_bounds`` times l).
+        (low, high) of the support or block, m (default: ``x0_bounds_fraction`` times l).
     actuator_speed, actuator_accel : float
         The actuator's limits, m/s and m/s^2 (default the scenario's).
     horizon : float
@@ -175,9 +180,10 @@ class BeamConfig:
         own inputs and outputs, so that a memoryless policy can filter and predict over the latency.
     randomize : Randomization or False
         Per-episode plant parameters (:mod:`.uncertainty`); False: the nominal plant.
-    default_x0_bounds : tuple[float, float]
-        The env class's default bounds as fractions of l (used when ``x0_bounds`` is None); set by
-        the env class.
+    x0_bounds_fraction : tuple[float, float] or None
+        The bounds as fractions of l, used when ``x0_bounds`` is None (``x0_bounds`` wins when both
+        are given); None: the model's :data:`X0_BOUNDS_FRACTION`. The support's vibration tier
+        registers (0.1, 0.5) (:mod:`beam_env.registration`).
 
     All fields hold their resolved values after construction (None replaced by the default).
     """
@@ -208,11 +214,11 @@ class BeamConfig:
     action_delay: int = 0
     history: int = 0
     randomize: Any = False
-    default_x0_bounds: tuple[float, float] = (0.1, 0.95)
+    x0_bounds_fraction: tuple[float, float] | None = None
 
     ENV_KEYWORDS: ClassVar[tuple[str, ...]]
-    """The fields a user sets (the env's keywords): all but ``kind`` and ``default_x0_bounds``, which
-    come from the env class (set from the fields below the class)."""
+    """The fields a user sets (the env's keywords): all but ``kind``, which comes from the env class
+    (set from the fields below the class)."""
 
     def __post_init__(self) -> None:
         put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731 - frozen
@@ -229,10 +235,22 @@ class BeamConfig:
         put("dt", dt)
         put("n_substeps", _count("n_substeps", self.n_substeps, 1))
         length = params.length
+        fraction = self.x0_bounds_fraction
+        if fraction is None:
+            fraction = X0_BOUNDS_FRACTION[kind]
+        try:
+            fraction = tuple(float(v) for v in fraction)
+        except (TypeError, ValueError):
+            fraction = ()
+        if len(fraction) != 2 or not all(math.isfinite(v) for v in fraction):
+            raise ValueError(
+                "x0_bounds_fraction must be a pair (low, high) of fractions of l, "
+                f"got {self.x0_bounds_fraction!r}"
+            )
+        put("x0_bounds_fraction", fraction)
         x0_bounds = self.x0_bounds
         if x0_bounds is None:
-            default_bounds = self.default_x0_bounds
-            x0_bounds = (default_bounds[0] * length, default_bounds[1] * length)
+            x0_bounds = (fraction[0] * length, fraction[1] * length)
         try:
             lo, hi = (float(v) for v in x0_bounds)
         except (TypeError, ValueError):
@@ -321,7 +339,6 @@ class BeamConfig:
                 f"scenario {sc.name!r} has pick_and_release=True"
             )
         put("randomize", randomize if randomize is not None else False)
-        put("default_x0_bounds", tuple(float(v) for v in self.default_x0_bounds))
 
     @classmethod
     def for_env(cls, env_class: type, **kwargs: Any) -> BeamConfig:
@@ -330,8 +347,8 @@ class BeamConfig:
         Parameters
         ----------
         env_class : type
-            A :class:`~beam_env.envs.base.BeamEnv` subclass (its ``kind``, ``default_scenario``,
-            ``default_objective``, ``default_settings`` and ``default_x0_bounds`` are used).
+            A :class:`~beam_env.envs.base.BeamEnv` subclass (its ``kind``, ``default_scenario`` and
+            ``default_objective`` are used).
         **kwargs
             The env's keywords (:attr:`ENV_KEYWORDS`); ``scenario`` and ``objective`` given as None
             take the class's defaults.
@@ -357,9 +374,7 @@ class BeamConfig:
             kwargs["scenario"] = env_class.default_scenario
         if kwargs.get("objective") is None:
             kwargs["objective"] = env_class.default_objective
-        for name, value in env_class.default_settings.items():
-            kwargs.setdefault(name, value)
-        return cls(kind=env_class.kind, default_x0_bounds=env_class.default_x0_bounds, **kwargs)
+        return cls(kind=env_class.kind, **kwargs)
 
     def keywords(self) -> dict[str, Any]:
         """The env keywords that make this config again (``type(env)(**config.keywords())``)."""
@@ -413,16 +428,7 @@ class BeamConfig:
 
     def extra_observation_names(self) -> tuple[str, ...]:
         """The names of the optional observation entries, in their order (after :data:`OBS_NAMES`)."""
-        names: list[str] = []
-        if self.observe_modes:
-            names += [f"q_{k + 1}" for k in range(self.n_modes)]
-            names += [f"qdot_{k + 1}" for k in range(self.n_modes)]
-        if self.observe_vibration:
-            names.append("tip_vibration")
-        if self.preview:
-            names += [f"theta_ddot_plan_{j + 1}" for j in range(self.preview)]
-            names.append("payload")
-        return tuple(names)
+        return tuple(name for entry in optional_entries(self) for name in entry.names(self))
 
     def observation_space(self) -> spaces.Box:
         """The env's observation space (bounded entries in [-1, 1], the others in +-:data:`OBS_BOUND`)."""
@@ -449,9 +455,7 @@ class BeamConfig:
         return spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
 
 
-BeamConfig.ENV_KEYWORDS = tuple(
-    f.name for f in dataclasses.fields(BeamConfig) if f.name not in ("kind", "default_x0_bounds")
-)
+BeamConfig.ENV_KEYWORDS = tuple(f.name for f in dataclasses.fields(BeamConfig) if f.name != "kind")
 
 
 def env_config(env_id: str, **kwargs: Any) -> BeamConfig:

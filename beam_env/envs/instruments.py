@@ -24,12 +24,54 @@ Signals (arm frame; y positive along +y of the paper's Fig 2, as the deflection)
 Not measured, and so neither noisy nor delayed: ``theta_dot``, ``theta_ddot``, the preview and the
 payload come from the robot's own motion plan and task (what its controller commands); ``time_left``
 is the controller's clock.
+
+## The -v1 observation (``beam_env/SlidingMassVibration-v1``)
+
+``Box(float32)`` of 51 entries (2 strain gauges, a 40-entry preview). Measured entries are read
+at the end of a step and reach the policy ``observation_delay`` steps later; planned ones are now.
+
+| index | observation | unit | noise (rms), resolution | scaled as | range |
+|-------|-------------|------|-------------------------|-----------|-------|
+| 0 | tip acceleration along y, arm frame (+g at rest) | m/s^2 | 3.1e-3; 0.015 (16 bit) | a / g | +-1e4 |
+| 1, 2 | bending strain at 0.05 l, 0.55 l, +y surface | - | 0.5e-6 | eps / eps_ref | +-1e4 |
+| 3 | x0, the block's position (linear encoder) | m | 1e-6 | 2 (x0 - low) / (high - low) - 1 | [-1, 1] |
+| 4 | x0_dot as the drive reports it | m/s | 1e-6 / dt | x0_dot / actuator_speed | [-1, 1] |
+| 5, 6 | cos(theta), sin(theta) (joint encoder) | - | 2 pi / 2^24 rad | - | [-1, 1] |
+| 7 | theta_dot (the plan: not delayed) | rad/s | exact | / sqrt(g / l) | +-1e4 |
+| 8 | theta_ddot (the plan: not delayed) | rad/s^2 | exact | / (g / l) | +-1e4 |
+| 9 | time left (the controller's clock) | - | exact | 1 - t / horizon | [0, 1] |
+| 10-49 | theta_ddot planned at t + 2 j dt, j = 1..40 | rad/s^2 | exact | / (g / l) | +-1e4 |
+| 50 | the nominal payload (the task) | kg | exact | m_p / (m l) | +-1e4 |
+
+The instruments and the sources of their figures (:data:`INSTRUMENTS`):
+
+* tip accelerometer: a DC-coupled MEMS accelerometer of +-50 g, Analog Devices ADXL1002 class
+  (data sheet: 25 ug/sqrt(Hz)), over the 100 Hz band a 200 Hz channel keeps, read by a 16-bit
+  converter over +-50 g;
+* strain gauges: 350 ohm foil gauges of gauge factor 2.0 in a bending half bridge on a 24-bit
+  bridge amplifier (HBM QuantumX / AD7190 class; 0.1-0.5 uV/V rms at 100 Hz, the upper figure
+  taken);
+* linear encoder: magnetic absolute, RLS LMA10 class (data sheet: 0.244-7.8 um; 1 um taken); the
+  drive's speed is the difference of two readings one step apart;
+* joint encoder: 24-bit absolute, Yaskawa Sigma-7 class (manual: 16,777,216 counts per turn).
+
+``eps_ref = 3 c y_ref / l^2`` (the root strain of a cantilever whose tip load deflects it by
+y_ref), c = 23 mm the gauges' distance from the neutral axis
+(:data:`GAUGE_HALF_DEPTH`). ``sensor_noise`` scales every noise figure
+(0: exact readings, no quantization). Each episode's noise is drawn at reset from the env's
+generator: same seed, same noise.
+
+On ``beam_env/MovableSupportVibration-v1`` the table is the same; x0 is the pin support's position
+(on the tier's bounds, 0.10 l to 0.50 l) and the gauges' positions are the same 0.05 l (inboard of
+every support position) and 0.55 l (outboard of it).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+from beam_env.registration import V1_KWARGS
 
 __all__ = ["DRIVE_ACCEL", "GAUGE_HALF_DEPTH", "INSTRUMENTS", "Instrument", "V1_SETTINGS", "noise_sigma"]
 
@@ -38,17 +80,8 @@ DRIVE_ACCEL = 100.0
 light carriage (LinMot P01-23 class: over 200 m/s^2 unloaded, the maker's family figure; 50-100 m/s^2
 with such a load). Its speed stays the -v0 ids' 1 m/s (these motors reach 4 m/s)."""
 
-V1_SETTINGS = {
-    "sensors": True,
-    "observation_delay": 1,
-    "actuator_accel": DRIVE_ACCEL,
-    "randomize": True,
-    "preview": 40,
-    "preview_stride": 2,
-}
-"""What the -v1 ids change from the -v0 tier (their ``default_settings``): the instruments'
-observation, one step of latency (sampling and computation within one 5 ms period), the drive's
-acceleration limit, the uncertain plant, and a 0.4 s preview of the arm's plan every 10 ms."""
+V1_SETTINGS = V1_KWARGS
+"""What the -v1 ids add to the -v0 tier's keywords (:data:`beam_env.registration.V1_KWARGS`)."""
 
 GAUGE_HALF_DEPTH = 0.023
 """Distance of the strain gauges from the neutral axis, m: half the depth of a 46 x 2.2 mm square

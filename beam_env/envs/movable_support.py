@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import ClassVar
+
+from beam_env._deprecation import variant_classes
 
 from .base import BeamEnv
-from .instruments import V1_SETTINGS
 from .observation import observation_table
 
-__all__ = ["MovableSupportBeamEnv", "MovableSupportVibrationEnv", "MovableSupportVibrationV1Env"]
+__all__ = ["MovableSupportBeamEnv"]
 
 
 class MovableSupportBeamEnv(BeamEnv):
@@ -117,7 +118,8 @@ class MovableSupportBeamEnv(BeamEnv):
       (the actuator always at full speed): 1.6-2.1% RMS error of the tip deflection (0.9-1.5% of
       y_ref at most) with 1 substep, 0.6-0.7% with 2 (at 0.6 of the speed); the mode table's
       quantization of x0 alone costs 0.3-0.7%.
-    * ``x0_bounds``: (low, high) in metres, default (0.10 l, 0.95 l).
+    * ``x0_bounds``: (low, high) in metres, default (0.10 l, 0.95 l); or ``x0_bounds_fraction``:
+      the same as fractions of l (``x0_bounds`` wins when both are given).
     * ``actuator_speed``, ``actuator_accel``: m/s and m/s^2 (default: the scenario's, 1 m/s and
       unlimited).
     * ``horizon``: episode length in s (default: the scenario's; a whole number of steps).
@@ -137,8 +139,8 @@ class MovableSupportBeamEnv(BeamEnv):
       in-process; the first build takes seconds).
     * ``options``: :class:`~beam_env.physics.PhysicsOptions`, terms the paper drops (default: the
       scenario's, all off).
-    * The -v1 loop's stages (off here; on by default on the ``*Vibration-v1`` ids, whose docstrings
-      have the table of the instruments): ``sensors`` (False: observe what the instruments measure,
+    * The -v1 loop's stages (off here; on by default on the ``*Vibration-v1`` ids): ``sensors``
+      (False: observe what the instruments measure, the table and the instruments' figures in
       :mod:`beam_env.envs.instruments`), ``sensor_noise`` (1.0: factor on every instrument's stated
       noise; 0: exact readings), ``strain_gauges`` (positions in m; default 0.05 l and 0.55 l),
       ``observation_delay`` and ``action_delay`` (0: latency in control steps; the measured entries
@@ -163,6 +165,22 @@ class MovableSupportBeamEnv(BeamEnv):
     ``NEXT_STEP``. Stable-Baselines3 users vectorize the single env with ``make_vec_env`` (see
     :mod:`beam_env.envs.vector`).
 
+    ## Variants
+
+    The vibration tier and the -v1 loop are this class registered with keywords
+    (:data:`beam_env.registration.ENV_KWARGS`; ``gym.make(id).spec.kwargs`` shows them, and a keyword
+    given to ``gym.make`` overrides them; what each sets and why: :mod:`beam_env.registration`):
+
+    * ``beam_env/MovableSupportVibration-v0``: ``objective="vibration"``,
+      ``scenario="fast-indexing"``,
+      ``x0_bounds_fraction=(0.1, 0.5)``, ``n_substeps=8``;
+    * ``beam_env/MovableSupportVibration-v1``: those and the -v1 loop's ``sensors=True``,
+      ``observation_delay=1``, ``actuator_accel=100``, ``randomize=True``, ``preview=40``,
+      ``preview_stride=2``: the
+      observation is what the instruments read (the table, the instruments and their figures:
+      :mod:`beam_env.envs.instruments`), 5 ms late, through a real drive, on a plant drawn per
+      episode (docs/v1_tier.md).
+
     ## Version history
 
     * v0: initial version; later, without changing its default behaviour or numbers: the
@@ -172,7 +190,6 @@ class MovableSupportBeamEnv(BeamEnv):
     """
 
     kind: ClassVar[str] = "support"
-    default_x0_bounds: ClassVar[tuple[float, float]] = (0.10, 0.95)
 
 
 MovableSupportBeamEnv.__doc__ = (MovableSupportBeamEnv.__doc__ or "").replace(
@@ -180,62 +197,16 @@ MovableSupportBeamEnv.__doc__ = (MovableSupportBeamEnv.__doc__ or "").replace(
 )  # :data:`.observation.STATE_ENTRIES`
 
 
-class MovableSupportVibrationEnv(MovableSupportBeamEnv):
-    """The vibration tier of model 1: :class:`MovableSupportBeamEnv` scored on the vibration alone.
-
-    Everything is as in :class:`MovableSupportBeamEnv` (spaces, physics, keywords) except four
-    defaults:
-
-    * ``objective="vibration"``: ``reward = -(y_vib / y_ref)**2 - effort_weight * (...)`` with
-      ``y_vib = y_tip - y_qs`` the tip's deviation from its quasi-static equilibrium ``y_qs``, the
-      exact static tip deflection of the same beam (payload, support where the solver has it) under
-      the loads at the step's end (:data:`beam_env.envs.config.OBJECTIVES`). ``info["tip_static"]`` is
-      ``y_qs`` and ``info["tip_vibration"]`` is ``y_vib`` (m).
-    * ``scenario="fast-indexing"``: two fast indexing moves per 1.5 s episode (5-20 deg in
-      0.15-0.3 s, quintic; up to 8.9 g at the tip), payloads 0-1 kg, from static equilibrium
-      (:data:`beam_env.envs.scenarios.VIBRATION_SCENARIO`; its block-only Coriolis load is dropped).
-    * ``x0_bounds = (0.10 l, 0.50 l)``: a support that rides on the inner half of the arm. On the
-      -v0 env's track to 0.95 l a support parked near the tip all but pins it, and the best
-      constant leaves almost no vibration: nothing to control.
-    * ``n_substeps=8``: the support moves in 8 substeps of 0.625 ms per step. On this objective
-      the quasistatic procedure's error for a moving pin (the paper's, Eqs 90-93: the state is
-      projected onto the modes of the new position, which drops the constraint's velocity term
-      ``y_t(x0) = -x0_dot y_x(x0)``) dominates with one substep: policies that move the support fast
-      score 2-10 times less vibration in the env than on the continuous FEM. With 8 substeps every
-      policy's mean return is within 0.3 % of the FEM's (40 seeds,
-      ``benchmarks/results/vibration_tier.md``), at a sixth of the speed.
-
-    ## Version history
-
-    * v0: initial version; later, without changing its default behaviour or numbers: the
-      ``observe_vibration``, ``preview`` and ``preview_stride`` keywords (off by default).
-    """
-
-    default_x0_bounds: ClassVar[tuple[float, float]] = (0.1, 0.5)
-    default_scenario: ClassVar[str] = "fast-indexing"
-    default_objective: ClassVar[str] = "vibration"
-    default_settings: ClassVar[dict[str, Any]] = {"n_substeps": 8}
-
-
-class MovableSupportVibrationV1Env(MovableSupportVibrationEnv):
-    """The vibration tier of model 1 through the loop a real arm has: ``beam_env/MovableSupportVibration-v1``.
-
-    :class:`MovableSupportVibrationEnv` (support on (0.10 l, 0.50 l), 8 substeps, scenario
-    ``"fast-indexing"``, the vibration objective) with the -v1 loop's defaults: the instruments'
-    observation (``sensors=True``), one step of observation latency, the drive's acceleration limit
-    of 100 m/s^2 (a tubular linear motor moving the support's carriage) and the uncertain plant
-    (``randomize=True``). Spaces, observation table, noise figures, starting state, info and
-    arguments are those of :class:`~beam_env.envs.sliding_mass.SlidingMassVibrationV1Env`; here x0
-    is the pin support's position (on the beam's bounds) and the gauges' positions are the same
-    0.05 l (inboard of every support position) and 0.55 l (outboard of it).
-
-    ## Version history
-
-    * v1: the vibration tier through instruments, latency, a drive's limit and an uncertain plant.
-    * v0: :class:`MovableSupportVibrationEnv`, unchanged (Gymnasium warns that a newer version exists).
-    """
-
-    default_settings: ClassVar[dict[str, Any]] = {
-        **MovableSupportVibrationEnv.default_settings,
-        **V1_SETTINGS,
-    }
+__getattr__, __dir__ = variant_classes(
+    __name__,
+    {
+        "MovableSupportVibrationEnv": (
+            f"{__name__}:MovableSupportBeamEnv",
+            "beam_env/MovableSupportVibration-v0",
+        ),
+        "MovableSupportVibrationV1Env": (
+            f"{__name__}:MovableSupportBeamEnv",
+            "beam_env/MovableSupportVibration-v1",
+        ),
+    },
+)  # the tier ids' classes of 0.1.0, deprecated: the ids are this class with keywords

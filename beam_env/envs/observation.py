@@ -7,9 +7,8 @@ scales (:class:`References`), clipped to the space's bounds (``[-1, 1]`` where `
 ``+-OBS_BOUND``; ``time_left`` is in ``[0, 1]``). The optional entries (the modal state, the tip
 vibration, the preview) follow the state entries (:meth:`ObservationScaling.build`); the -v1 loop's
 instrument entries replace the first two (:mod:`.loop`). A new state entry is one row here; a new
-optional one is a keyword of :class:`~.config.BeamConfig`, its names in
-``extra_observation_names``, its scale in :meth:`ObservationScaling.build` and its readout in
-:func:`raw_observation`.
+optional group is a keyword of :class:`~.config.BeamConfig` and one row of :data:`OPTIONAL_ENTRIES`
+(its names, scale, readout and docstring rows).
 """
 
 from __future__ import annotations
@@ -27,10 +26,13 @@ from beam_env.physics.params import STANDARD_GRAVITY
 __all__ = [
     "STATE_ENTRIES",
     "STATE_SOURCES",
+    "OPTIONAL_ENTRIES",
     "ObservationScaling",
+    "OptionalEntry",
     "References",
     "StateEntry",
     "observation_table",
+    "optional_entries",
     "raw_observation",
 ]
 
@@ -150,13 +152,88 @@ TIME_LEFT = 8
 STATE_SOURCES: tuple[tuple[str, int | None], ...] = tuple((e.source, e.column) for e in STATE_ENTRIES)
 """Each state entry's batch array and column (None: the whole array): what the readouts read."""
 
-_OPTIONAL_ROWS = (
-    ("9 ... 8+n", "modal displacements q_k (``observe_modes``)", "m kg^0.5", "q / (y_ref M^0.5)"),
-    ("9+n ... 8+2n", "modal velocities (``observe_modes``)", "m kg^0.5/s", "qdot / (v_ref M^0.5)"),
-    ("next", "tip vibration y_tip - y_qs (``observe_vibration``)", "m", "y_vib / y_ref"),
-    ("next P", "theta_ddot planned at t + j s dt, j <= P (``preview``, s stride)", "rad/s^2", "/ (g/l)"),
-    ("last", "the payload now (with ``preview``)", "kg", "m_p / (m l)"),
+
+@dataclasses.dataclass(frozen=True)
+class OptionalEntry:
+    """A group of observation entries that a keyword of the config appends (after the state entries).
+
+    Attributes
+    ----------
+    keyword : str
+        The :class:`~.config.BeamConfig` field that turns it on (truthy: on).
+    names : callable
+        ``config -> tuple[str, ...]``: the entries' names, in order.
+    scale : callable
+        ``(config, References) -> list[float]``: observed = raw * scale (no offset), one per name.
+    read : callable
+        ``(batch, pick, rows) -> ndarray (N, len(names))``: the raw values of the beams ``rows`` of a
+        ``BeamBatch`` (``pick(a)`` selects them from a per-beam array ``a``).
+    rows : tuple of (index, what, unit, scaled as)
+        The docstring table's rows.
+    """
+
+    keyword: str
+    names: Callable[[Any], tuple[str, ...]]
+    scale: Callable[[Any, References], list[float]]
+    read: Callable[[Any, Callable[[Any], Any], NDArray[np.int64]], Any]
+    rows: tuple[tuple[str, str, str, str], ...]
+
+
+def _modes_scale(c: Any, r: References) -> list[float]:
+    return [1.0 / r.q_ref] * c.n_modes + [1.0 / (r.q_ref * math.sqrt(STANDARD_GRAVITY / c.y_ref))] * c.n_modes
+
+
+def _preview_scale(c: Any, r: References) -> list[float]:
+    return [1.0 / r.theta_ddot_ref] * c.preview + [1.0 / (c.params.mass_per_length * c.params.length)]
+
+
+def _read_preview(b: Any, pick: Callable[[Any], Any], rows: NDArray[np.int64]) -> NDArray[np.float64]:
+    plan = b.preview_table[rows, pick(b.steps)]
+    return np.concatenate([plan, b.group_nominal_payload[pick(b.group)][:, None]], axis=1)
+
+
+OPTIONAL_ENTRIES: tuple[OptionalEntry, ...] = (
+    OptionalEntry(
+        "observe_modes",
+        lambda c: tuple(f"{v}_{k + 1}" for v in ("q", "qdot") for k in range(c.n_modes)),
+        _modes_scale,
+        lambda b, pick, rows: np.concatenate([pick(b.q), pick(b.qdot)], axis=1),
+        (
+            ("9 ... 8+n", "modal displacements q_k (``observe_modes``)", "m kg^0.5", "q / (y_ref M^0.5)"),
+            ("9+n ... 8+2n", "modal velocities (``observe_modes``)", "m kg^0.5/s", "qdot / (v_ref M^0.5)"),
+        ),
+    ),
+    OptionalEntry(
+        "observe_vibration",
+        lambda c: ("tip_vibration",),
+        lambda c, r: [1.0 / c.y_ref],
+        lambda b, pick, rows: (pick(b.tip) - pick(b.tip_static))[:, None],
+        (("next", "tip vibration y_tip - y_qs (``observe_vibration``)", "m", "y_vib / y_ref"),),
+    ),
+    OptionalEntry(
+        "preview",
+        lambda c: tuple(f"theta_ddot_plan_{j + 1}" for j in range(c.preview)) + ("payload",),
+        _preview_scale,
+        _read_preview,
+        (
+            (
+                "next P",
+                "theta_ddot planned at t + j s dt, j <= P (``preview``, s stride)",
+                "rad/s^2",
+                "/ (g/l)",
+            ),
+            ("last", "the payload now (with ``preview``)", "kg", "m_p / (m l)"),
+        ),
+    ),
 )
+"""The optional observation entries, in their order: the names
+(:meth:`~.config.BeamConfig.extra_observation_names`), the scaling (:meth:`ObservationScaling.build`),
+the readout (:func:`raw_observation`) and the docstring tables all come from this table."""
+
+
+def optional_entries(config: Any) -> tuple[OptionalEntry, ...]:
+    """The optional entries ``config`` observes, in order."""
+    return tuple(e for e in OPTIONAL_ENTRIES if getattr(config, e.keyword))
 
 
 def observation_table(part: str, indent: str = "    ") -> str:
@@ -176,7 +253,8 @@ def observation_table(part: str, indent: str = "    ") -> str:
     for i, e in enumerate(STATE_ENTRIES):
         rng = "[0, 1]" if i == TIME_LEFT else "[-1, 1]" if e.bounded else "[-1e4, 1e4]"
         rows.append(f"| {i} | {e.what.format(part=part)} | {e.unit} | {e.scaled_as} | {rng} |")
-    rows += [f"| {i} | {what} | {unit} | {scaled} | +-1e4 |" for i, what, unit, scaled in _OPTIONAL_ROWS]
+    for entry in OPTIONAL_ENTRIES:
+        rows += [f"| {i} | {what} | {unit} | {scaled} | +-1e4 |" for i, what, unit, scaled in entry.rows]
     return "\n".join(indent + r for r in rows)
 
 
@@ -199,19 +277,9 @@ class ObservationScaling:
         c = config
         scale = [e.scale(refs) for e in STATE_ENTRIES]
         offset = [e.offset(refs) for e in STATE_ENTRIES]
-        if c.observe_modes:
-            scale += [1.0 / refs.q_ref] * c.n_modes + [
-                1.0 / (refs.q_ref * math.sqrt(STANDARD_GRAVITY / c.y_ref))
-            ] * c.n_modes
-            offset += [0.0] * (2 * c.n_modes)
-        if c.observe_vibration:
-            scale.append(1.0 / c.y_ref)
-            offset.append(0.0)
-        if c.preview:
-            scale += [1.0 / refs.theta_ddot_ref] * c.preview + [
-                1.0 / (c.params.mass_per_length * c.params.length)
-            ]
-            offset += [0.0] * (c.preview + 1)
+        for entry in optional_entries(c):
+            scale += entry.scale(c, refs)
+        offset += [0.0] * (len(scale) - len(offset))
         space = dataclasses.replace(c, sensors=False, history=0).observation_space()
         return cls(
             np.array(scale),
@@ -247,15 +315,8 @@ def raw_observation(batch: Any, sel: NDArray[np.int64] | None = None) -> NDArray
         obs[:, j] = a if sel is None else a[sel]
     pick = (lambda a: a) if sel is None else (lambda a: a[sel])  # noqa: E731
     col = len(STATE_ENTRIES)
-    if c.observe_modes:
-        nm = c.n_modes
-        obs[:, col : col + nm] = pick(batch.q)
-        obs[:, col + nm : col + 2 * nm] = pick(batch.qdot)
-        col += 2 * nm
-    if c.observe_vibration:
-        obs[:, col] = pick(batch.tip) - pick(batch.tip_static)
-        col += 1
-    if c.preview:
-        obs[:, col : col + c.preview] = batch.preview_table[rows, pick(batch.steps)]
-        obs[:, col + c.preview] = batch.group_nominal_payload[pick(batch.group)]
+    for entry in optional_entries(c):
+        values = entry.read(batch, pick, rows)
+        obs[:, col : col + values.shape[1]] = values
+        col += values.shape[1]
     return obs

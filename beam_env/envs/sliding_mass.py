@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import ClassVar
+
+from beam_env._deprecation import variant_classes
 
 from .base import BeamEnv
-from .instruments import V1_SETTINGS
 from .observation import observation_table
 
-__all__ = ["SlidingMassBeamEnv", "SlidingMassVibrationEnv", "SlidingMassVibrationV1Env"]
+__all__ = ["SlidingMassBeamEnv"]
 
 
 class SlidingMassBeamEnv(BeamEnv):
@@ -122,7 +123,8 @@ class SlidingMassBeamEnv(BeamEnv):
       near-continuous sweep (``benchmarks/env_speed.py``), with a new random command every step
       (the actuator always at full speed): 0.03% RMS error of the tip deflection with 1 substep
       (the block hardly changes the modes); the mode table's quantization of x0 alone, 0.02-0.03%.
-    * ``x0_bounds``: (low, high) in metres, default (0.05 l, 0.95 l).
+    * ``x0_bounds``: (low, high) in metres, default (0.05 l, 0.95 l); or ``x0_bounds_fraction``:
+      the same as fractions of l (``x0_bounds`` wins when both are given).
     * ``actuator_speed``, ``actuator_accel``: m/s and m/s^2 (default: the scenario's, 1 m/s and
       unlimited).
     * ``horizon``: episode length in s (default: the scenario's; a whole number of steps).
@@ -142,8 +144,8 @@ class SlidingMassBeamEnv(BeamEnv):
       in-process; the first build takes seconds).
     * ``options``: :class:`~beam_env.physics.PhysicsOptions`, terms the paper drops (default: the
       scenario's, all off).
-    * The -v1 loop's stages (off here; on by default on the ``*Vibration-v1`` ids, whose docstrings
-      have the table of the instruments): ``sensors`` (False: observe what the instruments measure,
+    * The -v1 loop's stages (off here; on by default on the ``*Vibration-v1`` ids): ``sensors``
+      (False: observe what the instruments measure, the table and the instruments' figures in
       :mod:`beam_env.envs.instruments`), ``sensor_noise`` (1.0: factor on every instrument's stated
       noise; 0: exact readings), ``strain_gauges`` (positions in m; default 0.05 l and 0.55 l),
       ``observation_delay`` and ``action_delay`` (0: latency in control steps; the measured entries
@@ -168,6 +170,21 @@ class SlidingMassBeamEnv(BeamEnv):
     ``NEXT_STEP``. Stable-Baselines3 users vectorize the single env with ``make_vec_env`` (see
     :mod:`beam_env.envs.vector`).
 
+    ## Variants
+
+    The vibration tier and the -v1 loop are this class registered with keywords
+    (:data:`beam_env.registration.ENV_KWARGS`; ``gym.make(id).spec.kwargs`` shows them, and a keyword
+    given to ``gym.make`` overrides them; what each sets and why: :mod:`beam_env.registration`):
+
+    * ``beam_env/SlidingMassVibration-v0``: ``objective="vibration"``,
+      ``scenario="fast-indexing"``;
+    * ``beam_env/SlidingMassVibration-v1``: those and the -v1 loop's ``sensors=True``,
+      ``observation_delay=1``, ``actuator_accel=100``, ``randomize=True``, ``preview=40``,
+      ``preview_stride=2``: the
+      observation is what the instruments read (the table, the instruments and their figures:
+      :mod:`beam_env.envs.instruments`), 5 ms late, through a real drive, on a plant drawn per
+      episode (docs/v1_tier.md).
+
     ## Version history
 
     * v0: initial version (default scenario ``"pick-and-place"``); later, without changing its
@@ -177,7 +194,6 @@ class SlidingMassBeamEnv(BeamEnv):
     """
 
     kind: ClassVar[str] = "mass"
-    default_x0_bounds: ClassVar[tuple[float, float]] = (0.05, 0.95)
     default_scenario: ClassVar[str] = "pick-and-place"
 
 
@@ -186,135 +202,10 @@ SlidingMassBeamEnv.__doc__ = (SlidingMassBeamEnv.__doc__ or "").replace(
 )  # :data:`.observation.STATE_ENTRIES`
 
 
-class SlidingMassVibrationEnv(SlidingMassBeamEnv):
-    """The vibration tier of model 2: :class:`SlidingMassBeamEnv` scored on the vibration alone.
-
-    Everything is as in :class:`SlidingMassBeamEnv` (spaces, physics, keywords) except two defaults:
-
-    * ``objective="vibration"``: ``reward = -(y_vib / y_ref)**2 - effort_weight * (...)`` with
-      ``y_vib = y_tip - y_qs`` the tip's deviation from its quasi-static equilibrium ``y_qs``, the
-      exact static tip deflection of the same beam (payload, block where the solver has it) under the
-      loads at the step's end (gravity and the arm's motion, and the block's Coriolis load): the
-      predictable sag, which calibration or feedforward removes, is not scored; the vibration about
-      it, what limits a fast arm's settling, is (:data:`beam_env.envs.config.OBJECTIVES`).
-      ``info["tip_static"]`` is ``y_qs`` and ``info["tip_vibration"]`` is ``y_vib`` (m).
-    * ``scenario="fast-indexing"``: two fast indexing moves per 1.5 s episode (5-20 deg in
-      0.15-0.3 s, quintic; up to 8.9 g at the tip), payloads 0-1 kg, the block's Coriolis load and
-      moving-mass terms on (the latter on the fast path),
-      from static equilibrium (:data:`beam_env.envs.scenarios.VIBRATION_SCENARIO`).
-
-    Here the best constant position changes from episode to episode and a long-horizon search over
-    x0(t) beats it; the study and its check on the continuous FEM are in
-    ``benchmarks/results/vibration_tier.md``.
-
-    ## Version history
-
-    * v0: initial version; later, without changing its default behaviour or numbers: the
-      ``observe_vibration``, ``preview`` and ``preview_stride`` keywords (off by default).
-    """
-
-    default_scenario: ClassVar[str] = "fast-indexing"
-    default_objective: ClassVar[str] = "vibration"
-
-
-class SlidingMassVibrationV1Env(SlidingMassVibrationEnv):
-    """The vibration tier of model 2 through the loop a real arm has: ``beam_env/SlidingMassVibration-v1``.
-
-    ## Description
-
-    :class:`SlidingMassVibrationEnv` (the same beam, block, scenario ``"fast-indexing"`` and
-    vibration objective) with what hardware adds between the plant and the policy (the defaults
-    below; every one is also a keyword of every id, off on the -v0 ids):
-
-    * **instruments** (``sensors=True``): the observation is what a tip accelerometer, two bending
-      strain gauges, the linear axis's encoder and the arm's joint encoder read, with their noise and
-      quantization (:mod:`beam_env.envs.instruments`), plus the robot controller's own motion plan;
-      the modal state and the tip deflection are not observed (they stay in ``info``, and
-      ``observe_modes`` / ``observe_vibration`` still append them if asked);
-    * **latency** (``observation_delay=1``, ``action_delay=0``): the measured entries are one control
-      step (5 ms) old, sampling and computation within one period; a command can also act late;
-    * **a drive's limit** (``actuator_accel=100`` m/s^2; speed 1 m/s): a tubular linear motor moving
-      the 0.6 kg block (:data:`beam_env.envs.instruments.DRIVE_ACCEL`), instead of -v0's unbounded
-      acceleration;
-    * **an uncertain plant** (``randomize=True``): every episode draws EI (x0.9-x1.1), the damping ratio
-      (x0.5-x2) and the payload mass (x0.8-x1.2) (:mod:`beam_env.envs.uncertainty`); the observation
-      carries the nominal payload, ``info`` the true values.
-
-    ## Action space
-
-    As :class:`SlidingMassBeamEnv`: ``Box(-1, 1, (1,), float32)``, the block's commanded position on
-    ``x0_bounds`` (0.05 l, 0.95 l), followed by the drive within its speed and acceleration limits.
-
-    ## Observation space
-
-    ``Box(float32)`` of 51 entries (2 strain gauges, a 40-entry preview). Measured entries are read
-    at the end of a step and reach the policy ``observation_delay`` steps later; planned ones are now.
-
-    | index | observation | unit | noise (rms), resolution | scaled as | range |
-    |-------|-------------|------|-------------------------|-----------|-------|
-    | 0 | tip acceleration along y, arm frame (+g at rest) | m/s^2 | 3.1e-3; 0.015 (16 bit) | a / g | +-1e4 |
-    | 1, 2 | bending strain at 0.05 l, 0.55 l, +y surface | - | 0.5e-6 | eps / eps_ref | +-1e4 |
-    | 3 | x0, the block's position (linear encoder) | m | 1e-6 | 2 (x0 - low) / (high - low) - 1 | [-1, 1] |
-    | 4 | x0_dot as the drive reports it | m/s | 1e-6 / dt | x0_dot / actuator_speed | [-1, 1] |
-    | 5, 6 | cos(theta), sin(theta) (joint encoder) | - | 2 pi / 2^24 rad | - | [-1, 1] |
-    | 7 | theta_dot (the plan: not delayed) | rad/s | exact | / sqrt(g / l) | +-1e4 |
-    | 8 | theta_ddot (the plan: not delayed) | rad/s^2 | exact | / (g / l) | +-1e4 |
-    | 9 | time left (the controller's clock) | - | exact | 1 - t / horizon | [0, 1] |
-    | 10-49 | theta_ddot planned at t + 2 j dt, j = 1..40 | rad/s^2 | exact | / (g / l) | +-1e4 |
-    | 50 | the nominal payload (the task) | kg | exact | m_p / (m l) | +-1e4 |
-
-    The instruments and the sources of their figures (:data:`beam_env.envs.instruments.INSTRUMENTS`):
-
-    * tip accelerometer: a DC-coupled MEMS accelerometer of +-50 g, Analog Devices ADXL1002 class
-      (data sheet: 25 ug/sqrt(Hz)), over the 100 Hz band a 200 Hz channel keeps, read by a 16-bit
-      converter over +-50 g;
-    * strain gauges: 350 ohm foil gauges of gauge factor 2.0 in a bending half bridge on a 24-bit
-      bridge amplifier (HBM QuantumX / AD7190 class; 0.1-0.5 uV/V rms at 100 Hz, the upper figure
-      taken);
-    * linear encoder: magnetic absolute, RLS LMA10 class (data sheet: 0.244-7.8 um; 1 um taken); the
-      drive's speed is the difference of two readings one step apart;
-    * joint encoder: 24-bit absolute, Yaskawa Sigma-7 class (manual: 16,777,216 counts per turn).
-
-    ``eps_ref = 3 c y_ref / l^2`` (the root strain of a cantilever whose tip load deflects it by
-    y_ref), c = 23 mm the gauges' distance from the neutral axis
-    (:data:`~beam_env.envs.instruments.GAUGE_HALF_DEPTH`). ``sensor_noise`` scales every noise figure
-    (0: exact readings, no quantization). Each episode's noise is drawn at reset from the env's
-    generator: same seed, same noise.
-
-    ## Rewards
-
-    As :class:`SlidingMassVibrationEnv`: ``-(y_vib / y_ref)**2`` of the true plant, with y_ref of the
-    nominal payloads (so -v0 and -v1 returns are on one scale).
-
-    ## Starting state
-
-    As :class:`SlidingMassVibrationEnv` (static equilibrium of the episode's true plant at rest, x0
-    drawn in ``x0_bounds``); the delay line holds the reading at rest, the action queue the start x0.
-    The draw order from the env's generator: the scenario's episode, x0, the plant (EI, damping,
-    payload levels), the seed of the sensor noise.
-
-    ## Episode end
-
-    Truncated at the horizon (1.5 s, 300 steps), never terminated.
-
-    ## Info
-
-    Every key of :class:`SlidingMassBeamEnv`'s info, of the true plant (``tip_mass`` is the true
-    payload), plus with ``randomize`` ``tip_mass_nominal`` (kg), ``flexural_rigidity`` (N m^2) and
-    ``damping_ratio``.
-
-    ## Arguments
-
-    Every keyword of :class:`SlidingMassBeamEnv`, plus (on every id; the -v0 ids default to off)
-    ``sensors`` (bool), ``sensor_noise`` (factor >= 0), ``strain_gauges`` (positions, m, inside the
-    beam), ``observation_delay`` and ``action_delay`` (steps >= 0), ``randomize`` (False, True, a
-    :class:`~beam_env.envs.uncertainty.Randomization` or a mapping of its fields). Bad values raise
-    ``ValueError`` naming the keyword.
-
-    ## Version history
-
-    * v1: the vibration tier through instruments, latency, a drive's limit and an uncertain plant.
-    * v0: :class:`SlidingMassVibrationEnv`, unchanged (Gymnasium warns that a newer version exists).
-    """
-
-    default_settings: ClassVar[dict[str, Any]] = dict(V1_SETTINGS)
+__getattr__, __dir__ = variant_classes(
+    __name__,
+    {
+        "SlidingMassVibrationEnv": (f"{__name__}:SlidingMassBeamEnv", "beam_env/SlidingMassVibration-v0"),
+        "SlidingMassVibrationV1Env": (f"{__name__}:SlidingMassBeamEnv", "beam_env/SlidingMassVibration-v1"),
+    },
+)  # the tier ids' classes of 0.1.0, deprecated: the ids are this class with keywords

@@ -40,22 +40,16 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
+from beam_env._deprecation import variant_classes
+
 from .base import ConfigProperties, _pickled, _unpickled, check_action, check_rng_state, check_trace
 from .config import BeamConfig, _count
 from .engine import BeamBatch
-from .movable_support import MovableSupportBeamEnv, MovableSupportVibrationEnv, MovableSupportVibrationV1Env
+from .movable_support import MovableSupportBeamEnv
 from .rendering import TRACE_LENGTH, BeamRenderer
-from .sliding_mass import SlidingMassBeamEnv, SlidingMassVibrationEnv, SlidingMassVibrationV1Env
+from .sliding_mass import SlidingMassBeamEnv
 
-__all__ = [
-    "BeamVectorEnv",
-    "MovableSupportBeamVectorEnv",
-    "MovableSupportVibrationVectorEnv",
-    "SlidingMassBeamVectorEnv",
-    "MovableSupportVibrationV1VectorEnv",
-    "SlidingMassVibrationVectorEnv",
-    "SlidingMassVibrationV1VectorEnv",
-]
+__all__ = ["BeamVectorEnv", "MovableSupportBeamVectorEnv", "SlidingMassBeamVectorEnv"]
 
 
 class BeamVectorEnv(ConfigProperties, VectorEnv):
@@ -410,25 +404,14 @@ class SlidingMassBeamVectorEnv(BeamVectorEnv, VectorEnv):
     single_env_class: ClassVar[type] = SlidingMassBeamEnv
 
 
-class MovableSupportVibrationVectorEnv(BeamVectorEnv, VectorEnv):
-    """N beams of :class:`~beam_env.envs.movable_support.MovableSupportVibrationEnv` (vibration tier)."""
-
-    single_env_class: ClassVar[type] = MovableSupportVibrationEnv
-
-
-class SlidingMassVibrationVectorEnv(BeamVectorEnv, VectorEnv):
-    """N beams of :class:`~beam_env.envs.sliding_mass.SlidingMassVibrationEnv` (vibration tier)."""
-
-    single_env_class: ClassVar[type] = SlidingMassVibrationEnv
-
-
-class MovableSupportVibrationV1VectorEnv(BeamVectorEnv, VectorEnv):
-    """N beams of :class:`~beam_env.envs.movable_support.MovableSupportVibrationV1Env` (the -v1 loop)."""
-
-    single_env_class: ClassVar[type] = MovableSupportVibrationV1Env
-
-
-class SlidingMassVibrationV1VectorEnv(BeamVectorEnv, VectorEnv):
-    """N beams of :class:`~beam_env.envs.sliding_mass.SlidingMassVibrationV1Env` (the -v1 loop)."""
-
-    single_env_class: ClassVar[type] = SlidingMassVibrationV1Env
+__getattr__, __dir__ = variant_classes(
+    __name__,
+    {
+        f"{model}Vibration{v}VectorEnv": (
+            f"{__name__}:{model}BeamVectorEnv",
+            f"beam_env/{model}Vibration-{version}",
+        )
+        for model in ("MovableSupport", "SlidingMass")
+        for v, version in (("", "v0"), ("V1", "v1"))
+    },
+)  # the tier ids' vector classes of 0.1.0, deprecated: the ids are these classes with keywords

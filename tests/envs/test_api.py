@@ -15,14 +15,8 @@ from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import beam_env
-from beam_env.envs import (
-    MovableSupportBeamVectorEnv,
-    MovableSupportVibrationV1VectorEnv,
-    MovableSupportVibrationVectorEnv,
-    SlidingMassBeamVectorEnv,
-    SlidingMassVibrationV1VectorEnv,
-    SlidingMassVibrationVectorEnv,
-)
+from beam_env.envs import MovableSupportBeamVectorEnv, SlidingMassBeamVectorEnv
+from beam_env.registration import ENV_KWARGS
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -73,17 +67,11 @@ def test_x0_bounds_map_the_action(kind, env_id):
 
 def test_registration_and_native_vector_env():
     assert set(beam_env.ENV_IDS) <= set(gym.registry)
-    classes = (
-        MovableSupportBeamVectorEnv,
-        SlidingMassBeamVectorEnv,
-        MovableSupportVibrationVectorEnv,
-        SlidingMassVibrationVectorEnv,
-        MovableSupportVibrationV1VectorEnv,
-        SlidingMassVibrationV1VectorEnv,
-    )
+    classes = (MovableSupportBeamVectorEnv, SlidingMassBeamVectorEnv) * 3  # the tiers are keywords
     for env_id, cls in zip(beam_env.ENV_IDS, classes, strict=True):
         spec = gym.spec(env_id)
         assert spec.vector_entry_point is not None and spec.max_episode_steps is None
+        assert spec.kwargs == ENV_KWARGS[env_id]
         v1 = env_id in beam_env.V1_ENV_IDS
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")

@@ -13,21 +13,17 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import beam_env
 from beam_env.envs import (
-    MovableSupportVibrationEnv,
-    MovableSupportVibrationVectorEnv,
-    SlidingMassVibrationEnv,
-    SlidingMassVibrationVectorEnv,
+    MovableSupportBeamEnv,
+    MovableSupportBeamVectorEnv,
+    SlidingMassBeamEnv,
+    SlidingMassBeamVectorEnv,
 )
 from beam_env.envs.config import OBJECTIVES
 from beam_env.physics import BeamModel, PhysicsOptions
 
 TIER = {
-    "support": (
-        "beam_env/MovableSupportVibration-v0",
-        MovableSupportVibrationEnv,
-        MovableSupportVibrationVectorEnv,
-    ),
-    "mass": ("beam_env/SlidingMassVibration-v0", SlidingMassVibrationEnv, SlidingMassVibrationVectorEnv),
+    "support": ("beam_env/MovableSupportVibration-v0", MovableSupportBeamEnv, MovableSupportBeamVectorEnv),
+    "mass": ("beam_env/SlidingMassVibration-v0", SlidingMassBeamEnv, SlidingMassBeamVectorEnv),
 }
 
 
