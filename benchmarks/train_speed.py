@@ -39,6 +39,7 @@ import os
 import platform
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -55,6 +56,7 @@ from agents.training.hyperparams import (
     wrap_action_repeat,
 )
 from agents.training.run_config import DEFAULT_ENV
+from agents.training.warm_start import GATED_POLICY, start_policy
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results" / "train_speed.json"
@@ -124,7 +126,31 @@ def make_model(algo: str, env_id: str, vec: str = "dummy", n_envs: int | None = 
     if nkw is not None:
         venv = VecNormalize(venv, **nkw)
     cls = {"ppo": PPO, "sac": SAC}[algo]
-    return cls(hp.get("policy", "MlpPolicy"), venv, seed=0, device="cpu", verbose=0, **algo_kwargs(hp)), hp
+    kwargs, policy, start = algo_kwargs(hp), hp.get("policy", "MlpPolicy"), None
+    if policy == GATED_POLICY:
+        policy, start = gated_start(algo, env_id, hp, kwargs)
+    model = cls(policy, venv, seed=0, device="cpu", verbose=0, **kwargs)
+    if start is not None:
+        from agents.learned.sb3_gated import copy_es_weights
+
+        copy_es_weights(model.policy, start.params)
+    return model, hp
+
+
+def gated_start(algo: str, env_id: str, hp: dict, kwargs: dict):
+    """The gated policy class and its start as train.py builds them, started from the env's shipped
+    ES agent (the same network as a taught start; the speed does not depend on the weights, and the
+    DAgger teaching before the run is not what is measured here). Fills ``kwargs["policy_kwargs"]``."""
+    from agents.learned.sb3_gated import GatedMlpPolicy, GatedSACPolicy, gated_policy_kwargs
+
+    given = dict(kwargs.get("policy_kwargs") or {})
+    start_hp = {k: v for k, v in hp.items() if not k.startswith("imitate")}
+    start_hp["init"] = str(PRETRAINED_DIR / f"es-{env_name(env_id)}.json")
+    with tempfile.TemporaryDirectory() as run_path:
+        start = start_policy(start_hp, given, env_id, hp.get("env_kwargs") or {}, 0, Path(run_path))
+    extra = {k: v for k, v in given.items() if k not in ("hidden", "relative")}
+    kwargs["policy_kwargs"] = gated_policy_kwargs(start.params, **extra)
+    return {"ppo": GatedMlpPolicy, "sac": GatedSACPolicy}[algo], start
 
 
 def _rollout_timer():
