@@ -11,6 +11,9 @@ name                   policy
 ``best-fixed``         the single constant x0 best over the episode (searched on the simulator)
 ``baseline``           the paper's stepwise optimizer on the env's objective (per step; Eq 68 on
                        the tip envs), robust search
+``stepwise``           the same policy as ``baseline``, under the name of its class
+                       (``StepwiseOptimizer``) and file (``agents/baselines/stepwise.py``);
+                       ``baseline`` stays the name results are reported under
 ``baseline-gradient``  the same with the paper's finite-difference gradient search
 ``baseline-beam``      the same with the whole-beam objective (Eq 69)
 ``oracle``             CEM over x0(t) on the exact simulator, knowing the episode (an upper
@@ -196,6 +199,11 @@ register_policy(
     "baseline",
     lambda env_id, **kw: StepwiseOptimizer(**kw),
     "the paper's stepwise optimizer (the env's objective, robust)",
+)
+register_policy(
+    "stepwise",
+    lambda env_id, **kw: StepwiseOptimizer(**{"name": "stepwise", **kw}),
+    "the same as baseline, under its class's and file's name",
 )
 register_policy(
     "baseline-gradient",

@@ -142,6 +142,9 @@ def test_registry_names_errors_and_extension():
     assert {"fixed", "best-fixed", "baseline", "oracle", "oracle-mpc"} <= set(policy_names())
     policy = load_policy("baseline", "beam_env/SlidingMassBeam-v0")
     assert isinstance(policy, StepwiseOptimizer) and policy.name == "baseline"
+    alias = load_policy("stepwise", "beam_env/SlidingMassBeam-v0")  # the class's and file's name
+    assert type(alias) is StepwiseOptimizer and alias.name == "stepwise"
+    assert (alias.method, alias.objective) == (policy.method, policy.objective)
     assert load_policy("baseline-gradient").method == "gradient"
     assert load_policy("baseline-beam").objective == "beam"
     with pytest.raises(ValueError, match="unknown policy 'ppo2'.*fixed, best-fixed, baseline"):

@@ -105,3 +105,30 @@ def test_fresh_interpreter_make():
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "SlidingMassBeamEnv (9,) float"
+
+
+def test_a_checkout_named_beam_env_does_not_hide_the_package(tmp_path):
+    """Run from the folder above a checkout named ``beam_env``, ``import beam_env`` finds the checkout
+    first (the working directory leads sys.path); its root ``__init__.py`` loads the package inside
+    it instead of leaving an empty namespace package that ``gym.make`` cannot find."""
+    (tmp_path / "beam_env").symlink_to(REPO, target_is_directory=True)
+    code = (
+        "import gymnasium as gym, beam_env\n"
+        "env = gym.make('beam_env:beam_env/SlidingMassBeam-v0')\n"
+        "print(beam_env.__file__, type(env.unwrapped).__module__, env.reset(seed=0)[0].shape)\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=120
+    )
+    assert result.returncode == 0, result.stderr
+    inner = tmp_path / "beam_env" / "beam_env" / "__init__.py"
+    assert result.stdout.split() == [str(inner), "beam_env.envs.sliding_mass", "(9,)"]
+    # imported under another name, the checkout's root does nothing
+    load = (
+        "import importlib.util as u, sys; s = u.spec_from_file_location('root', sys.argv[1]); "
+        "m = u.module_from_spec(s); s.loader.exec_module(m); print(hasattr(m, 'ENV_IDS'))"
+    )
+    other = subprocess.run(
+        [sys.executable, "-c", load, str(REPO / "__init__.py")], capture_output=True, text=True, timeout=60
+    )
+    assert other.returncode == 0 and other.stdout.strip() == "False", other.stderr

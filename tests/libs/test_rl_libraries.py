@@ -4,7 +4,7 @@
 TorchRL: ``GymEnv`` on a ``beam_env:`` id and its collector, and ``GymWrapper`` over the native vector
 env (TorchRL takes a vector env whose autoreset mode is ``SameStep``). skrl: ``wrap_env`` detecting
 the native vector env and the single env by itself. CleanRL: the env stack and loop of its
-``ppo_continuous_action.py`` on a ``SyncVectorEnv``.
+``ppo_continuous_action.py`` on a ``SyncVectorEnv``. Tianshou: its PPO, vector collector and one update.
 """
 
 from __future__ import annotations
@@ -114,3 +114,45 @@ def test_cleanrl_ppo_continuous_env_stack_and_loop():
             episodes += list(infos["episode"]["l"][infos["_episode"]])
     envs.close()
     assert episodes and set(episodes) == {20}
+
+
+def test_tianshou_vector_collector_and_a_ppo_update():
+    """Tianshou 2.0's PPO as its examples build it (Pendulum's continuous actor and critic), its vector
+    collector over a ``DummyVectorEnv`` of the env (the single env is Tianshou's unit), and one update."""
+    pytest.importorskip("tianshou")
+    torch = pytest.importorskip("torch")
+    from tianshou.algorithm.algorithm_base import policy_within_training_step
+    from tianshou.algorithm.modelfree.ppo import PPO
+    from tianshou.algorithm.modelfree.reinforce import ProbabilisticActorPolicy
+    from tianshou.algorithm.optim import AdamOptimizerFactory
+    from tianshou.data import Collector, VectorReplayBuffer
+    from tianshou.env import DummyVectorEnv
+    from tianshou.utils.net.common import Net
+    from tianshou.utils.net.continuous import ContinuousActorProbabilistic, ContinuousCritic
+
+    torch.manual_seed(0)
+    envs = DummyVectorEnv([lambda: gym.make(ENV, **SHORT) for _ in range(4)])
+    envs.seed(0)
+    obs_space, act_space = envs.observation_space[0], envs.action_space[0]
+    net = Net(state_shape=obs_space.shape, hidden_sizes=(16, 16))
+    actor = ContinuousActorProbabilistic(preprocess_net=net, action_shape=act_space.shape, unbounded=True)
+    critic = ContinuousCritic(preprocess_net=Net(state_shape=obs_space.shape, hidden_sizes=(16, 16)))
+
+    def dist(loc_scale):
+        loc, scale = loc_scale
+        return torch.distributions.Independent(torch.distributions.Normal(loc, scale), 1)
+
+    # the env's actions are in [-1, 1] already: clipped, not scaled (scaling warns for max_action=1)
+    policy = ProbabilisticActorPolicy(actor=actor, dist_fn=dist, action_space=act_space, action_scaling=False)
+    algorithm = PPO(policy=policy, critic=critic, optim=AdamOptimizerFactory(lr=1e-3))
+    collector = Collector(algorithm, envs, VectorReplayBuffer(400, len(envs)))
+    collector.reset()
+    stats = collector.collect(n_step=400)
+    assert stats.n_collected_steps == 400
+    assert stats.n_collected_episodes >= 16 and set(stats.lens) == {20}  # 20-step episodes, autoreset
+    assert np.isfinite(stats.returns).all() and (stats.returns < 0).all()
+    before = [p.detach().clone() for p in actor.parameters()]
+    with policy_within_training_step(policy):  # what Tianshou's trainer does around an update
+        algorithm.update(buffer=collector.buffer, batch_size=100, repeat=1)
+    assert any(not torch.equal(a, b.detach()) for a, b in zip(before, actor.parameters(), strict=True))
+    envs.close()
