@@ -18,7 +18,7 @@ the env keywords of its run's ``config.yml`` or provenance JSON (recorded per po
 ``env_kwargs`` and ``trained_env_kwargs``); ``--env-kwargs`` / ``--scenario`` that would change that
 env are an error. When every agent was trained on the same env, all policies run on it (so the paired
 differences compare like with like). Seeds: ``A-B`` is the inclusive range, ``A,B,C`` a list, and
-the two combine (``1-3,10``). Policy names: see ``agents.registry`` (``--list`` prints them).
+the two combine (``1-3,10``). Policy names: see ``beam_agents.registry`` (``--list`` prints them).
 ``--scenario`` picks a registered scenario, ``--scenario-kwargs`` replaces some of its fields and
 ``--env-kwargs`` passes keywords to ``gym.make``, e.g. the headroom study's 1.5 kg counterweight::
 
@@ -36,10 +36,10 @@ import sys
 import time
 from pathlib import Path
 
-from agents.evaluation.args import check_writable, parse_seeds
-from agents.evaluation.envs import env_kwargs, policy_envs
-from agents.evaluation.episodes import paired_difference, run_episode, summarize
-from agents.evaluation.report import print_table, save_bar_chart, save_plot
+from beam_agents.evaluation.args import check_writable, parse_seeds
+from beam_agents.evaluation.envs import env_kwargs, policy_envs
+from beam_agents.evaluation.episodes import paired_difference, run_episode, summarize
+from beam_agents.evaluation.report import print_table, save_bar_chart, save_plot
 
 
 # ---------------------------------------------------------------------- arguments
@@ -92,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
     import gymnasium as gym
 
     import beam_env  # noqa: F401 - registers the environments
-    from agents.registry import POLICIES, load_policy, shipped_agents
+    from beam_agents.registry import POLICIES, load_policy, shipped_agents
     from beam_env.envs.scenarios import SCENARIOS
 
     env_ids = sorted(k for k in gym.registry if k.startswith("beam_env/"))

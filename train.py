@@ -9,13 +9,13 @@
 
 Hyperparameters come from ``configs/{algo}.yml`` (or ``--config FILE``), keyed by env id in the
 rl-baselines3-zoo layout, so the same file works with ``python -m rl_zoo3.train -conf FILE``; the keys
-are described in :mod:`agents.training.hyperparams`. With an ActionRepeat ``env_wrapper`` every agent
+are described in :mod:`beam_agents.training.hyperparams`. With an ActionRepeat ``env_wrapper`` every agent
 step, and so ``n_timesteps``, ``--timesteps``, ``--eval-freq`` and ``--save-freq``, counts ``repeat``
 env steps.
 
 The run directory (``--out DIR``, default ``runs/{algo}-{EnvName}-s{seed}-{date}-{time}``) is laid out
-as :mod:`agents.files.run_directory` describes; the seeds of every ``reset(seed=...)`` are listed in
-:mod:`agents.training.seeds` (0 - 9_999 are never used: they are reserved for reported results).
+as :mod:`beam_agents.files.run_directory` describes; the seeds of every ``reset(seed=...)`` are listed in
+:mod:`beam_agents.training.seeds` (0 - 9_999 are never used: they are reserved for reported results).
 ``--seed S`` also seeds torch, numpy and the action-space sampling (SAC's warm-up) through SB3.
 
 Ctrl-C stops at the next rollout boundary (PPO: after the rollout being collected is dropped or the
@@ -38,14 +38,13 @@ import sys
 import time
 from pathlib import Path
 
-from agents.files.run_directory import RunDirectory, RunFileError
-from agents.files.safe_loading import ModelFileError
-from agents.learned.catalogue import env_name
-from agents.learned.sb3_files import ENV_ATTRIBUTE, REPEAT_ATTRIBUTE
-from agents.training.errors import UsageError
-from agents.training.run_config import ALGOS, DEFAULT_ENV, RunConfig
+from beam_agents.files.run_directory import RunDirectory, RunFileError
+from beam_agents.files.safe_loading import ModelFileError
+from beam_agents.learned.catalogue import env_name
+from beam_agents.learned.sb3_files import ENV_ATTRIBUTE, REPEAT_ATTRIBUTE
+from beam_agents.training.errors import UsageError
+from beam_agents.training.run_config import ALGOS, DEFAULT_ENV, RunConfig
 
-ROOT = Path(__file__).resolve().parent
 EXIT_INTERRUPTED = 130
 
 
@@ -120,8 +119,13 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
+def installed() -> bool:
+    """Whether this runs as the console script ``beam-env-train`` (an installed wheel), not ``train.py``."""
+    return Path(sys.argv[0]).name.startswith("beam-env-")
+
+
 def command_line() -> str:
-    return shlex.join(["python", "train.py", *sys.argv[1:]])
+    return shlex.join([*(["beam-env-train"] if installed() else ["python", "train.py"]), *sys.argv[1:]])
 
 
 def new_run(args: argparse.Namespace) -> tuple[RunDirectory, RunConfig]:
@@ -130,10 +134,10 @@ def new_run(args: argparse.Namespace) -> tuple[RunDirectory, RunConfig]:
         algo=args.algo, env_id=args.env, config_file=args.config, timesteps=args.timesteps,
         n_envs=args.n_envs, seed=args.seed, eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
         save_freq=args.save_freq, compare_episodes=args.compare_episodes, device=args.device,
-        command=command_line(), config_dir=ROOT / "configs",
+        command=command_line(),
     )  # fmt: skip
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    path = (args.out or ROOT / "runs" / f"{cfg.algo}-{env_name(cfg.env_id)}-s{cfg.seed}-{stamp}").resolve()
+    path = (args.out or Path("runs") / f"{cfg.algo}-{env_name(cfg.env_id)}-s{cfg.seed}-{stamp}").resolve()
     if path.exists() and any(path.iterdir()):
         raise UsageError(f"--out {path} exists and is not empty: use --resume {path} or another --out")
     path.mkdir(parents=True, exist_ok=True)
@@ -191,7 +195,7 @@ def train(args: argparse.Namespace) -> int:
         state = RunDirectory.new_state()
     run_dir.write_config(cfg.to_dict(), cfg.env_id, cfg.hyperparams)
     if cfg.algo == "es":  # evolution strategies: its own learner, the same report
-        from agents.training import es_run
+        from beam_agents.training import es_run
 
         es_run.learn(run_dir, cfg, state, resuming)
         report(run_dir, cfg, state)
@@ -200,10 +204,10 @@ def train(args: argparse.Namespace) -> int:
     # ------------------------------------------------------------------ build
     from stable_baselines3.common.callbacks import CallbackList
 
-    from agents.training.callbacks import AtomicCheckpoint, GracefulInterrupt, TimestepEval
-    from agents.training.envs import make_eval_env
-    from agents.training.learning_curve import plot_learning_curve
-    from agents.training.model import build_model, make_logger
+    from beam_agents.training.callbacks import AtomicCheckpoint, GracefulInterrupt, TimestepEval
+    from beam_agents.training.envs import make_eval_env
+    from beam_agents.training.learning_curve import plot_learning_curve
+    from beam_agents.training.model import build_model, make_logger
 
     model, venv = build_model(cfg, run_dir, state if resuming else None, dummy_vec_env=args.dummy_vec_env)
     repeat = cfg.action_repeat
@@ -279,8 +283,8 @@ def train(args: argparse.Namespace) -> int:
 def report(run_dir: RunDirectory, cfg: RunConfig, state: dict) -> None:
     """The comparison on the validation seeds (comparison.json) and learning_curve.png (again by
     --resume if they were interrupted)."""
-    from agents.training.comparison import final_comparison, print_comparison
-    from agents.training.learning_curve import plot_learning_curve
+    from beam_agents.training.comparison import final_comparison, print_comparison
+    from beam_agents.training.learning_curve import plot_learning_curve
     from beam_env import V1_ENV_IDS, VIBRATION_ENV_IDS
 
     reference = None
@@ -291,7 +295,7 @@ def report(run_dir: RunDirectory, cfg: RunConfig, state: dict) -> None:
         reference = {"baseline (the same evaluation seeds)": evaluation}
     title = f"{cfg.algo.upper()} on {cfg.env_id}"
     if cfg.algo == "es":
-        from agents.training.es_run import plot_es_curve
+        from beam_agents.training.es_run import plot_es_curve
 
         png = plot_es_curve(run_dir, title)
         files = "es_best_model.json, es_model.json, es_state.json, config.yml"
@@ -306,16 +310,17 @@ def report(run_dir: RunDirectory, cfg: RunConfig, state: dict) -> None:
         if cfg.env_id in (*VIBRATION_ENV_IDS, *V1_ENV_IDS)
         else ("baseline", "100-119")
     )
+    evaluate = "beam-env-evaluate" if installed() else "python evaluate.py"
     print(
-        f"held-out results: python evaluate.py --env {cfg.env_id} "
+        f"held-out results: {evaluate} --env {cfg.env_id} "
         f"--policies {shlex.quote(str(run_dir.path))},{others} --seeds {seeds}"
     )
 
 
 def ship_if_asked(args: argparse.Namespace, run_dir: RunDirectory, cfg: RunConfig, state: dict) -> int:
     if args.ship:
-        from agents.training.es_run import ship_es
-        from agents.training.ship import ship
+        from beam_agents.training.es_run import ship_es
+        from beam_agents.training.ship import ship
 
         resumed_with = command_line() if "--resume" in sys.argv else None
         paths = (

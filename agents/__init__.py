@@ -20,28 +20,33 @@ The rooms (each a subpackage; imports run one way, ``tests/agents/test_layout.py
 
 Beside them: :mod:`.base` (the Policy interface), :mod:`.registry` (the names), :mod:`.observer`
 (the -v1 Kalman filter, a policy component), :mod:`.native_vec_env` (an SB3 VecEnv over the native
-vector env), :mod:`.action_repeat`, :mod:`.checks`. The modules' old flat names still import, with
-a ``DeprecationWarning`` (:mod:`._moved`). ``python evaluate.py --list`` prints every policy.
+vector env), :mod:`.action_repeat`, :mod:`.checks`. ``python evaluate.py --list`` prints every policy.
 
-    from agents import load_policy
+The folder is ``agents/``; the package imports as ``beam_agents`` (``agents`` is another PyPI
+project's name). In a checkout, ``import agents`` and the old flat names still work, with a
+``DeprecationWarning`` (:mod:`._moved`).
+
+    from beam_agents import load_policy
     policy = load_policy("baseline")
     obs, info = env.reset(seed=0)
     policy.reset(env)
     action, _ = policy.predict(obs, deterministic=True)
 """
 
-from agents import _moved
-from agents.base import Lookahead, Policy, clone_env
-from agents.baselines.fixed import BestFixedPolicy, FixedPolicy
-from agents.baselines.stepwise import StepwiseOptimizer
-from agents.references.oracle import CEMOracle, MPCOracle
-from agents.registry import POLICIES, load_policy, policy_names, register_path_loader, register_policy
+if __name__ == "agents":  # the checkout's folder imported by its name: it is beam_agents (no 2nd copy)
+    from beam_agents._moved import alias_checkout
+
+    alias_checkout()
+
+from beam_agents.base import Lookahead, Policy, clone_env
+from beam_agents.baselines.fixed import BestFixedPolicy, FixedPolicy
+from beam_agents.baselines.stepwise import StepwiseOptimizer
+from beam_agents.references.oracle import CEMOracle, MPCOracle
+from beam_agents.registry import POLICIES, load_policy, policy_names, register_path_loader, register_policy
 from beam_env._deprecation import moved_names
 
-_moved.install()  # the old flat module names (agents.oracle, ...) resolve, with a warning
-
 # the oracle's class name before it matched its command-line name (oracle-mpc); goes in 0.3.0
-__getattr__, _ = moved_names(__name__, {"RecedingHorizonOracle": "agents.references.oracle:MPCOracle"})
+__getattr__, _ = moved_names(__name__, {"RecedingHorizonOracle": "beam_agents.references.oracle:MPCOracle"})
 
 __all__ = [
     "POLICIES",

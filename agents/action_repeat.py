@@ -2,8 +2,8 @@
 
 An agent is trained through :class:`beam_env.envs.wrappers.ActionRepeat` when its zoo hyperparameters
 say so (``env_wrapper: [{beam_env.envs.wrappers.ActionRepeat: {repeat: K}}]``, as in
-``configs/*.yml``); train.py trains it so and :class:`agents.learned.sb3_policy.SB3Policy` replays it on the
-plain env by holding each action for K steps. Nothing here imports a wrapper by its path: the path
+``configs/*.yml``); train.py trains it so and :class:`beam_agents.learned.sb3_policy.SB3Policy` replays it
+on the plain env by holding each action for K steps. Nothing here imports a wrapper by its path: the path
 is matched as text.
 """
 

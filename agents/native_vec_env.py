@@ -1,6 +1,6 @@
 """A Stable-Baselines3 ``VecEnv`` over the project's native vector env: N beams stepped as arrays.
 
-    from agents.native_vec_env import NativeVecEnv, has_native_vector_env
+    from beam_agents.native_vec_env import NativeVecEnv, has_native_vector_env
     venv = NativeVecEnv("beam_env/SlidingMassBeam-v0", n_envs=16, seed=0, repeat=10)
     model = PPO("MlpPolicy", venv)
 

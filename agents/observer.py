@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.base import beam_env_of
+from beam_agents.base import beam_env_of
 from beam_env.envs.config import BeamConfig
 from beam_env.envs.engine import BeamBatch
 from beam_env.envs.instruments import GAUGE_HALF_DEPTH, INSTRUMENTS

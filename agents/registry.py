@@ -1,6 +1,6 @@
 """The names policies go by on the command line, and how to make one from its name.
 
-    from agents.registry import load_policy, policy_names
+    from beam_agents.registry import load_policy, policy_names
     policy = load_policy("baseline", "beam_env/SlidingMassBeam-v0")
 
 =====================  =====================================================================
@@ -30,16 +30,16 @@ name                   policy
                        first moves, 40 steps simulated), knowing the episode: the support's
                        feedback reference and DAgger teacher
 ``es``                 the shipped evolution-strategies agent of the env
-                       (``agents/pretrained/es-{EnvName}.json``; :mod:`agents.learned.es_policy`)
+                       (``agents/pretrained/es-{EnvName}.json``; :mod:`beam_agents.learned.es_policy`)
 =====================  =====================================================================
 
 Extending it: register a factory under a new name, or a loader for paths to saved models::
 
-    from agents.registry import register_policy, register_path_loader
+    from beam_agents.registry import register_policy, register_path_loader
     register_policy("ppo", lambda env_id, **kw: MyPPOPolicy(env_id, **kw), "PPO, shipped model")
     register_path_loader(lambda path, env_id: SB3Policy.load(path) if path.endswith(".zip") else None)
 
-A factory is called as ``factory(env_id, **kwargs)`` and returns a :class:`~agents.base.Policy`.
+A factory is called as ``factory(env_id, **kwargs)`` and returns a :class:`~beam_agents.base.Policy`.
 A path loader is called as ``loader(path, env_id)`` for a name that is an existing file or directory
 and returns a Policy, or None when the path is not its kind.
 """
@@ -51,16 +51,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from agents.base import Policy
-from agents.baselines.fixed import BestFixedPolicy, FixedPolicy
-from agents.baselines.stepwise import StepwiseOptimizer
-from agents.learned.catalogue import NOT_SHIPPED, SHIPPED
-from agents.learned.sb3_policy import load_sb3_policy, path_loader
-from agents.references.lqr import LQROracle
-from agents.references.lqr_identify import IdentifyLQR
-from agents.references.lqr_observer import ObserverLQR
-from agents.references.oracle import VIBRATION_BUDGET, CEMOracle, MPCOracle
-from agents.references.rollout import RolloutOracle
+from beam_agents.base import Policy
+from beam_agents.baselines.fixed import BestFixedPolicy, FixedPolicy
+from beam_agents.baselines.stepwise import StepwiseOptimizer
+from beam_agents.learned.catalogue import NOT_SHIPPED, SHIPPED
+from beam_agents.learned.sb3_policy import load_sb3_policy, path_loader
+from beam_agents.references.lqr import LQROracle
+from beam_agents.references.lqr_identify import IdentifyLQR
+from beam_agents.references.lqr_observer import ObserverLQR
+from beam_agents.references.oracle import VIBRATION_BUDGET, CEMOracle, MPCOracle
+from beam_agents.references.rollout import RolloutOracle
 from beam_env import V1_ENV_IDS, VIBRATION_ENV_IDS
 
 __all__ = [
@@ -87,7 +87,7 @@ class PolicyEntry:
     name : str
         The command-line name.
     factory : callable
-        Called as ``factory(env_id, **kwargs)``; returns a :class:`~agents.base.Policy`.
+        Called as ``factory(env_id, **kwargs)``; returns a :class:`~beam_agents.base.Policy`.
     description : str
         One line, for the list of policies.
     """
@@ -109,7 +109,7 @@ def register_policy(name: str, factory: Factory, description: str = "", *, overw
     name : str
         The command-line name (non-empty, no commas).
     factory : callable
-        Called as ``factory(env_id, **kwargs)``; returns a :class:`~agents.base.Policy`.
+        Called as ``factory(env_id, **kwargs)``; returns a :class:`~beam_agents.base.Policy`.
     description : str, optional
         One line, for the list of policies.
     overwrite : bool, optional
@@ -136,7 +136,7 @@ def register_path_loader(loader: PathLoader) -> None:
     Parameters
     ----------
     loader : callable
-        Called as ``loader(path, env_id)``; returns a :class:`~agents.base.Policy`, or None when
+        Called as ``loader(path, env_id)``; returns a :class:`~beam_agents.base.Policy`, or None when
         the path is not its kind.
     """
     _PATH_LOADERS.append(loader)
@@ -150,8 +150,8 @@ def policy_names() -> list[str]:
 def shipped_agents(env_id: str) -> list[str]:
     """The names of the learned agents shipped for ``env_id`` (``ppo``, ``sac``, ``es``; files in
     ``agents/pretrained/``), in that order."""
-    from agents.learned.catalogue import shipped_files
-    from agents.training.es_run import shipped_es_file
+    from beam_agents.learned.catalogue import shipped_files
+    from beam_agents.training.es_run import shipped_es_file
 
     names = [n for n in SHIPPED if shipped_files(n, env_id)[0].is_file()]
     return names + ["es"] * shipped_es_file(env_id).is_file()
@@ -267,8 +267,8 @@ NOT_SHIPPED_ES: dict[str, str] = {env_id: NOT_SHIPPED[("ppo", env_id)] for env_i
 
 def _shipped_es(env_id: str | None, **kwargs: Any) -> Policy:
     """The shipped ES agent of ``env_id`` (``agents/pretrained/es-{EnvName}.json``)."""
-    from agents.learned.es_policy import load_es_policy
-    from agents.training.es_run import shipped_es_file
+    from beam_agents.learned.es_policy import load_es_policy
+    from beam_agents.training.es_run import shipped_es_file
 
     if kwargs:
         raise ValueError(f"the shipped es agent takes no options, got {sorted(kwargs)}")
@@ -288,10 +288,10 @@ def _shipped_es(env_id: str | None, **kwargs: Any) -> Policy:
 
 
 def _es_path_loader(path: str, env_id: str | None, **kwargs: Any) -> Policy | None:
-    """An ES policy file (``*.json`` of :data:`~agents.learned.es_policy.ES_FORMAT`) or an ES run
+    """An ES policy file (``*.json`` of :data:`~beam_agents.learned.es_policy.ES_FORMAT`) or an ES run
     directory."""
-    from agents.files.run_directory import RunDirectory
-    from agents.learned.es_policy import ES_FORMAT, load_es_policy
+    from beam_agents.files.run_directory import RunDirectory
+    from beam_agents.learned.es_policy import ES_FORMAT, load_es_policy
 
     p = Path(path)
     if p.is_dir():

@@ -42,15 +42,15 @@ import gymnasium as gym
 import numpy as np
 
 import beam_env  # noqa: F401 - registers the environments
-from agents import (
+from beam_agents import (
     BestFixedPolicy,
     CEMOracle,
     FixedPolicy,
     MPCOracle,
     StepwiseOptimizer,
 )
-from agents.base import clip_action
-from agents.evaluation.episodes import mean_ci, paired_difference, run_episode, summarize
+from beam_agents.base import clip_action
+from beam_agents.evaluation.episodes import mean_ci, paired_difference, run_episode, summarize
 from beam_env.envs.scenarios import SCENARIOS, get_scenario, register_scenario
 from beam_env.physics import BeamParams, PhysicsOptions
 
@@ -474,7 +474,7 @@ def main(argv: list[str] | None = None) -> int:
         res = gradient_stalls(command)
         (OUT / "headroom" / "gradient_stalls.json").write_text(json.dumps(res, indent=2) + "\n")
     if args.only:
-        from agents.evaluation.args import parse_seeds
+        from beam_agents.evaluation.args import parse_seeds
 
         seeds = parse_seeds(args.seeds) if args.seeds else None
         for name in args.only.split(","):

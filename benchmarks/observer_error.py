@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 import beam_env
-from agents.observer import ModalObserver
+from beam_agents.observer import ModalObserver
 
 ROOT = Path(__file__).resolve().parents[1]
 SEEDS = range(20000, 20003)

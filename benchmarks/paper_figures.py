@@ -27,8 +27,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 import beam_env  # noqa: F401 - registers the environments
-from agents import FixedPolicy, StepwiseOptimizer
-from agents.evaluation.episodes import run_episode
+from beam_agents import FixedPolicy, StepwiseOptimizer
+from beam_agents.evaluation.episodes import run_episode
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ROOT / "docs" / "figures"

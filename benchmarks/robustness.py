@@ -37,11 +37,11 @@ from typing import Any
 import gymnasium as gym
 
 import beam_env
-from agents import BestFixedPolicy
-from agents.evaluation.args import parse_seeds
-from agents.evaluation.episodes import relative_gains, run_episode
-from agents.files.env_kwargs import plain_env_kwargs
-from agents.registry import load_policy
+from beam_agents import BestFixedPolicy
+from beam_agents.evaluation.args import parse_seeds
+from beam_agents.evaluation.episodes import relative_gains, run_episode
+from beam_agents.files.env_kwargs import plain_env_kwargs
+from beam_agents.registry import load_policy
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results" / "robustness"

@@ -46,10 +46,10 @@ from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.vec_env import VecEnvWrapper, VecNormalize
 
 import beam_env  # noqa: F401
-from agents.evaluation.args import parse_seeds
-from agents.evaluation.episodes import relative_gains, run_episode
-from agents.native_vec_env import NativeVecEnv
-from agents.registry import load_policy
+from beam_agents.evaluation.args import parse_seeds
+from beam_agents.evaluation.episodes import relative_gains, run_episode
+from beam_agents.native_vec_env import NativeVecEnv
+from beam_agents.registry import load_policy
 from beam_env.envs.wrappers import ActionRepeat
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -177,7 +177,7 @@ def score_policy(a: argparse.Namespace, command: str) -> None:
     best-fixed on the validation seeds."""
     seeds = parse_seeds(a.val)
     reference = best_fixed_returns(a.env, seeds)
-    from agents.evaluation.envs import agent_env
+    from beam_agents.evaluation.envs import agent_env
 
     policy = load_policy(a.policy, a.env, **json.loads(a.policy_kwargs))
     env = agent_env(a.env, a.policy, dict(getattr(policy, "env_kwargs", None) or {}), {})  # its own env

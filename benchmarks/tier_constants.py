@@ -4,9 +4,9 @@ The tier's claim compares an agent with best-fixed, the best constant x0 of each
 with the whole episode known. A user without that knowledge picks one command for every episode. This
 script plays an ES agent (a policy file, on the env keywords it was trained with) and each of
 ``--constants`` constant commands ``linspace(-1, 1, n)`` on the seeds, and writes, per command, the
-agent's per-seed relative gain over it (``agents.evaluation.episodes.relative_gains``); also the agent's gain
-over the best command of each episode on that grid (the grid's best-fixed) and over the one command
-that is best on the same seeds (chosen knowing them: an optimistic constant).
+agent's per-seed relative gain over it (``beam_agents.evaluation.episodes.relative_gains``); also the
+agent's gain over the best command of each episode on that grid (the grid's best-fixed) and over the one
+command that is best on the same seeds (chosen knowing them: an optimistic constant).
 
     python benchmarks/tier_constants.py --agent agents/pretrained/es-SlidingMassVibration-v0.json \
         --seeds 100-139 --json benchmarks/results/tier_agents/constants_heldout_SlidingMassVibration-v0.json
@@ -25,10 +25,10 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.evaluation.args import parse_seeds
-from agents.evaluation.episodes import relative_gains
-from agents.learned.es_policy import load_es_policy
-from agents.training.es import constant_returns, episode_returns_batch
+from beam_agents.evaluation.args import parse_seeds
+from beam_agents.evaluation.episodes import relative_gains
+from beam_agents.learned.es_policy import load_es_policy
+from beam_agents.training.es import constant_returns, episode_returns_batch
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,7 +1,7 @@
 """How ``oracle-lqr``'s settings were picked: a small grid on the vibration tier's validation seeds.
 
-Plays :class:`agents.references.lqr.LQRBatch` (the controller of ``oracle-lqr``) for every point of the grid
-below on ``beam_env/SlidingMassVibration-v0``, all seeds in one native vector env, and scores it as
+Plays :class:`beam_agents.references.lqr.LQRBatch` (the controller of ``oracle-lqr``) for every point of
+the grid below on ``beam_env/SlidingMassVibration-v0``, all seeds in one native vector env, and scores it as
 the tier's study does: the per-seed relative gain over best-fixed, whose returns on the validation
 seeds are in ``benchmarks/results/tier_agents/best_fixed_SlidingMassVibration-v0.json``. The grid is
 the points tried, in the order they were tried: first the weight and the horizon with the block
@@ -25,8 +25,8 @@ import gymnasium as gym
 import numpy as np
 
 import beam_env  # noqa: F401 - registers the env ids
-from agents.evaluation.episodes import relative_gains
-from agents.references.lqr import LQRBatch
+from beam_agents.evaluation.episodes import relative_gains
+from beam_agents.references.lqr import LQRBatch
 
 ENV = "beam_env/SlidingMassVibration-v0"
 HERE = Path(__file__).resolve().parent

@@ -27,8 +27,8 @@ import gymnasium as gym
 import numpy as np
 
 import beam_env  # noqa: F401
-from agents.evaluation.episodes import run_episode
-from agents.registry import load_policy
+from beam_agents.evaluation.episodes import run_episode
+from beam_agents.registry import load_policy
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = "beam_env/SlidingMassVibration-v0"

@@ -1,6 +1,6 @@
 """How ``oracle-rollout``'s settings were picked: a small grid on the support tier's validation seeds.
 
-Plays :class:`agents.references.rollout.RolloutBatch` (the controller of ``oracle-rollout``) for
+Plays :class:`beam_agents.references.rollout.RolloutBatch` (the controller of ``oracle-rollout``) for
 every point of the grid below on ``beam_env/MovableSupportVibration-v0``, all seeds in one native
 vector env, and scores it as the tier's study does: the per-seed relative gain over best-fixed
 (searched here on the same seeds). The grid is the points tried, in the order they were tried: the
@@ -25,11 +25,11 @@ import gymnasium as gym
 import numpy as np
 
 import beam_env  # noqa: F401 - registers the env ids
-from agents.evaluation.args import parse_seeds
-from agents.evaluation.episodes import relative_gains
-from agents.references.rollout import RolloutBatch
-from agents.registry import load_policy
-from agents.training.comparison import episode_returns
+from beam_agents.evaluation.args import parse_seeds
+from beam_agents.evaluation.episodes import relative_gains
+from beam_agents.references.rollout import RolloutBatch
+from beam_agents.registry import load_policy
+from beam_agents.training.comparison import episode_returns
 
 ENV = "beam_env/MovableSupportVibration-v0"
 GRID = [(20, 1.0), (40, 1.0), (60, 1.0), (100, 1.0), (40, 0.8), (40, 0.5)]  # (horizon, park)

@@ -1,6 +1,6 @@
 """What a DAgger student alone reaches on a -v1 id: the teacher, the observation and the drive varied.
 
-Teaches the ES policy's MLP (:func:`agents.training.imitation.dagger`) on the env keywords given,
+Teaches the ES policy's MLP (:func:`beam_agents.training.imitation.dagger`) on the env keywords given,
 then scores the student on validation seeds by the per-seed relative gain over the best of 21
 constant commands (the ES trainer's best-fixed reference). No ES, no fine-tuning: this separates
 what the teacher and the observation allow from what the search adds.
@@ -22,11 +22,11 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import beam_env  # noqa: F401 - registers the env ids
-from agents.evaluation.episodes import relative_gains
-from agents.files.env_kwargs import plain_env_kwargs
-from agents.learned.es_policy import obs_layout
-from agents.training.es import _population_returns, constant_returns
-from agents.training.imitation import DaggerSettings, dagger
+from beam_agents.evaluation.episodes import relative_gains
+from beam_agents.files.env_kwargs import plain_env_kwargs
+from beam_agents.learned.es_policy import obs_layout
+from beam_agents.training.es import _population_returns, constant_returns
+from beam_agents.training.imitation import DaggerSettings, dagger
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,6 +1,6 @@
 """``lqr-identify``'s park planned over the k best candidates: k against the validation seeds.
 
-``agents.references.lqr_identify.IdentifyLQR(candidates=k)`` plans the park on the constant with the
+``beam_agents.references.lqr_identify.IdentifyLQR(candidates=k)`` plans the park on the constant with the
 best likelihood-weighted return over the k best-scoring candidate plants (k=1, the default: the
 best one alone). Each k is played on SlidingMassVibration-v1's validation seeds and compared, per
 seed, with ``best-fixed`` (the registered policy, as ``evaluate.py`` and ``v1_headroom.py`` play it).
@@ -22,9 +22,9 @@ import gymnasium as gym
 import numpy as np
 
 import beam_env  # noqa: F401 - registers the env ids
-from agents.evaluation.episodes import relative_gains, run_episode
-from agents.references.lqr_identify import IdentifyLQR
-from agents.registry import load_policy
+from beam_agents.evaluation.episodes import relative_gains, run_episode
+from beam_agents.references.lqr_identify import IdentifyLQR
+from beam_agents.registry import load_policy
 
 ENV = "beam_env/SlidingMassVibration-v1"
 

@@ -29,9 +29,9 @@ import gymnasium as gym
 import numpy as np
 
 import beam_env  # noqa: F401 - registers the env ids
-from agents.evaluation.episodes import relative_gains
-from agents.references.lqr import RHO_CHANGE, LQRBatch, LQROracle
-from agents.training.es import constant_returns
+from beam_agents.evaluation.episodes import relative_gains
+from beam_agents.references.lqr import RHO_CHANGE, LQRBatch, LQROracle
+from beam_agents.training.es import constant_returns
 from benchmarks.tier_v1_teachers import COMMANDS, play
 
 ENV = "beam_env/SlidingMassVibration-v1"

@@ -24,8 +24,8 @@ import sys
 
 import numpy as np
 
-from agents.evaluation.batch import constant_returns
-from agents.evaluation.episodes import relative_gains
+from beam_agents.evaluation.batch import constant_returns
+from beam_agents.evaluation.episodes import relative_gains
 
 ENV = "beam_env/SlidingMassVibration-v1"
 CONSTANTS = 21

@@ -7,12 +7,13 @@ teacher below on ``--seeds`` (all in one native vector env; the teachers know th
 true plant and the exact state) and scores the per-seed relative gain over the best of 21 constant
 commands (the best-fixed reference the ES trainer uses):
 
-* ``oracle-lqr`` (:class:`agents.references.lqr.LQRBatch`, its -v0 settings: rho 0.01, horizon 80,
-  gain 0.3) for each ``rho_change`` (:func:`agents.references.lqr.lqr_speeds_smooth`: the drive's
+* ``oracle-lqr`` (:class:`beam_agents.references.lqr.LQRBatch`, its -v0 settings: rho 0.01, horizon 80,
+  gain 0.3) for each ``rho_change`` (:func:`beam_agents.references.lqr.lqr_speeds_smooth`: the drive's
   speed a state of the LQ problem), parked mid-beam (its default), at each episode's best constant
   command (which only a teacher that knows the episode can know), at fixed commands and at the best
   constant of the episode's payload (from 120 training episodes: a park the observation determines);
-* ``oracle-rollout`` (:class:`agents.references.rollout.RolloutBatch`, horizon 40) parked at -1, 0 and +1.
+* ``oracle-rollout`` (:class:`beam_agents.references.rollout.RolloutBatch`, horizon 40) parked at -1, 0
+  and +1.
 
     python -m benchmarks.tier_v1_teachers --json benchmarks/results/tier_agents_v1/teachers.json
 
@@ -33,10 +34,10 @@ import gymnasium as gym
 import numpy as np
 
 import beam_env  # noqa: F401 - registers the env ids
-from agents.evaluation.episodes import relative_gains
-from agents.references.lqr import LQRBatch, LQROracle
-from agents.references.rollout import RolloutBatch
-from agents.training.es import constant_returns
+from beam_agents.evaluation.episodes import relative_gains
+from beam_agents.references.lqr import LQRBatch, LQROracle
+from beam_agents.references.rollout import RolloutBatch
+from beam_agents.training.es import constant_returns
 
 BLOCK, SUPPORT = "beam_env/SlidingMassVibration-v1", "beam_env/MovableSupportVibration-v1"
 RHO_CHANGES = (0.0, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0)

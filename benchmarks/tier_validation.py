@@ -2,7 +2,7 @@
 
 Plays each agent (a registry name such as ``es``, a model zip, a run directory or an ES policy file;
 each on the env keywords it was trained with) and ``best-fixed`` on the seeds and writes, per agent,
-its per-seed relative gain over best-fixed (``agents.evaluation.relative_gains``: mean, 95 %
+its per-seed relative gain over best-fixed (``beam_agents.evaluation.relative_gains``: mean, 95 %
 Student-t interval, seeds won) and over the first agent. The validation seeds 20000-20999 are the
 ones train.py compares on; the held-out 100-139 are for the final table
 (``benchmarks/vibration_tier.py``), not for choosing.
@@ -20,10 +20,10 @@ import sys
 import time
 from pathlib import Path
 
-from agents.evaluation.args import parse_seeds
-from agents.evaluation.episodes import relative_gains
-from agents.registry import load_policy
-from agents.training.comparison import episode_returns
+from beam_agents.evaluation.args import parse_seeds
+from beam_agents.evaluation.episodes import relative_gains
+from beam_agents.registry import load_policy
+from beam_agents.training.comparison import episode_returns
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -9,7 +9,7 @@ configs/ppo.yml and configs/sac.yml for each env:
 1. the single env alone (random actions), steps/s;
 2. PPO: ``learn`` over whole rollouts (n_steps x n_envs steps each) after one warm-up rollout, with
    DummyVecEnv over single envs (train.py's ``--dummy-vec-env`` path: ``ppo``), the native vector
-   env (:class:`agents.native_vec_env.NativeVecEnv`, what train.py trains on: ``ppo_native``) and
+   env (:class:`beam_agents.native_vec_env.NativeVecEnv`, what train.py trains on: ``ppo_native``) and
    SubprocVecEnv (for the record: why not);
 3. SAC: ``learn`` after its warm-up (learning_starts), i.e. with a gradient step every train_freq
    (``sac``: DummyVecEnv, ``sac_native``);
@@ -47,16 +47,16 @@ import gymnasium as gym
 import torch
 
 import beam_env  # noqa: F401 - registers the ids
-from agents.action_repeat import action_repeat_of
-from agents.learned.catalogue import PRETRAINED_DIR, SHIPPED, env_name
-from agents.training.hyperparams import (
+from beam_agents.action_repeat import action_repeat_of
+from beam_agents.learned.catalogue import PRETRAINED_DIR, SHIPPED, env_name
+from beam_agents.training.hyperparams import (
     algo_kwargs,
     normalize_kwargs,
     read_hyperparams,
     wrap_action_repeat,
 )
-from agents.training.run_config import DEFAULT_ENV
-from agents.training.warm_start import GATED_POLICY, start_policy
+from beam_agents.training.run_config import DEFAULT_ENV
+from beam_agents.training.warm_start import GATED_POLICY, start_policy
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results" / "train_speed.json"
@@ -102,7 +102,7 @@ def make_model(algo: str, env_id: str, vec: str = "dummy", n_envs: int | None = 
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv, VecNormalize
 
-    from agents.native_vec_env import NativeVecEnv
+    from beam_agents.native_vec_env import NativeVecEnv
 
     hp = scaled_hyperparams(algo, env_id, n_envs)
     if vec == "native":
@@ -131,7 +131,7 @@ def make_model(algo: str, env_id: str, vec: str = "dummy", n_envs: int | None = 
         policy, start = gated_start(algo, env_id, hp, kwargs)
     model = cls(policy, venv, seed=0, device="cpu", verbose=0, **kwargs)
     if start is not None:
-        from agents.learned.sb3_gated import copy_es_weights
+        from beam_agents.learned.sb3_gated import copy_es_weights
 
         copy_es_weights(model.policy, start.params)
     return model, hp
@@ -141,7 +141,7 @@ def gated_start(algo: str, env_id: str, hp: dict, kwargs: dict):
     """The gated policy class and its start as train.py builds them, started from the env's shipped
     ES agent (the same network as a taught start; the speed does not depend on the weights, and the
     DAgger teaching before the run is not what is measured here). Fills ``kwargs["policy_kwargs"]``."""
-    from agents.learned.sb3_gated import GatedMlpPolicy, GatedSACPolicy, gated_policy_kwargs
+    from beam_agents.learned.sb3_gated import GatedMlpPolicy, GatedSACPolicy, gated_policy_kwargs
 
     given = dict(kwargs.get("policy_kwargs") or {})
     start_hp = {k: v for k, v in hp.items() if not k.startswith("imitate")}

@@ -40,7 +40,7 @@ import numpy as np
 import vibration_tier as vt  # the -v0 tier study (a sibling script): its policies, FEM replay, statistics
 
 import beam_env
-from agents.evaluation.episodes import run_episode
+from beam_agents.evaluation.episodes import run_episode
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results" / "v1_tier"
@@ -117,8 +117,8 @@ def env_records(name: str) -> dict:
 
 def phase_agents(env_id: str, seeds: list[int], command: str, agents: list[str]) -> None:
     """Record agents and controllers on the seeds (``{name}_env.agents.json.gz``)."""
-    from agents.files.env_kwargs import plain_env_kwargs
-    from agents.registry import load_policy
+    from beam_agents.files.env_kwargs import plain_env_kwargs
+    from beam_agents.registry import load_policy
 
     path = OUT / f"{vt.env_name(env_id)}_env.agents.json.gz"
     data = vt.load_raw(path) or {"command": command, "env": env_id, "seeds": {}}

@@ -4,8 +4,8 @@ Phases (each writes its raw output under ``benchmarks/results/vibration_tier/``)
 
 * ``--phase env``: on each tier id and seed, run ``fixed``, ``best-fixed``, ``baseline`` (the paper's
   stepwise optimizer on the vibration objective, per step) and ``oracle`` (CEM over x0(t) with
-  :data:`agents.references.oracle.VIBRATION_BUDGET`), and record each step's x0 command and achieved x0, the
-  return, and the sums of the squared tip deflection and vibration (``{EnvName}_env.json.gz``;
+  :data:`beam_agents.references.oracle.VIBRATION_BUDGET`), and record each step's x0 command and achieved
+  x0, the return, and the sums of the squared tip deflection and vibration (``{EnvName}_env.json.gz``;
   resumable, seed by seed). The tip traces are not kept (50 MB of JSON): replaying the commands on
   the env at the seed gives them again, bit for bit on the machine that recorded them.
 * ``--phase agents``: the same records for learned agents (``--agents ppo,sac``: shipped names or
@@ -49,9 +49,9 @@ import gymnasium as gym
 import numpy as np
 
 import beam_env
-from agents import BestFixedPolicy, CEMOracle, FixedPolicy, StepwiseOptimizer
-from agents.evaluation.episodes import relative_gains, run_episode
-from agents.references.oracle import VIBRATION_BUDGET
+from beam_agents import BestFixedPolicy, CEMOracle, FixedPolicy, StepwiseOptimizer
+from beam_agents.evaluation.episodes import relative_gains, run_episode
+from beam_agents.references.oracle import VIBRATION_BUDGET
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results" / "vibration_tier"
@@ -167,8 +167,8 @@ def phase_agents(env_id: str, seeds: list[int], command: str, names: list[str]) 
     ``names`` are what ``evaluate.py --policies`` takes: a shipped agent (``ppo``, ``sac``) or a model
     path; each is recorded under its name, with its repr and the env settings it was trained with.
     """
-    from agents.evaluation.envs import agent_env
-    from agents.registry import load_policy
+    from beam_agents.evaluation.envs import agent_env
+    from beam_agents.registry import load_policy
 
     path = OUT / f"{env_name(env_id)}_agents.json.gz"
     data = load_raw(path) or {"command": command, "env": env_id, "agents": {}, "seeds": {}}

@@ -1,7 +1,7 @@
 # Evolution strategies (agents/training/es.py), keyed by env id like the zoo files. Used by train.py
 # (`python train.py --algo es`); rl_zoo3 has no ES. n_timesteps counts env steps: the run plays
 # n_timesteps // ((population + 1) * episodes * episode steps) generations. The other keys are the
-# fields of agents.training.es.ESSettings; env_kwargs are the env's keywords (the observation options).
+# fields of beam_agents.training.es.ESSettings; env_kwargs are the env's keywords (the observation options).
 beam_env/SlidingMassVibration-v0:
   # The modal state (a modal observer), the tip vibration (tip sensor less the calibrated static
   # deflection) and a 0.4 s preview of the arm's planned angular acceleration, every 10 ms (the

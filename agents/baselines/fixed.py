@@ -17,7 +17,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.base import Lookahead, Policy, beam_env_of, clip_action
+from beam_agents.base import Lookahead, Policy, beam_env_of, clip_action
 
 __all__ = ["BestFixedPolicy", "FixedPolicy"]
 

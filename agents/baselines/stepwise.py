@@ -11,7 +11,7 @@ Here "its range" is the set of positions the actuator can reach in one control s
 actuator speed and acceleration limits; the paper's procedure has no actuator, which is
 ``actuator_speed`` large), and F at the end of the step is computed with the env's exact solver:
 the optimizer copies the env's state (``env.unwrapped.get_state()``) into a
-:class:`~agents.base.Lookahead` batch and steps the candidates there, exactly as the env will.
+:class:`~beam_agents.base.Lookahead` batch and steps the candidates there, exactly as the env will.
 
 Two searches over the reachable interval ``[x_min, x_max]``:
 
@@ -43,7 +43,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
-from agents.base import Lookahead, Policy, clip_action
+from beam_agents.base import Lookahead, Policy, clip_action
 
 __all__ = ["OBJECTIVES", "SEARCHES", "StepwiseOptimizer"]
 

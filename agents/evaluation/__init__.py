@@ -2,6 +2,6 @@
 re-exported here), the scripts' arguments (:mod:`.args`), the env each policy runs on (:mod:`.envs`)
 and evaluate.py's report (:mod:`.report`)."""
 
-from agents.evaluation.episodes import mean_ci, paired_difference, relative_gains, run_episode, summarize
+from beam_agents.evaluation.episodes import mean_ci, paired_difference, relative_gains, run_episode, summarize
 
 __all__ = ["mean_ci", "paired_difference", "relative_gains", "run_episode", "summarize"]

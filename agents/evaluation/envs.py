@@ -14,7 +14,7 @@ from typing import Any
 
 import gymnasium as gym
 
-from agents.files.env_kwargs import plain_env_kwargs
+from beam_agents.files.env_kwargs import plain_env_kwargs
 
 __all__ = ["PolicyEnvs", "agent_env", "env_kwargs", "policy_envs"]
 

@@ -15,7 +15,7 @@ def print_table(results: dict[str, dict[str, Any]], reference: str | None) -> No
     Parameters
     ----------
     results
-        :func:`agents.evaluation.episodes.summarize` of each policy, by name.
+        :func:`beam_agents.evaluation.episodes.summarize` of each policy, by name.
     reference
         The reference policy's name, or None (no differences).
     """
@@ -42,7 +42,7 @@ def save_plot(histories: dict[str, dict[str, Any]], env_id: str, seed: int, out_
     Parameters
     ----------
     histories
-        :func:`agents.evaluation.episodes.run_episode`'s record of each policy, by name.
+        :func:`beam_agents.evaluation.episodes.run_episode`'s record of each policy, by name.
     env_id, seed
         The episode, for the title and the file name.
     out_dir

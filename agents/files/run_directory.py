@@ -1,7 +1,7 @@
 """The run directory: the one place that knows where ``train.py`` puts each file of a run.
 
-``train.py`` (through :mod:`agents.training`) writes a run with :class:`RunDirectory`, and
-:mod:`agents.learned.sb3_policy` reads a run back with it (which model a directory stands for, where a
+``train.py`` (through :mod:`beam_agents.training`) writes a run with :class:`RunDirectory`, and
+:mod:`beam_agents.learned.sb3_policy` reads a run back with it (which model a directory stands for, where a
 model's statistics are, the run's ``config.yml``)::
 
     config.yml                     the resolved settings (algo, env, seeds, hyperparameters, versions)
@@ -19,11 +19,11 @@ model's statistics are, the run's ``config.yml``)::
     learning_curve.png             evaluation and training returns against environment steps
     comparison.json                the agent against the baselines on the validation seeds
 
-An ES run (``train.py --algo es``, :mod:`agents.training.es_run`) has ``config.yml``,
+An ES run (``train.py --algo es``, :mod:`beam_agents.training.es_run`) has ``config.yml``,
 ``hyperparams.yml``, ``state.json``, ``comparison.json`` and ``learning_curve.png`` as above, and
 instead of the zips and their statistics::
 
-    es_model.json                  the latest centre of the search (agents.learned.es_policy, plain JSON)
+    es_model.json                  the latest centre of the search (beam_agents.learned.es_policy, plain JSON)
     es_best_model.json             the best centre on the evaluation seeds (what evaluate.py loads)
     es_state.json                  everything needed to continue the search (--resume)
 """
@@ -37,8 +37,8 @@ from typing import Any
 
 import yaml
 
-from agents.files.atomic import atomic_text, atomic_write
-from agents.files.safe_loading import ModelFileError
+from beam_agents.files.atomic import atomic_text, atomic_write
+from beam_agents.files.safe_loading import ModelFileError
 
 __all__ = ["RunDirectory", "RunFileError"]
 
@@ -63,7 +63,7 @@ class RunFileError(ModelFileError):
 
 
 class RunDirectory:
-    """The files of one training run, for writing (train.py) and reading (agents.learned.sb3_policy).
+    """The files of one training run, for writing (train.py) and reading (beam_agents.learned.sb3_policy).
 
     Parameters
     ----------

@@ -14,7 +14,7 @@ module loads both safely, as torch's ``weights_only`` does:
   schedules rebuilt from their text, None for the training-only buffers. An entry it cannot
   replace is refused (:class:`UnsafeFileError`), naming the opt-in ``trust_pickle=True``
   (``--trust-pickle``) for files the user trusts;
-* VecNormalize statistics are written and read as JSON in :mod:`agents.files.vecnormalize`; a
+* VecNormalize statistics are written and read as JSON in :mod:`beam_agents.files.vecnormalize`; a
   ``.pkl`` is read only with ``trust_pickle=True``.
 """
 
@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from agents._moved import MOVED
+from beam_agents._moved import new_name
 
 __all__ = [
     "TRUST_HINT",
@@ -301,10 +301,11 @@ def _schedule_from_entry(entry: dict[str, Any]) -> Any:
 def _policy_class(algorithm: type, entry: dict[str, Any], own: Sequence[type]) -> type:
     """The algorithm's own policy class the entry describes (by its module and __init__'s name), or
     one of this project's (``own``): code that is installed, not carried by the file. A module the
-    project has since moved (:data:`agents._moved.MOVED`) names the class at its new home."""
+    project has since moved or renamed (:func:`beam_agents._moved.new_name`) names the class at its
+    home now."""
     init = entry.get("__init__")
     module = entry.get("__module__")
-    module = MOVED.get(module, module) if isinstance(module, str) else module
+    module = new_name(module) if isinstance(module, str) else module
     for cls in [*dict.fromkeys(algorithm.policy_aliases.values()), *own]:
         if module == cls.__module__ and isinstance(init, str):
             if init.startswith(f"<function {cls.__name__}.__init__ "):
@@ -357,7 +358,7 @@ def safe_custom_objects(
         The env, for messages.
     own_policies : sequence of type, optional
         This project's policy classes for ``algorithm`` that a model may name besides the
-        algorithm's own (the SB3 loader of :mod:`agents.learned.sb3_policy` passes the gated ones).
+        algorithm's own (the SB3 loader of :mod:`beam_agents.learned.sb3_policy` passes the gated ones).
 
     Returns
     -------

@@ -2,7 +2,7 @@
 
 :func:`save_vecnormalize_json` and :func:`load_vecnormalize_json` are what train.py and the shipped
 agents use (``*_vecnormalize.json``); :func:`load_vecnormalize_pickle` reads SB3's own pickle with
-``trust_pickle=True`` only, and ``python -m agents.files.vecnormalize FILE.pkl`` converts a trusted
+``trust_pickle=True`` only, and ``python -m beam_agents.files.vecnormalize FILE.pkl`` converts a trusted
 one to JSON once (:func:`convert_vecnormalize`).
 """
 
@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from agents.files.atomic import atomic_text
-from agents.files.safe_loading import TRUST_HINT, ModelFileError, UnsafeFileError
+from beam_agents.files.atomic import atomic_text
+from beam_agents.files.safe_loading import TRUST_HINT, ModelFileError, UnsafeFileError
 
 __all__ = [
     "STATS_FORMAT",
@@ -207,7 +207,7 @@ def load_vecnormalize_pickle(path: str | Path, trust_pickle: bool = False) -> An
     if not trust_pickle:
         raise UnsafeFileError(
             f"{path}: refused: VecNormalize statistics in a pickle, which is not read by default; "
-            f"{TRUST_HINT}, or convert it once: python -m agents.files.vecnormalize {path} "
+            f"{TRUST_HINT}, or convert it once: python -m beam_agents.files.vecnormalize {path} "
             "(train.py writes JSON)"
         )
     try:
@@ -255,11 +255,12 @@ def convert_vecnormalize(path: str | Path) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m agents.files.vecnormalize FILE.pkl ...``: convert trusted VecNormalize pickles to JSON."""
+    """``python -m beam_agents.files.vecnormalize FILE.pkl ...``: convert trusted VecNormalize pickles to
+    JSON."""
     import argparse
 
     parser = argparse.ArgumentParser(
-        prog="python -m agents.files.vecnormalize",
+        prog="python -m beam_agents.files.vecnormalize",
         description="Convert VecNormalize statistics pickles (VecNormalize.save, rl_zoo3, an older "
         "train.py) to the JSON the project loads. This unpickles each file: only for files you trust.",
     )

@@ -11,7 +11,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from agents.files.safe_loading import ModelFileError
+from beam_agents.files.safe_loading import ModelFileError
 from beam_env import V1_ENV_IDS
 
 __all__ = ["NOT_SHIPPED", "PRETRAINED_DIR", "SHIPPED", "env_name", "shipped_config", "shipped_files"]

@@ -16,13 +16,13 @@ the observation alone, and without it no policy tried found the feedback (the re
 ``obs[2]`` (entry ``x0_index``, 3 on -v1) is the achieved x0 scaled exactly as the action (on -v1:
 the linear encoder's reading, one step old), so ``relative`` bounds the command's
 distance from the block's position (in action units; 2 is the whole range). Holding still is an
-output of 0, so small, smooth moves are as easy to express as a position. :mod:`agents.training.es`
+output of 0, so small, smooth moves are as easy to express as a position. :mod:`beam_agents.training.es`
 trains it (from random weights, a saved policy, or a student of ``oracle-lqr`` taught by DAgger in
-:mod:`agents.training.imitation`); ``train.py --algo es`` runs that.
+:mod:`beam_agents.training.imitation`); ``train.py --algo es`` runs that.
 
 The file (:func:`save_es_policy`, :func:`load_es_policy`) is JSON: weights, the observation
 statistics, the env id and keywords the policy was trained on, and its provenance. Loading runs no
-code and checks every field (:class:`~agents.files.safe_loading.ModelFileError` naming the file and the
+code and checks every field (:class:`~beam_agents.files.safe_loading.ModelFileError` naming the file and the
 field); a shipped file is also checked against the sha256 its provenance file records.
 """
 
@@ -37,9 +37,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.base import Policy
-from agents.files.atomic import atomic_text
-from agents.files.safe_loading import ModelFileError
+from beam_agents.base import Policy
+from beam_agents.files.atomic import atomic_text
+from beam_agents.files.safe_loading import ModelFileError
 from beam_env.envs.config import OBS_NAMES
 
 __all__ = [
@@ -86,7 +86,7 @@ def obs_layout(env_id: str, env_kwargs: dict[str, Any]) -> tuple[int, int]:
     ValueError
         The env observes no x0 or theta_dot entry (not a beam_env id).
     """
-    from agents.files.env_kwargs import plain_env_kwargs
+    from beam_agents.files.env_kwargs import plain_env_kwargs
     from beam_env.envs.config import env_config
 
     return config_layout(env_config(env_id, **plain_env_kwargs(env_kwargs)))

@@ -10,9 +10,9 @@ from typing import Any
 
 import yaml
 
-from agents.files.run_directory import RunDirectory, RunFileError
-from agents.files.safe_loading import ModelFileError, read_model_file
-from agents.files.vecnormalize import load_vecnormalize_json, load_vecnormalize_pickle
+from beam_agents.files.run_directory import RunDirectory, RunFileError
+from beam_agents.files.safe_loading import ModelFileError, read_model_file
+from beam_agents.files.vecnormalize import load_vecnormalize_json, load_vecnormalize_pickle
 
 __all__ = [
     "ENV_ATTRIBUTE",

@@ -1,6 +1,6 @@
 """The ES policy's network as Stable-Baselines3 PPO and SAC policies, so that both can fine-tune a taught MLP.
 
-Both actors compute the MLP of :mod:`agents.learned.es_policy` (the observation and its products with the
+Both actors compute the MLP of :mod:`beam_agents.learned.es_policy` (the observation and its products with the
 arm's rate theta_dot in, a command relative to where the block is out):
 
     u = obs[2] + relative * tanh(w2 . tanh(W1 [z, g z] + b1) + b2),   z = clip((obs - mean) / std, -10, 10)
@@ -24,12 +24,12 @@ moves the actor only where it outweighs the pull. The start's weights are kept i
 The observation statistics are fixed (those of the MLP the run starts from), so the runs train
 without VecNormalize's observation statistics (``norm_obs=False``).
 
-:func:`copy_es_weights` loads an :class:`~agents.learned.es_policy.MLPParams` into either actor (the DAgger
-student or a saved ES policy): before any update the SB3 policy's deterministic action is the ES
+:func:`copy_es_weights` loads an :class:`~beam_agents.learned.es_policy.MLPParams` into either actor (the
+DAgger student or a saved ES policy): before any update the SB3 policy's deterministic action is the ES
 policy's, to float32 rounding. :func:`gated_policy_kwargs` builds the policy keywords from it.
 
 Every keyword is a plain number or list, so SB3 saves ``policy_kwargs`` as JSON and the model zip
-loads without unpickling anything; :mod:`agents.files.safe_loading` accepts these classes (by module and
+loads without unpickling anything; :mod:`beam_agents.files.safe_loading` accepts these classes (by module and
 name) besides the algorithms' own.
 """
 
@@ -45,7 +45,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN, Actor, SACPolicy
 from torch import nn
 
-from agents.learned.es_policy import GATE, OBS_CLIP, X0, MLPParams, layout_keywords
+from beam_agents.learned.es_policy import GATE, OBS_CLIP, X0, MLPParams, layout_keywords
 
 __all__ = ["GatedMlpPolicy", "GatedSACPolicy", "copy_es_weights", "gated_policy_kwargs"]
 
@@ -159,7 +159,7 @@ class GatedMlpPolicy(ActorCriticPolicy):
         Gradient steps at the start that update the critic only.
     x0_index, gate_index : int
         The observation's entries of the achieved x0 and of theta_dot (2 and 6; 3 and 7 on -v1:
-        :func:`agents.learned.es_policy.obs_layout`).
+        :func:`beam_agents.learned.es_policy.obs_layout`).
     **kwargs
         Passed to ``ActorCriticPolicy`` (optimizer settings); the network layout is this class's own.
     """
@@ -344,7 +344,7 @@ class GatedSACPolicy(SACPolicy):
         docstring); 0 turns it off.
     x0_index, gate_index : int
         The observation's entries of the achieved x0 and of theta_dot (2 and 6; 3 and 7 on -v1:
-        :func:`agents.learned.es_policy.obs_layout`).
+        :func:`beam_agents.learned.es_policy.obs_layout`).
     **kwargs
         Passed to ``SACPolicy`` (optimizer settings, ``n_critics``).
     """
@@ -425,7 +425,7 @@ def _features_kwargs(
 
 def _layout_keywords(fe: GatedFeatures) -> dict[str, int]:
     """The features' observation layout as saved keywords
-    (:func:`agents.learned.es_policy.layout_keywords`)."""
+    (:func:`beam_agents.learned.es_policy.layout_keywords`)."""
     return layout_keywords(fe.x0_index, fe.gate_index)
 
 

@@ -3,7 +3,7 @@
 ``load_sb3_policy(name_or_path, env_id)`` gives a :class:`SB3Policy` (``predict`` like every policy in
 :mod:`agents`) from
 
-* a shipped agent's name, ``"ppo"`` or ``"sac"`` (:data:`~agents.learned.catalogue.SHIPPED`): the files
+* a shipped agent's name, ``"ppo"`` or ``"sac"`` (:data:`~beam_agents.learned.catalogue.SHIPPED`): the files
   ``agents/pretrained/{algo}-{EnvName}.zip`` and ``{algo}-{EnvName}_vecnormalize.json`` for the env id
   (``EnvName`` is the id without its ``beam_env/`` namespace, e.g. ``ppo-SlidingMassBeam-v0.zip``),
   each checked against the sha256 its provenance JSON records;
@@ -14,8 +14,8 @@
   ``{prefix}_vecnormalize_{N}_steps.json`` (train.py's checkpoints) or, for a run of
   rl_baselines3_zoo, ``{EnvName}/vecnormalize.pkl`` / ``vecnormalize.pkl``.
 
-Loading runs no code from the files (:mod:`agents.files.safe_loading`): the zip is loaded with every pickled
-entry of its ``data`` replaced (SB3's ``custom_objects``: the env's spaces, the algorithm's own
+Loading runs no code from the files (:mod:`beam_agents.files.safe_loading`): the zip is loaded with every
+pickled entry of its ``data`` replaced (SB3's ``custom_objects``: the env's spaces, the algorithm's own
 policy class, schedules rebuilt from their text), and the statistics are JSON. Whatever would need
 a pickle (a custom policy class, ``policy_kwargs`` holding classes, a ``.pkl`` of statistics, as
 SB3's ``VecNormalize.save`` and rl_zoo3 write) is refused with :class:`UnsafeFileError` unless
@@ -23,7 +23,7 @@ SB3's ``VecNormalize.save`` and rl_zoo3 write) is refused with :class:`UnsafeFil
 
 The model must fit the env: its observation and action spaces are compared with the env's
 (:class:`SpaceMismatchError`), and the env it was made for (the run's ``config.yml``, a provenance
-JSON beside the zip, or :data:`~agents.learned.sb3_files.ENV_ATTRIBUTE` in the zip) must be the env
+JSON beside the zip, or :data:`~beam_agents.learned.sb3_files.ENV_ATTRIBUTE` in the zip) must be the env
 id it is loaded for.
 
 The observation statistics are applied with ``training=False`` (frozen) and rewards are never
@@ -33,10 +33,10 @@ VecNormalize, missing statistics are an error rather than a silently wrong agent
 
 An agent trained through :class:`beam_env.envs.wrappers.ActionRepeat` (the config's zoo-style
 ``env_wrapper`` entry) decides every ``repeat`` steps: :class:`SB3Policy` holds each of its actions
-for that many steps of the plain env (:func:`agents.action_repeat.action_repeat_of` reads it from
+for that many steps of the plain env (:func:`beam_agents.action_repeat.action_repeat_of` reads it from
 the run's ``config.yml``, the shipped agent's provenance JSON or an rl_zoo3 run's
 ``<EnvName>/config.yml``; a zip on its own carries it as
-:data:`~agents.learned.sb3_files.REPEAT_ATTRIBUTE`), so it is evaluated on exactly the env every
+:data:`~beam_agents.learned.sb3_files.REPEAT_ATTRIBUTE`), so it is evaluated on exactly the env every
 other policy sees.
 """
 
@@ -49,13 +49,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.action_repeat import (
+from beam_agents.action_repeat import (
     action_repeat_of,
     check_action_repeat,
 )
-from agents.base import Policy
-from agents.files.run_directory import RunDirectory
-from agents.files.safe_loading import (
+from beam_agents.base import Policy
+from beam_agents.files.run_directory import RunDirectory
+from beam_agents.files.safe_loading import (
     ModelFileError,
     SpaceMismatchError,
     describe_space,
@@ -64,8 +64,8 @@ from agents.files.safe_loading import (
     sha256_of,
     spaces_match,
 )
-from agents.learned.catalogue import NOT_SHIPPED, SHIPPED, shipped_config, shipped_files
-from agents.learned.sb3_files import (
+from beam_agents.learned.catalogue import NOT_SHIPPED, SHIPPED, shipped_config, shipped_files
+from beam_agents.learned.sb3_files import (
     ENV_ATTRIBUTE,
     REPEAT_ATTRIBUTE,
     algorithms,
@@ -110,8 +110,9 @@ class SB3Policy(Policy):
         known.
     action_repeat : int or None, optional
         Env steps each decision holds its action (default:
-        :func:`~agents.action_repeat.action_repeat_of` of the config's hyperparameters; else the
-        model's :data:`~agents.learned.sb3_files.REPEAT_ATTRIBUTE`, which train.py saves in the zip; else 1).
+        :func:`~beam_agents.action_repeat.action_repeat_of` of the config's hyperparameters; else the
+        model's :data:`~beam_agents.learned.sb3_files.REPEAT_ATTRIBUTE`, which train.py saves in the zip;
+        else 1).
 
     Attributes
     ----------
@@ -232,7 +233,7 @@ def load_model(
     env: Any = None,
     env_label: str | None = None,
 ) -> Any:
-    """The SB3 model in a zip, loaded without unpickling anything (see :mod:`agents.files.safe_loading`).
+    """The SB3 model in a zip, loaded without unpickling anything (see :mod:`beam_agents.files.safe_loading`).
 
     Parameters
     ----------
@@ -281,7 +282,7 @@ def load_model(
     if trust_pickle:
         objects = dict(overrides or {})
     else:
-        from agents.learned.sb3_gated import GatedMlpPolicy, GatedSACPolicy  # this project's own
+        from beam_agents.learned.sb3_gated import GatedMlpPolicy, GatedSACPolicy  # this project's own
 
         own = {"PPO": (GatedMlpPolicy,), "SAC": (GatedSACPolicy,)}.get(algorithm.__name__, ())
         objects = safe_custom_objects(
@@ -366,7 +367,7 @@ def load_sb3_policy(
 
     Parameters
     ----------
-    name_or_path : str or Path A shipped name (:data:`~agents.learned.catalogue.SHIPPED`), a run
+    name_or_path : str or Path A shipped name (:data:`~beam_agents.learned.catalogue.SHIPPED`), a run
     directory written by train.py or a model zip. env_id : str or None, optional The env it will act
     in (needed for a shipped name). device : str, optional The torch device. name : str or None,
     optional The name it is reported under (default: the shipped name, or the run or zip's).
@@ -505,7 +506,7 @@ def _policy(
 
 
 def path_loader(path: str | Path, env_id: str | None = None, **kwargs: Any) -> SB3Policy | None:
-    """For :func:`agents.registry.register_path_loader`: an SB3Policy for a model zip or a run directory.
+    """For :func:`beam_agents.registry.register_path_loader`: an SB3Policy for a model zip or a run directory.
 
     Parameters
     ----------

@@ -39,8 +39,8 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.base import Policy, action_units
-from agents.checks import nonnegative_number, positive_int, positive_number
+from beam_agents.base import Policy, action_units
+from beam_agents.checks import nonnegative_number, positive_int, positive_number
 from beam_env._deprecation import moved_names
 
 __all__ = [

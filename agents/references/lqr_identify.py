@@ -34,8 +34,8 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.base import Policy, action_units, beam_env_of, repeat_state
-from agents.checks import positive_int
+from beam_agents.base import Policy, action_units, beam_env_of, repeat_state
+from beam_agents.checks import positive_int
 
 from .lqr import LQRBatch, LQROracle, resolve_rho_change
 

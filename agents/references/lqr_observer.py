@@ -4,7 +4,7 @@
 controller on the arm has neither: it reads the instruments one step late, and it knows the nominal
 EI, damping and payload. This policy closes the same LQ loop through what it has:
 
-* the state: :class:`~agents.observer.ModalObserver`, a Kalman filter of the nominal model's modal
+* the state: :class:`~beam_agents.observer.ModalObserver`, a Kalman filter of the nominal model's modal
   state from the accelerometer and strain gauge readings, which predicts over the latency with the
   commands sent since the last reading (the estimate *now*, not one step ago);
 * the model: the nominal plant (the observer's), at the grid point of the block's position as the
@@ -13,7 +13,7 @@ EI, damping and payload. This policy closes the same LQ loop through what it has
   previews 0.4 s of it; the LQR's default horizon is the same 0.4 s).
 
 It needs the env at :meth:`ObserverLQR.reset` for the plan and the nominal payload only (what
-:meth:`~agents.observer.ModalObserver.reset` reads); it never reads the env's state or true plant.
+:meth:`~beam_agents.observer.ModalObserver.reset` reads); it never reads the env's state or true plant.
 Only model 2 with the Coriolis option (``beam_env/SlidingMassVibration-v1``) has the input it steers.
 """
 
@@ -25,9 +25,9 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.base import Policy
-from agents.checks import nonnegative_number
-from agents.observer import ModalObserver
+from beam_agents.base import Policy
+from beam_agents.checks import nonnegative_number
+from beam_agents.observer import ModalObserver
 
 from .lqr import LQRBatch, LQROracle, resolve_rho_change
 
@@ -43,7 +43,7 @@ class ObserverLQR(Policy):
     rho, horizon, park, gain, rho_change
         As :class:`~.lqr.LQROracle`'s (the same defaults).
     process_noise : float, optional
-        The observer's model error per step (:class:`~agents.observer.ModalObserver`).
+        The observer's model error per step (:class:`~beam_agents.observer.ModalObserver`).
 
     Raises
     ------

@@ -4,7 +4,7 @@ The oracle is an upper reference, not a controller a robot could run: at every r
 the env's true state (``env.unwrapped.get_state()``: the beam's modal state and the whole future
 maneuver of the episode) and searches the x0 command trajectory of the episode that maximizes the
 return, by simulating candidate trajectories with the env's own solver (a
-:class:`~agents.base.Lookahead` batch: a whole population per batch step). ``predict`` then plays
+:class:`~beam_agents.base.Lookahead` batch: a whole population per batch step). ``predict`` then plays
 the plan back, one command per step.
 
 Parametrization: the command x0(t) is piecewise linear between ``n_knots`` knots spread evenly over
@@ -38,7 +38,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.base import Lookahead, Policy, clip_action, clone_env
+from beam_agents.base import Lookahead, Policy, clip_action, clone_env
 from beam_env._deprecation import moved_names
 
 __all__ = ["VIBRATION_BUDGET", "CEMOracle", "MPCOracle", "knot_commands"]
@@ -102,7 +102,7 @@ class CEMOracle(Policy):
         Seed of the sampler (the plan is a deterministic function of seed and env state).
     warm_start : tuple of str, optional
         Reference plans put into generation 0: ``"best-fixed"`` (the refined best constant
-        command of :class:`~agents.baselines.fixed.BestFixedPolicy`) and ``"baseline"`` (the trajectory
+        command of :class:`~beam_agents.baselines.fixed.BestFixedPolicy`) and ``"baseline"`` (the trajectory
         of the stepwise optimizer, run on a clone of the env). With both, the plan is never worse
         than either reference.
     refinements : tuple of (int, int), optional
@@ -209,8 +209,8 @@ class CEMOracle(Policy):
         list of ndarray
             One command sequence (T,) per warm start, m, T the steps left in the episode.
         """
-        from agents.baselines.fixed import BestFixedPolicy
-        from agents.baselines.stepwise import StepwiseOptimizer
+        from beam_agents.baselines.fixed import BestFixedPolicy
+        from beam_agents.baselines.stepwise import StepwiseOptimizer
 
         plans = []
         n_left = self._env.config.n_steps - int(env_state["batch"]["steps"][0])
@@ -378,7 +378,7 @@ class MPCOracle(Policy):
         self._rng = np.random.default_rng(seed)
 
     def reset(self, env: gym.Env | None = None) -> None:
-        from agents.baselines.fixed import BestFixedPolicy
+        from beam_agents.baselines.fixed import BestFixedPolicy
 
         inner = self._require_env(env)
         if inner is not self._env:

@@ -15,7 +15,7 @@ and dithers it there in steps of one control period (on held-out seed 100: 78 re
 steps, within 7 mm of the bound), as the tier's CEM oracle does, and beats best-fixed by +58 % on
 the held-out seeds (``benchmarks/results/tier_agents/README.md``, section The support). It knows the
 episode (the beam's exact state and the arm's coming motion), so it is a reference and a teacher for
-DAgger (:mod:`agents.training.imitation`), not an agent that acts on observations. One step costs
+DAgger (:mod:`beam_agents.training.imitation`), not an agent that acts on observations. One step costs
 ``3 * horizon`` beam steps.
 
 :class:`RolloutBatch` plays N beams in lockstep (DAgger's rollouts); :class:`RolloutOracle` is the
@@ -30,8 +30,8 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.base import Policy, clip_action, repeat_state
-from agents.checks import positive_int
+from beam_agents.base import Policy, clip_action, repeat_state
+from beam_agents.checks import positive_int
 
 __all__ = ["MOVES", "RolloutBatch", "RolloutOracle"]
 
@@ -78,7 +78,8 @@ class RolloutBatch:
         """Full-speed travel in one control step, m."""
 
     def start(self, state: dict[str, Any]) -> None:
-        """Nothing to read at a reset (the teacher interface of :class:`agents.references.lqr.LQRBatch`)."""
+        """Nothing to read at a reset (the teacher interface of
+        :class:`beam_agents.references.lqr.LQRBatch`)."""
 
     def targets(self, state: dict[str, Any]) -> NDArray[np.float64]:
         """The x0 command (m, shape (N,)) of the best first move for the batch state ``state``.

@@ -14,7 +14,7 @@
 :mod:`.ship`              copying a run's best model to ``agents/pretrained/``
 ========================  =====================================================================
 
-The run directory's layout is :class:`agents.files.run_directory.RunDirectory` (read back by
-:mod:`agents.learned.sb3_policy`). Nothing is imported here, so that importing one module does not import
+The run directory's layout is :class:`beam_agents.files.run_directory.RunDirectory` (read back by
+:mod:`beam_agents.learned.sb3_policy`). Nothing is imported here, so that importing one module does not import
 Stable-Baselines3 and torch for the others.
 """

@@ -14,10 +14,10 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 
-from agents.files.run_directory import RunDirectory
-from agents.training.checkpoint_files import save_model, save_replay_buffer, save_vecnormalize
-from agents.training.envs import env_rng_states
-from agents.training.seeds import EVAL_SEED_BASE
+from beam_agents.files.run_directory import RunDirectory
+from beam_agents.training.checkpoint_files import save_model, save_replay_buffer, save_vecnormalize
+from beam_agents.training.envs import env_rng_states
+from beam_agents.training.seeds import EVAL_SEED_BASE
 
 __all__ = ["AtomicCheckpoint", "GracefulInterrupt", "TimestepEval", "say"]
 
@@ -141,7 +141,7 @@ class TimestepEval(_AtRolloutBoundaries, EvalCallback):
     Parameters
     ----------
     eval_env
-        One env per evaluation episode (:func:`agents.training.envs.make_eval_env`).
+        One env per evaluation episode (:func:`beam_agents.training.envs.make_eval_env`).
     run_dir
         Where ``eval/evaluations.npz`` and ``best_model.zip`` go; an existing history is continued
         up to the state's checkpoint.

@@ -1,7 +1,7 @@
 """The files of a checkpoint, written atomically and in formats whose loading runs no code.
 
 The model is SB3's zip (``model.save``), the VecNormalize statistics JSON
-(:func:`agents.files.vecnormalize.save_vecnormalize_json`, not ``VecNormalize.save``'s pickle) and SAC's
+(:func:`beam_agents.files.vecnormalize.save_vecnormalize_json`, not ``VecNormalize.save``'s pickle) and SAC's
 replay buffer an npz of its arrays (not SB3's pickle).
 """
 
@@ -12,9 +12,9 @@ from typing import Any
 
 import numpy as np
 
-from agents.files.atomic import atomic_write
-from agents.files.safe_loading import ModelFileError
-from agents.files.vecnormalize import save_vecnormalize_json
+from beam_agents.files.atomic import atomic_write
+from beam_agents.files.safe_loading import ModelFileError
+from beam_agents.files.vecnormalize import save_vecnormalize_json
 
 __all__ = ["load_replay_buffer", "save_model", "save_replay_buffer", "save_vecnormalize"]
 

@@ -2,7 +2,7 @@
 
 ``comparison.json`` holds the agent and the stepwise baseline (``policies``), their paired
 difference (``difference``), the per-episode best constant position (``best_fixed``, the
-``best-fixed`` policy of :mod:`agents.registry`), the agent's per-seed relative gains over each
+``best-fixed`` policy of :mod:`beam_agents.registry`), the agent's per-seed relative gains over each
 (``relative_gains``, as :mod:`benchmarks.vibration_tier` reports them) and the baseline on the
 evaluation seeds (``baseline_on_evaluation_seeds``: the reference line of the learning curve).
 """
@@ -15,17 +15,17 @@ from typing import Any
 
 import numpy as np
 
-from agents.evaluation.episodes import mean_ci, relative_gains, run_episode
-from agents.files.atomic import atomic_text
-from agents.files.run_directory import RunDirectory
-from agents.training.run_config import RunConfig
-from agents.training.seeds import evaluation_seeds, validation_seeds
+from beam_agents.evaluation.episodes import mean_ci, relative_gains, run_episode
+from beam_agents.files.atomic import atomic_text
+from beam_agents.files.run_directory import RunDirectory
+from beam_agents.training.run_config import RunConfig
+from beam_agents.training.seeds import evaluation_seeds, validation_seeds
 
 __all__ = ["compare_with_baselines", "episode_returns", "final_comparison", "print_comparison"]
 
 
 def episode_returns(policy: Any, env_id: str, env_kwargs: dict[str, Any], seeds: list[int]) -> list[float]:
-    """The return of each episode ``reset(seed=s)`` (:func:`agents.evaluation.episodes.run_episode`).
+    """The return of each episode ``reset(seed=s)`` (:func:`beam_agents.evaluation.episodes.run_episode`).
 
     Parameters
     ----------
@@ -72,7 +72,7 @@ def compare_with_baselines(
     env_id, env_kwargs
         The env it was trained on.
     n_episodes
-        Validation episodes (seeds :func:`agents.training.seeds.validation_seeds`), >= 1.
+        Validation episodes (seeds :func:`beam_agents.training.seeds.validation_seeds`), >= 1.
 
     Returns
     -------
@@ -81,14 +81,14 @@ def compare_with_baselines(
         "relative_gains": {"baseline", "best-fixed"}}``: each policy's returns, mean with its 95 %
         half-width and wall time; the paired difference agent - baseline (``mean``, ``ci95``
         half-width, ``agent_better_on``); the best-fixed policy's entry; the agent's per-seed
-        relative gains over each reference (:func:`agents.evaluation.episodes.relative_gains`).
+        relative gains over each reference (:func:`beam_agents.evaluation.episodes.relative_gains`).
 
     Raises
     ------
     ValueError
         ``n_episodes`` < 1.
     """
-    from agents.registry import load_policy
+    from beam_agents.registry import load_policy
 
     if n_episodes < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
@@ -125,11 +125,11 @@ def final_comparison(run_dir: RunDirectory, cfg: RunConfig) -> dict[str, Any]:
     dict
         What ``comparison.json`` holds (:func:`compare_with_baselines`, and the evaluation seeds').
     """
-    from agents.learned.sb3_policy import load_sb3_policy
-    from agents.registry import load_policy
+    from beam_agents.learned.sb3_policy import load_sb3_policy
+    from beam_agents.registry import load_policy
 
     if cfg.algo == "es":
-        from agents.training.es_run import load_run_policy
+        from beam_agents.training.es_run import load_run_policy
 
         agent = load_run_policy(run_dir)
     else:

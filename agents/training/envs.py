@@ -1,4 +1,4 @@
-"""The training and evaluation vector envs of a run, seeded as :mod:`agents.training.seeds` says."""
+"""The training and evaluation vector envs of a run, seeded as :mod:`beam_agents.training.seeds` says."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ from typing import Any
 
 import gymnasium as gym
 
-from agents.files.run_directory import RunDirectory
-from agents.training.hyperparams import wrap_action_repeat
-from agents.training.run_config import RunConfig
-from agents.training.seeds import EVAL_SEED_BASE, train_seed
+from beam_agents.files.run_directory import RunDirectory
+from beam_agents.training.hyperparams import wrap_action_repeat
+from beam_agents.training.run_config import RunConfig
+from beam_agents.training.seeds import EVAL_SEED_BASE, train_seed
 
 __all__ = ["TrainingSeeds", "env_rng_states", "make_eval_env", "make_train_env"]
 
@@ -27,7 +27,7 @@ class TrainingSeeds(gym.Wrapper):
     env
         The env (Monitor and ActionRepeat inside).
     first_seed
-        The seed of its first reset (:func:`agents.training.seeds.train_seed`).
+        The seed of its first reset (:func:`beam_agents.training.seeds.train_seed`).
     """
 
     def __init__(self, env: gym.Env, first_seed: int) -> None:
@@ -56,7 +56,7 @@ def make_train_env(
     """The training VecEnv of a run.
 
     The env's native vector env when it has one (all envs stepped as arrays in one call,
-    :class:`agents.native_vec_env.NativeVecEnv`), else (or with ``dummy_vec_env``) DummyVecEnv of
+    :class:`beam_agents.native_vec_env.NativeVecEnv`), else (or with ``dummy_vec_env``) DummyVecEnv of
     Monitor-wrapped envs (SubprocVecEnv was 2x slower on 2 cores). Both give the same numbers
     (observations, rewards, episodes, Monitor CSVs, the training seeds and their generator states for
     --resume), so a run is the same run on either path.
@@ -75,7 +75,7 @@ def make_train_env(
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from agents.native_vec_env import NativeVecEnv, has_native_vector_env
+    from beam_agents.native_vec_env import NativeVecEnv, has_native_vector_env
 
     env_kwargs = cfg.env_kwargs
     run_dir.monitor.mkdir(parents=True, exist_ok=True)

@@ -1,4 +1,4 @@
-"""Evolution strategies (OpenAI-ES) for the deterministic MLP policy of :mod:`agents.learned.es_policy`.
+"""Evolution strategies (OpenAI-ES) for the deterministic MLP policy of :mod:`beam_agents.learned.es_policy`.
 
 Why ES here. On the vibration tier the score is the per-seed relative gain over ``best-fixed``, the
 best constant of each episode, and what beats that constant is a fast, precisely timed dither of
@@ -32,9 +32,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.checks import positive_int, positive_number
-from agents.evaluation.batch import constant_returns, episode_returns_batch
-from agents.learned.es_policy import GATE, X0, ESPolicy, MLPParams, mlp_actions, obs_layout, split_weights
+from beam_agents.checks import positive_int, positive_number
+from beam_agents.evaluation.batch import constant_returns, episode_returns_batch
+from beam_agents.learned.es_policy import (
+    GATE,
+    X0,
+    ESPolicy,
+    MLPParams,
+    mlp_actions,
+    obs_layout,
+    split_weights,
+)
 
 __all__ = [
     "ESSettings",
@@ -67,7 +75,8 @@ class ESSettings:
     hidden : int
         Hidden tanh units of the MLP.
     relative : float
-        The largest command offset from the achieved x0, in action units (:mod:`agents.learned.es_policy`).
+        The largest command offset from the achieved x0, in action units
+        (:mod:`beam_agents.learned.es_policy`).
     pool : int
         Training episodes (seeds) the generations draw from.
     constants : int
@@ -81,17 +90,17 @@ class ESSettings:
         rank among the members on that episode: every episode weighs alike, and one episode with a
         huge gain or loss cannot decide the ranking) or ``"mean-gain"`` (the members' mean gains).
     init : str
-        An ES policy file (:func:`agents.learned.es_policy.load_es_policy`; a path relative to the working
-        directory) to start the search from: its weights and observation statistics become the first
+        An ES policy file (:func:`beam_agents.learned.es_policy.load_es_policy`; a path relative to the
+        working directory) to start the search from: its weights and observation statistics become the first
         centre. It must have been made for the same env, env keywords, ``hidden`` and ``relative``.
         ``""`` (the default) starts from random weights.
     imitate : str
-        A teacher to start from instead: ``"oracle-lqr"`` (:mod:`agents.references.lqr`, the block) or
-        ``"oracle-rollout"`` (:mod:`agents.references.rollout`, the support) teaches the MLP by DAgger
-        (:mod:`agents.training.imitation`) before the first generation; ``""`` (the default): none.
+        A teacher to start from instead: ``"oracle-lqr"`` (:mod:`beam_agents.references.lqr`, the block) or
+        ``"oracle-rollout"`` (:mod:`beam_agents.references.rollout`, the support) teaches the MLP by DAgger
+        (:mod:`beam_agents.training.imitation`) before the first generation; ``""`` (the default): none.
     imitate_rounds, imitate_episodes, imitate_epochs, imitate_learning_rate, imitate_batch_size,
     imitate_park, imitate_rho_change
-        :class:`agents.training.imitation.DaggerSettings` (its fields without the prefix).
+        :class:`beam_agents.training.imitation.DaggerSettings` (its fields without the prefix).
     """
 
     population: int = 48
@@ -137,7 +146,7 @@ class ESSettings:
         self.dagger_settings()  # checks the imitate_* keys
 
     def dagger_settings(self) -> Any:
-        """The :class:`~agents.training.imitation.DaggerSettings` of ``imitate`` (None without one).
+        """The :class:`~beam_agents.training.imitation.DaggerSettings` of ``imitate`` (None without one).
 
         Raises
         ------
@@ -146,7 +155,7 @@ class ESSettings:
         """
         if not self.imitate:
             return None
-        from agents.training.imitation import DaggerSettings
+        from beam_agents.training.imitation import DaggerSettings
 
         return DaggerSettings(
             teacher=self.imitate, rounds=self.imitate_rounds, episodes=self.imitate_episodes,
@@ -207,7 +216,7 @@ def _population_returns(
     hidden: int, relative: float, layout: tuple[int, int] = (X0, GATE),
 ) -> NDArray[np.float64]:  # fmt: skip
     """Returns of each member (rows of ``thetas``) on every seed, shape (members, seeds); ``layout``
-    the observation's x0 and theta_dot entries (:func:`agents.learned.es_policy.obs_layout`)."""
+    the observation's x0 and theta_dot entries (:func:`beam_agents.learned.es_policy.obs_layout`)."""
     p, e = len(thetas), len(seeds)
     d = mean.size
     w1, b1, w2, b2 = split_weights(thetas, d, hidden)
@@ -226,7 +235,7 @@ def _gains(returns: NDArray, reference: NDArray) -> NDArray[np.float64]:
 
 # ---------------------------------------------------------------------- the trainer
 class ESTrainer:
-    """OpenAI-ES on :class:`~agents.learned.es_policy.ESPolicy` (see the module docstring).
+    """OpenAI-ES on :class:`~beam_agents.learned.es_policy.ESPolicy` (see the module docstring).
 
     Parameters
     ----------
@@ -254,7 +263,7 @@ class ESTrainer:
     ) -> None:  # fmt: skip
         if len(train_seeds) != settings.pool:
             raise ValueError(f"train_seeds must hold pool={settings.pool} seeds, got {len(train_seeds)}")
-        from agents.files.env_kwargs import plain_env_kwargs
+        from beam_agents.files.env_kwargs import plain_env_kwargs
 
         self.env_id, self.env_kwargs, self.s = env_id, dict(env_kwargs), settings
         self._make_kwargs = plain_env_kwargs(self.env_kwargs)  # options / params mappings as objects
@@ -276,7 +285,7 @@ class ESTrainer:
         if initial is not None:  # the centre and statistics of a policy made before
             self.mean, self.std, self.theta = initial
         elif settings.imitate:  # the centre taught by the teacher
-            from agents.training.imitation import dagger
+            from beam_agents.training.imitation import dagger
 
             self.mean, self.std, self.theta, self.imitation = dagger(
                 env_id, self._make_kwargs, settings.dagger_settings(), settings.hidden, settings.relative,
@@ -314,8 +323,8 @@ class ESTrainer:
             It cannot be read (naming the file and why) or was made for another env, other env
             keywords, another ``hidden`` or ``relative``.
         """
-        from agents.files.safe_loading import ModelFileError
-        from agents.learned.es_policy import load_start_policy
+        from beam_agents.files.safe_loading import ModelFileError
+        from beam_agents.learned.es_policy import load_start_policy
 
         try:
             policy = load_start_policy(path, self.env_id, self.env_kwargs, self.s.hidden, self.s.relative)
@@ -444,7 +453,7 @@ class ESTrainer:
         self, best: bool = True, name: str = "es", provenance: dict[str, Any] | None = None
     ) -> ESPolicy:
         """The best evaluated centre (or the current one) as an
-        :class:`~agents.learned.es_policy.ESPolicy`."""
+        :class:`~beam_agents.learned.es_policy.ESPolicy`."""
         theta = np.asarray(self.best["theta"] if best and self.best["generation"] >= 0 else self.theta)
         params = MLPParams.from_flat(theta, self.mean, self.std, self.s.hidden, self.s.relative, *self.layout)
         return ESPolicy(params, self.env_id, self.env_kwargs, name=name, provenance=provenance)

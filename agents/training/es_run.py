@@ -1,11 +1,12 @@
 """``train.py --algo es``: an evolution-strategies run, from its settings to its report.
 
 The same run directory, seeds, final comparison and ``--ship`` as the Stable-Baselines3 runs
-(:mod:`agents.files.run_directory` lists the ES files), with :class:`agents.training.es.ESTrainer` as the
-learner. ``n_timesteps`` counts env steps: the run plays ``n_timesteps // steps_per_generation``
-generations (``(population + 1) * episodes * episode steps`` each). The centre is evaluated every
-``eval_every`` generations on the evaluation seeds; each evaluation saves the search state
-(``es_state.json``), the centre (``es_model.json``) and the best centre (``es_best_model.json``),
+(:mod:`beam_agents.files.run_directory` lists the ES files), with
+:class:`beam_agents.training.es.ESTrainer` as the learner. ``n_timesteps`` counts env steps: the run
+plays ``n_timesteps // steps_per_generation`` generations (``(population + 1) * episodes * episode
+steps`` each). The centre is evaluated every ``eval_every`` generations on the evaluation seeds; each
+evaluation saves the search state (``es_state.json``), the centre (``es_model.json``) and the best
+centre (``es_best_model.json``),
 so Ctrl-C loses at most ``eval_every`` generations and ``--resume`` continues from the last
 evaluation, bit for bit.
 """
@@ -21,14 +22,14 @@ from typing import Any
 
 import numpy as np
 
-from agents.files.atomic import atomic_text
-from agents.files.run_directory import RunDirectory
-from agents.files.safe_loading import sha256_of
-from agents.learned.es_policy import ESPolicy, load_es_policy, save_es_policy
-from agents.training.errors import UsageError
-from agents.training.es import ESSettings, ESTrainer
-from agents.training.run_config import RunConfig
-from agents.training.seeds import evaluation_seeds, train_seed
+from beam_agents.files.atomic import atomic_text
+from beam_agents.files.run_directory import RunDirectory
+from beam_agents.files.safe_loading import sha256_of
+from beam_agents.learned.es_policy import ESPolicy, load_es_policy, save_es_policy
+from beam_agents.training.errors import UsageError
+from beam_agents.training.es import ESSettings, ESTrainer
+from beam_agents.training.run_config import RunConfig
+from beam_agents.training.seeds import evaluation_seeds, train_seed
 
 __all__ = ["es_generations", "learn", "load_run_policy", "plot_es_curve", "ship_es", "shipped_es_file"]
 
@@ -43,7 +44,7 @@ def es_generations(cfg: RunConfig) -> tuple[ESSettings, int, int]:
     """
     import gymnasium as gym
 
-    from agents.files.env_kwargs import plain_env_kwargs
+    from beam_agents.files.env_kwargs import plain_env_kwargs
 
     settings = ESSettings.from_hyperparams(cfg.hyperparams)
     env = gym.make(cfg.env_id, **plain_env_kwargs(cfg.env_kwargs))
@@ -197,7 +198,7 @@ def plot_es_curve(run_dir: RunDirectory, title: str) -> Path | None:
 
 def shipped_es_file(env_id: str) -> Path:
     """``agents/pretrained/es-{EnvName}.json``, the shipped ES agent of an env (which need not exist)."""
-    from agents.learned import catalogue  # its PRETRAINED_DIR: the one folder of the shipped agents
+    from beam_agents.learned import catalogue  # its PRETRAINED_DIR: the one folder of the shipped agents
 
     return catalogue.PRETRAINED_DIR / f"es-{catalogue.env_name(env_id)}.json"
 

@@ -4,7 +4,7 @@ Top-level keys are env ids; each holds the zoo keys of that env: ``n_timesteps``
 ``policy``, ``normalize`` (bool, a dict or a zoo string such as
 ``"dict(norm_obs=True, norm_reward=False)"``), ``env_kwargs``, ``policy_kwargs`` (a dict or a zoo
 string), schedules ``"lin_<value>"``, ``env_wrapper`` (zoo syntax; only
-``beam_env.envs.wrappers.ActionRepeat``, see :func:`agents.action_repeat.action_repeat_of`); every
+``beam_env.envs.wrappers.ActionRepeat``, see :func:`beam_agents.action_repeat.action_repeat_of`); every
 other key goes to the algorithm's constructor. The same file works with
 ``python -m rl_zoo3.train -conf FILE``.
 """
@@ -19,8 +19,8 @@ from typing import Any
 
 import yaml
 
-from agents.action_repeat import action_repeat_of
-from agents.training.errors import UsageError
+from beam_agents.action_repeat import action_repeat_of
+from beam_agents.training.errors import UsageError
 
 __all__ = [
     "OWN_KEYS",
@@ -40,7 +40,7 @@ START_KEYS = (
     "init", "imitate", "imitate_rounds", "imitate_episodes", "imitate_epochs", "imitate_learning_rate",
     "imitate_batch_size", "imitate_pool", "imitate_workers",
 )  # fmt: skip
-"""The start of a ``GatedMlpPolicy`` (:mod:`agents.training.warm_start`; not zoo keys)."""
+"""The start of a ``GatedMlpPolicy`` (:mod:`beam_agents.training.warm_start`; not zoo keys)."""
 
 OWN_KEYS = ("n_timesteps", "n_envs", "policy", "normalize", "env_kwargs", "env_wrapper", "policy_kwargs",
             *START_KEYS)  # fmt: skip
@@ -225,7 +225,7 @@ def check_hyperparams(hp: dict[str, Any]) -> int:
     Returns
     -------
     int
-        The action repeat: env steps per agent step (:func:`agents.action_repeat.action_repeat_of`).
+        The action repeat: env steps per agent step (:func:`beam_agents.action_repeat.action_repeat_of`).
 
     Raises
     ------

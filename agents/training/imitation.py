@@ -1,8 +1,8 @@
 """DAgger (Ross, Gordon and Bagnell 2011): the ES policy's MLP taught by ``oracle-lqr`` or ``oracle-rollout``.
 
-The vibration tier's feedback references, ``oracle-lqr`` for the block (:mod:`agents.references.lqr`) and
-``oracle-rollout`` for the support (:mod:`agents.references.rollout`), read the exact state and the arm's
-coming motion; the student is the MLP of :mod:`agents.learned.es_policy`, which sees only
+The vibration tier's feedback references, ``oracle-lqr`` for the block (:mod:`beam_agents.references.lqr`) and
+``oracle-rollout`` for the support (:mod:`beam_agents.references.rollout`), read the exact state and the arm's
+coming motion; the student is the MLP of :mod:`beam_agents.learned.es_policy`, which sees only
 the env's observation (with the observation options it was made for: the modal state a modal observer
 estimates and the preview of the arm's planned motion). Round 0 lets the teacher act; in round 1 half
 the episodes are the student's, later rounds all of them, and in every round the teacher labels each
@@ -31,9 +31,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.base import action_units
-from agents.checks import nonnegative_number, positive_int, positive_number
-from agents.learned.es_policy import GATE, OBS_CLIP, X0, MLPParams, config_layout, mlp_actions, obs_layout
+from beam_agents.base import action_units
+from beam_agents.checks import nonnegative_number, positive_int, positive_number
+from beam_agents.learned.es_policy import (
+    GATE,
+    OBS_CLIP,
+    X0,
+    MLPParams,
+    config_layout,
+    mlp_actions,
+    obs_layout,
+)
 
 __all__ = ["DaggerSettings", "dagger", "labelled_rollouts"]
 
@@ -50,8 +58,8 @@ class DaggerSettings:
     Attributes
     ----------
     teacher : str
-        The teacher, ``"oracle-lqr"`` (:class:`agents.references.lqr.LQROracle` with its
-        defaults; the block) or ``"oracle-rollout"`` (:class:`agents.references.rollout.RolloutOracle`
+        The teacher, ``"oracle-lqr"`` (:class:`beam_agents.references.lqr.LQROracle` with its
+        defaults; the block) or ``"oracle-rollout"`` (:class:`beam_agents.references.rollout.RolloutOracle`
         with its defaults; the support).
     rounds : int
         DAgger rounds after the teacher's own (round 0).
@@ -71,7 +79,7 @@ class DaggerSettings:
         (``benchmarks/results/tier_agents_v1/README.md``).
     rho_change : float or None
         ``oracle-lqr``'s weight of the block's speed change
-        (:class:`agents.references.lqr.LQROracle`); None: its default for the env's drive.
+        (:class:`beam_agents.references.lqr.LQROracle`); None: its default for the env's drive.
     """
 
     teacher: str = "oracle-lqr"
@@ -130,11 +138,11 @@ def _teacher(
     """The batch controller of the teacher ``name`` for ``n`` beams (``start``, ``speeds``, ``commands``);
     ``park``, one command per beam, replaces ``oracle-lqr``'s own."""
     if name == "oracle-rollout":
-        from agents.references.rollout import RolloutBatch, RolloutOracle
+        from beam_agents.references.rollout import RolloutBatch, RolloutOracle
 
         ref = RolloutOracle()
         return RolloutBatch(config, n, ref.horizon, ref.park)
-    from agents.references.lqr import LQRBatch, LQROracle, resolve_rho_change
+    from beam_agents.references.lqr import LQRBatch, LQROracle, resolve_rho_change
 
     lqr = LQROracle(rho_change=rho_change)
     change = resolve_rho_change(lqr.rho_change, config)
@@ -214,7 +222,7 @@ def labelled_rollouts(
 
 
 class _Student:
-    """The MLP of :func:`agents.learned.es_policy.mlp_actions` (its tanh output, before
+    """The MLP of :func:`beam_agents.learned.es_policy.mlp_actions` (its tanh output, before
     ``relative``) in torch."""
 
     def __init__(self, mean: NDArray, std: NDArray, hidden: int, seed: int, gate: int = GATE) -> None:
@@ -239,7 +247,7 @@ class _Student:
         return t.tanh(self.l2(t.tanh(self.l1(z))))[:, 0]
 
     def flat(self) -> NDArray[np.float64]:
-        """The weights in :meth:`agents.learned.es_policy.MLPParams.flat`'s order."""
+        """The weights in :meth:`beam_agents.learned.es_policy.MLPParams.flat`'s order."""
         w1 = self.l1.weight.detach().numpy().T
         b1 = self.l1.bias.detach().numpy()
         w2 = self.l2.weight.detach().numpy()[0]
@@ -316,7 +324,7 @@ def dagger(
         """Each episode's best constant command, where the teacher parks there."""
         if settings.park == "teacher":
             return None
-        from agents.evaluation.batch import constant_returns
+        from beam_agents.evaluation.batch import constant_returns
 
         commands = np.linspace(-1.0, 1.0, PARK_CONSTANTS)
         if pool is None or workers < 2:

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.files.atomic import atomic_write
-from agents.files.run_directory import RunDirectory
+from beam_agents.files.atomic import atomic_write
+from beam_agents.files.run_directory import RunDirectory
 
 __all__ = ["plot_learning_curve"]
 

@@ -5,15 +5,15 @@ from __future__ import annotations
 import inspect
 from typing import Any
 
-from agents.files.run_directory import RunDirectory
-from agents.files.vecnormalize import load_vecnormalize_json
-from agents.learned.sb3_policy import load_model
-from agents.training.checkpoint_files import load_replay_buffer
-from agents.training.envs import make_train_env
-from agents.training.errors import UsageError
-from agents.training.hyperparams import SCHEDULE_KEYS, algo_kwargs, normalize_kwargs, resume_kwargs
-from agents.training.run_config import RunConfig
-from agents.training.warm_start import GATED_POLICY, StartPolicy, start_policy
+from beam_agents.files.run_directory import RunDirectory
+from beam_agents.files.vecnormalize import load_vecnormalize_json
+from beam_agents.learned.sb3_policy import load_model
+from beam_agents.training.checkpoint_files import load_replay_buffer
+from beam_agents.training.envs import make_train_env
+from beam_agents.training.errors import UsageError
+from beam_agents.training.hyperparams import SCHEDULE_KEYS, algo_kwargs, normalize_kwargs, resume_kwargs
+from beam_agents.training.run_config import RunConfig
+from beam_agents.training.warm_start import GATED_POLICY, StartPolicy, start_policy
 
 __all__ = ["build_model", "make_logger"]
 
@@ -45,7 +45,7 @@ def build_model(
     ------
     UsageError
         The checkpoint keeps pickles (an older train.py).
-    agents.files.safe_loading.ModelFileError
+    beam_agents.files.safe_loading.ModelFileError
         A checkpoint file is missing or damaged (the message names it).
     """
     from stable_baselines3 import PPO, SAC
@@ -68,7 +68,7 @@ def build_model(
             policy, start = _gated_start(cfg, run_dir, kwargs)
         model = algorithm(policy, venv, seed=cfg.seed, device=cfg.device, verbose=0, **kwargs)
         if start is not None:
-            from agents.learned.sb3_gated import copy_es_weights
+            from beam_agents.learned.sb3_gated import copy_es_weights
 
             copy_es_weights(model.policy, start.params)
         return model, venv
@@ -105,7 +105,7 @@ def build_model(
 def _gated_start(cfg: RunConfig, run_dir: RunDirectory, kwargs: dict[str, Any]) -> tuple[type, StartPolicy]:
     """The algorithm's gated policy class (PPO: GatedMlpPolicy, SAC: GatedSACPolicy) and its starting MLP;
     fills ``kwargs["policy_kwargs"]`` with the MLP's statistics, size and command range."""
-    from agents.learned.sb3_gated import GatedMlpPolicy, GatedSACPolicy, gated_policy_kwargs
+    from beam_agents.learned.sb3_gated import GatedMlpPolicy, GatedSACPolicy, gated_policy_kwargs
 
     given = dict(kwargs.get("policy_kwargs") or {})
     start = start_policy(cfg.hyperparams, given, cfg.env_id, cfg.env_kwargs, cfg.seed, run_dir.path)

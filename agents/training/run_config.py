@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from agents.action_repeat import action_repeat_of
-from agents.files.run_directory import RunDirectory, RunFileError
-from agents.training.errors import UsageError
-from agents.training.hyperparams import check_hyperparams, read_hyperparams
-from agents.training.seeds import MAX_SEED_BLOCK, seed_plan
+from beam_agents.action_repeat import action_repeat_of
+from beam_agents.files.run_directory import RunDirectory, RunFileError
+from beam_agents.training.errors import UsageError
+from beam_agents.training.hyperparams import check_hyperparams, read_hyperparams
+from beam_agents.training.seeds import MAX_SEED_BLOCK, seed_plan
 
 __all__ = [
     "ALGOS",
@@ -32,7 +32,16 @@ __all__ = [
     "versions",
 ]
 
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs"
+
+def _config_dir() -> Path:
+    """``configs/``: inside the installed package (package data, ``beam_agents/configs``), or beside the
+    ``agents/`` folder in a checkout."""
+    package = Path(__file__).resolve().parents[1]
+    installed = package / "configs"
+    return installed if installed.is_dir() else package.parent / "configs"
+
+
+CONFIG_DIR = _config_dir()
 """The shipped hyperparameter files, ``configs/{algo}.yml``."""
 DEFAULT_ENV = "beam_env/SlidingMassBeam-v0"
 ALGOS = ("ppo", "sac", "es")
@@ -58,12 +67,12 @@ def _check_algo_hyperparams(algo: str, hp: dict[str, Any], new: bool = True) -> 
     new run (a GatedMlpPolicy's ``init`` file must be readable)."""
     if algo != "es":
         check_hyperparams(hp)
-        from agents.training.hyperparams import algo_kwargs
-        from agents.training.warm_start import check_start
+        from beam_agents.training.hyperparams import algo_kwargs
+        from beam_agents.training.warm_start import check_start
 
         check_start(hp, algo_kwargs(hp).get("policy_kwargs") or {}, read_init=new)
         return
-    from agents.training.es import ESSettings
+    from beam_agents.training.es import ESSettings
 
     try:
         ESSettings.from_hyperparams(hp)
@@ -118,7 +127,7 @@ class RunConfig:
     env_id
         The env id.
     seed
-        The run seed S (:mod:`agents.training.seeds`).
+        The run seed S (:mod:`beam_agents.training.seeds`).
     n_envs
         Training envs.
     n_timesteps
@@ -134,9 +143,9 @@ class RunConfig:
     compare_episodes
         Validation episodes of the final comparison (0: none).
     seeds
-        :func:`agents.training.seeds.seed_plan` of the run.
+        :func:`beam_agents.training.seeds.seed_plan` of the run.
     hyperparams
-        The zoo hyperparameters of the env (:mod:`agents.training.hyperparams`).
+        The zoo hyperparameters of the env (:mod:`beam_agents.training.hyperparams`).
     versions
         :func:`versions` when the run was made.
     command
@@ -251,7 +260,7 @@ class RunConfig:
         if algo == "es":  # an ES run's "training envs" are its pool of training episodes
             if n_envs is not None:
                 hp["pool"] = int(n_envs)
-            from agents.training.es import ESSettings
+            from beam_agents.training.es import ESSettings
 
             hp["n_envs"] = int(hp.get("pool", ESSettings.pool))
         else:

@@ -1,6 +1,6 @@
 """Shipping a run: its best model and statistics to ``agents/pretrained/``, with a provenance JSON.
 
-The provenance JSON is what :func:`agents.learned.catalogue.shipped_config` reads back (the agent's
+The provenance JSON is what :func:`beam_agents.learned.catalogue.shipped_config` reads back (the agent's
 hyperparameters, so its action repeat; the sha256 of its files).
 """
 
@@ -14,19 +14,19 @@ import platform
 from pathlib import Path
 from typing import Any
 
-from agents.files.atomic import atomic_text, atomic_write
-from agents.files.run_directory import RunDirectory
-from agents.training.errors import UsageError
-from agents.training.run_config import RunConfig
+from beam_agents.files.atomic import atomic_text, atomic_write
+from beam_agents.files.run_directory import RunDirectory
+from beam_agents.training.errors import UsageError
+from beam_agents.training.run_config import RunConfig
 
 __all__ = ["ship"]
 
 
 def _start_record(run_dir: RunDirectory) -> dict[str, Any] | None:
     """Where a GatedMlpPolicy's actor started (the run's ``student.json``; None for other runs)."""
-    from agents.files.safe_loading import ModelFileError
-    from agents.learned.es_policy import load_es_policy
-    from agents.training.warm_start import STUDENT_FILE
+    from beam_agents.files.safe_loading import ModelFileError
+    from beam_agents.learned.es_policy import load_es_policy
+    from beam_agents.training.warm_start import STUDENT_FILE
 
     path = run_dir.path / STUDENT_FILE
     if not path.is_file():
@@ -67,7 +67,7 @@ def ship(
     UsageError
         The run has no statistics but the shipped agents of its algorithm use VecNormalize.
     """
-    from agents.learned.catalogue import SHIPPED, shipped_files
+    from beam_agents.learned.catalogue import SHIPPED, shipped_files
 
     name = cfg.algo
     model_dst, stats_dst = shipped_files(name, cfg.env_id)

@@ -1,7 +1,7 @@
 """PPO and SAC started from a taught MLP: the ``policy: GatedMlpPolicy`` entries of ``configs/ppo.yml``
 and ``configs/sac.yml``.
 
-With ``policy: GatedMlpPolicy`` the actor is the ES policy's network (:mod:`agents.learned.sb3_gated`:
+With ``policy: GatedMlpPolicy`` the actor is the ES policy's network (:mod:`beam_agents.learned.sb3_gated`:
 ``GatedMlpPolicy`` for PPO, ``GatedSACPolicy`` for SAC, as SB3's ``MlpPolicy`` names each
 algorithm's own class) and starts from one of
 
@@ -9,9 +9,9 @@ algorithm's own class) and starts from one of
   ``es_best_model.json``), made for the same env id and env keywords (a relative path that does not
   exist from the working directory is read from the repository);
 * ``imitate: oracle-lqr`` (the block) or ``imitate: oracle-rollout`` (the support): a DAgger student
-  of the teacher (:func:`agents.training.imitation.dagger`),
+  of the teacher (:func:`beam_agents.training.imitation.dagger`),
   taught here with the ``imitate_*`` keys (the fields of
-  :class:`~agents.training.imitation.DaggerSettings`) on the run's training seeds
+  :class:`~beam_agents.training.imitation.DaggerSettings`) on the run's training seeds
   ``train_seed(S, i)``, ``i < imitate_pool``, as ES's ``imitate`` does.
 
 The actor's size and command range are the policy keywords ``hidden`` and ``relative`` (with
@@ -26,20 +26,28 @@ import time
 from pathlib import Path
 from typing import Any
 
-from agents.files.safe_loading import ModelFileError, sha256_of
-from agents.learned.es_policy import ESPolicy, MLPParams, load_es_policy, load_start_policy, save_es_policy
-from agents.training.errors import UsageError
-from agents.training.hyperparams import START_KEYS
-from agents.training.seeds import train_seed
+from beam_agents.files.safe_loading import ModelFileError, sha256_of
+from beam_agents.learned.es_policy import (
+    ESPolicy,
+    MLPParams,
+    load_es_policy,
+    load_start_policy,
+    save_es_policy,
+)
+from beam_agents.training.errors import UsageError
+from beam_agents.training.hyperparams import START_KEYS
+from beam_agents.training.seeds import train_seed
 
 __all__ = ["GATED_POLICY", "START_KEYS", "STUDENT_FILE", "StartPolicy", "check_start", "start_policy"]
 
 GATED_POLICY = "GatedMlpPolicy"
 """The ``policy`` value that selects the gated policy of the run's algorithm
-(:mod:`agents.learned.sb3_gated`)."""
+(:mod:`beam_agents.learned.sb3_gated`)."""
 
 STUDENT_FILE = "student.json"
-ROOT = Path(__file__).resolve().parents[2]
+PACKAGE = Path(__file__).resolve().parents[1]
+"""The agents/ folder (the installed beam_agents package)."""
+ROOT = PACKAGE.parent
 
 
 class StartPolicy:
@@ -58,11 +66,16 @@ class StartPolicy:
 
 def _resolve(path: str) -> str:
     """``path`` as given if it exists (relative to the working directory), else relative to the
-    repository (the shipped configs name committed files that way)."""
+    repository (the shipped configs name committed files that way: ``agents/pretrained/...`` is the
+    installed package's ``pretrained/`` outside a checkout)."""
     if Path(path).exists() or Path(path).is_absolute():
         return path
     in_repo = ROOT / path
-    return str(in_repo) if in_repo.exists() else path
+    if in_repo.exists():
+        return str(in_repo)
+    head, _, rest = Path(path).as_posix().partition("/")
+    in_package = PACKAGE / rest
+    return str(in_package) if head == "agents" and in_package.exists() else path
 
 
 def check_start(hp: dict[str, Any], policy_kwargs: dict[str, Any], read_init: bool = True) -> None:
@@ -104,7 +117,7 @@ def check_start(hp: dict[str, Any], policy_kwargs: dict[str, Any], read_init: bo
 
 
 def _dagger_settings(hp: dict[str, Any]) -> Any:
-    from agents.training.imitation import DaggerSettings
+    from beam_agents.training.imitation import DaggerSettings
 
     try:
         return DaggerSettings.from_hyperparams(hp)
@@ -154,8 +167,8 @@ def start_policy(
         p = policy.params
         record: dict[str, Any] = {"init": given, "sha256": sha256_of(Path(init).read_bytes())}
     else:
-        from agents.files.env_kwargs import plain_env_kwargs
-        from agents.training.imitation import dagger
+        from beam_agents.files.env_kwargs import plain_env_kwargs
+        from beam_agents.training.imitation import dagger
 
         settings = _dagger_settings(hp)
         hidden, relative = int(policy_kwargs["hidden"]), float(policy_kwargs["relative"])
@@ -175,7 +188,7 @@ def start_policy(
         finally:
             if executor is not None:
                 executor.shutdown()
-        from agents.learned.es_policy import obs_layout
+        from beam_agents.learned.es_policy import obs_layout
 
         p = MLPParams.from_flat(theta, mean, std, hidden, relative, *obs_layout(env_id, env_kwargs))
         record = {

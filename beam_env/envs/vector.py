@@ -21,7 +21,7 @@ bool: reset only those beams).
 Infos follow the vector convention: a dict of (N,) arrays, each key ``k`` with a boolean mask
 ``"_k"`` (always all True here: every beam reports every key every step).
 
-Stable-Baselines3 uses its own VecEnv API, not Gymnasium's vector envs: ``agents.native_vec_env.
+Stable-Baselines3 uses its own VecEnv API, not Gymnasium's vector envs: ``beam_agents.native_vec_env.
 NativeVecEnv("beam_env/SlidingMassBeam-v0", n_envs=16, seed=0)`` is an SB3 VecEnv over this env
 (SB3's immediate autoreset, Monitor's statistics, ActionRepeat's decisions; the same numbers as
 ``make_vec_env``'s DummyVecEnv over single envs, in one call; train.py trains on it). The native
@@ -124,7 +124,7 @@ class BeamVectorEnv(ConfigProperties, VectorEnv):
     @property
     def batch(self) -> BeamBatch:
         """The engine: the batch of ``num_envs`` beams (:class:`~.engine.BeamBatch`). A wrapper that
-        steps it directly (SB3's :class:`agents.native_vec_env.NativeVecEnv`) does its own resets."""
+        steps it directly (SB3's :class:`beam_agents.native_vec_env.NativeVecEnv`) does its own resets."""
         return self._batch
 
     def beam_rng(self, i: int) -> np.random.Generator:

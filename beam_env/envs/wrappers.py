@@ -21,7 +21,7 @@ class ActionRepeat(gym.Wrapper, gym.utils.RecordConstructorArgs):
     decision of an episode whose length is not a multiple of ``repeat`` holds for fewer steps).
 
     A policy trained through this wrapper acts in the plain env by holding its action for
-    ``repeat`` steps (``agents.learned.sb3_policy.SB3Policy`` does that when the run's config names this
+    ``repeat`` steps (``beam_agents.learned.sb3_policy.SB3Policy`` does that when the run's config names this
     wrapper). In the beam envs the actuator is rate-limited (one dt moves the block or support by at
     most ``actuator_speed * dt``), so a single step's command changes the return very little; holding
     it gives each decision a measurable effect and shortens the credit-assignment horizon.

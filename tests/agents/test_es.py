@@ -8,12 +8,12 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from agents.evaluation.batch import constant_returns, episode_returns_batch
-from agents.evaluation.episodes import run_episode
-from agents.files.safe_loading import ModelFileError
-from agents.learned.es_policy import ESPolicy, MLPParams, load_es_policy, mlp_actions, save_es_policy
-from agents.registry import load_policy
-from agents.training.es import ESSettings, ESTrainer
+from beam_agents.evaluation.batch import constant_returns, episode_returns_batch
+from beam_agents.evaluation.episodes import run_episode
+from beam_agents.files.safe_loading import ModelFileError
+from beam_agents.learned.es_policy import ESPolicy, MLPParams, load_es_policy, mlp_actions, save_es_policy
+from beam_agents.registry import load_policy
+from beam_agents.training.es import ESSettings, ESTrainer
 
 ENV = "beam_env/SlidingMassVibration-v0"
 KW = {"observe_vibration": True, "preview": 2, "horizon": 0.1}  # 20-step episodes
@@ -195,8 +195,8 @@ def test_a_config_key_that_is_no_setting_is_refused():
 
 def test_envs_without_an_es_agent_say_so_and_why(monkeypatch):
     """No file: a clear error; an env deliberately left without one (NOT_SHIPPED_ES) gives its reason."""
-    import agents.registry as registry
-    from agents.training.es_run import shipped_es_file
+    import beam_agents.registry as registry
+    from beam_agents.training.es_run import shipped_es_file
 
     env_id = "beam_env/SlidingMassBeam-v0"
     assert not shipped_es_file(env_id).exists()
@@ -266,7 +266,7 @@ def test_init_that_is_not_an_es_file_is_refused(tmp_path):
 def test_the_shipped_tier_agent_loads_by_name_and_beats_holding_still():
     """``es`` on SlidingMassVibration-v0: the shipped file, its provenance, its own env; on two
     held-out seeds it does better than holding the block where it starts."""
-    from agents.training.es_run import shipped_es_file
+    from beam_agents.training.es_run import shipped_es_file
 
     env_id = "beam_env/SlidingMassVibration-v0"
     policy = load_policy("es", env_id)
@@ -278,7 +278,7 @@ def test_the_shipped_tier_agent_loads_by_name_and_beats_holding_still():
     agent = episode_returns_batch(env_id, policy.env_kwargs, seeds, lambda obs: policy.predict(obs)[0][:, 0])
     hold = episode_returns_batch(env_id, policy.env_kwargs, seeds, lambda obs: obs[:, 2])
     assert np.all(agent > hold)
-    from agents.registry import shipped_agents  # what evaluate.py runs by default beside the baselines
+    from beam_agents.registry import shipped_agents  # what evaluate.py runs by default beside the baselines
 
     assert shipped_agents(env_id) == ["ppo", "sac", "es"]
     assert shipped_agents("beam_env/MovableSupportVibration-v0") == ["ppo", "sac", "es"]
@@ -312,10 +312,10 @@ def test_imitation_starts_the_search_and_is_deterministic():
 
 def test_the_dagger_students_torch_forward_is_the_policys_numpy_forward():
     """imitation._Student fits the MLP in torch; its output times relative, added to x0, must be the
-    command agents.learned.es_policy.mlp_actions gives with the same flat weights."""
+    command beam_agents.learned.es_policy.mlp_actions gives with the same flat weights."""
     import torch
 
-    from agents.training.imitation import _Student
+    from beam_agents.training.imitation import _Student
 
     d, hidden, rel = 7, 5, 0.3
     rng = np.random.default_rng(4)
@@ -351,7 +351,7 @@ def test_the_shipped_support_agent_started_from_the_committed_student_and_beats_
 def test_the_layout_follows_the_observation_and_travels_with_the_file(tmp_path):
     """On -v1 the MLP reads x0 (the encoder) and theta_dot at their -v1 entries; the file records
     them (a -v0 file stays without them) and a policy acts on them."""
-    from agents.learned.es_policy import GATE, X0, obs_layout
+    from beam_agents.learned.es_policy import GATE, X0, obs_layout
 
     v1 = "beam_env/SlidingMassVibration-v1"
     names = gym.make(v1, n_grid=101).unwrapped.config.observation_names()
@@ -374,7 +374,7 @@ def test_the_layout_follows_the_observation_and_travels_with_the_file(tmp_path):
 
 def test_constant_returns_in_chunks_equal_one_batch(monkeypatch):
     """constant_returns splits its beams into vector envs of at most MAX_BEAMS: the same numbers."""
-    import agents.evaluation.batch as es
+    import beam_agents.evaluation.batch as es
 
     seeds = [700, 701, 702, 703, 704]
     whole = constant_returns(ENV, {**KW, "horizon": 0.2}, seeds, 5)

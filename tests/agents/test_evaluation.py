@@ -1,4 +1,4 @@
-"""agents.evaluation.episodes: the one copy of the statistics the scripts report."""
+"""beam_agents.evaluation.episodes: the one copy of the statistics the scripts report."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from scipy import stats
 
 import evaluate
-from agents.evaluation.episodes import mean_ci, paired_difference, relative_gains, summarize
+from beam_agents.evaluation.episodes import mean_ci, paired_difference, relative_gains, summarize
 
 
 @settings(max_examples=50, deadline=None)

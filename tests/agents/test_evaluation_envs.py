@@ -1,12 +1,12 @@
-"""agents.evaluation.envs: which env each policy of evaluate.py runs on."""
+"""beam_agents.evaluation.envs: which env each policy of evaluate.py runs on."""
 
 from __future__ import annotations
 
 import gymnasium as gym
 import pytest
 
-from agents.evaluation.envs import policy_envs
-from agents.files.env_kwargs import plain_env_kwargs
+from beam_agents.evaluation.envs import policy_envs
+from beam_agents.files.env_kwargs import plain_env_kwargs
 from beam_env.physics import BeamParams, PhysicsOptions
 
 ENV_ID = "beam_env/SlidingMassBeam-v0"

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import pytest
 
-import agents
-from agents._moved import MOVED
+import beam_agents
+from beam_agents._moved import MOVED
 
-PACKAGE = Path(agents.__file__).parent
+PACKAGE = Path(beam_agents.__file__).parent
 
 ROOMS = ("files", "baselines", "references", "learned", "evaluation", "training")
 """Each room may import the rooms before it (and the top-level modules), never one after it."""
@@ -24,7 +24,9 @@ TOP = {"base", "checks", "action_repeat", "observer", "native_vec_env", "_moved"
 
 
 def _module(path: Path) -> str:
-    return ".".join(path.relative_to(PACKAGE.parent).with_suffix("").parts).removesuffix(".__init__")
+    """The module a file of the ``agents/`` folder is: ``beam_agents.*`` (the package's import name)."""
+    parts = ("beam_agents", *path.relative_to(PACKAGE).with_suffix("").parts)
+    return ".".join(parts).removesuffix(".__init__")
 
 
 def _imports(path: Path) -> set[str]:
@@ -37,12 +39,12 @@ def _imports(path: Path) -> set[str]:
             if node.level:
                 base = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package
                 mod = f"{base}.{mod}" if mod else base
-            if mod == "agents":  # from agents import x: x may be a module
-                out.update(f"agents.{a.name}" for a in node.names)
-            elif mod.startswith("agents."):
+            if mod == "beam_agents":  # from beam_agents import x: x may be a module
+                out.update(f"beam_agents.{a.name}" for a in node.names)
+            elif mod.startswith("beam_agents."):
                 out.add(mod)
         elif isinstance(node, ast.Import):
-            out.update(a.name for a in node.names if a.name.startswith("agents."))
+            out.update(a.name for a in node.names if a.name.startswith("beam_agents."))
     return out
 
 
@@ -66,10 +68,10 @@ def test_rooms_import_one_way():
     order = {"top": -1, **{r: i for i, r in enumerate(ROOMS)}, "registry": len(ROOMS) - 1}
     bad = []
     for m, imps in _modules().items():
-        if m == "agents":
+        if m == "beam_agents":
             continue
         for i in imps:
-            if i == "agents":
+            if i == "beam_agents":
                 continue
             a, b = _room(m), _room(i)
             if a != b and order[b] > order[a]:
@@ -79,7 +81,7 @@ def test_rooms_import_one_way():
 
 def test_no_import_cycle_between_modules_lazy_imports_included():
     graph = _modules()
-    graph["agents"] = set()  # the package's listing imports its public names
+    graph["beam_agents"] = set()  # the package's listing imports its public names
     try:  # the standard library's topological sort names a cycle if there is one
         tuple(graphlib.TopologicalSorter(graph).static_order())
     except graphlib.CycleError as exc:
@@ -87,34 +89,43 @@ def test_no_import_cycle_between_modules_lazy_imports_included():
 
 
 @pytest.mark.parametrize("old", sorted(MOVED))
-def test_the_old_flat_names_resolve_to_the_new_modules_with_a_warning(old):
+def test_the_old_names_resolve_in_a_checkout_to_the_modules_now_with_a_warning(old):
+    """Run from the repository's root, ``import agents`` (the folder) is ``beam_agents`` and the old flat
+    names are the modules at their homes now; each warns."""
     code = (
-        "import warnings, importlib, sys\n"
-        "warnings.simplefilter('error')\n"
-        "import agents\n"
-        f"try:\n    importlib.import_module({old!r})\n"
-        "except DeprecationWarning as w:\n    print('warned:', w)\n"
-        "warnings.simplefilter('ignore')\n"
-        f"print(importlib.import_module({old!r}) is importlib.import_module({MOVED[old]!r}))\n"
+        "import warnings, importlib\n"
+        "with warnings.catch_warnings(record=True) as caught:\n"
+        "    warnings.simplefilter('always')\n"
+        "    import agents\n"
+        "    print('checkout:', caught[-1].message)\n"
+        f"    module = importlib.import_module({old!r})\n"
+        "    print('warned:', caught[-1].message)\n"
+        f"print(module is importlib.import_module({MOVED[old]!r}),"
+        " agents is importlib.import_module('beam_agents'))\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=PACKAGE.parent, capture_output=True, text=True, check=True
+    ).stdout
+    assert "checkout: import agents is deprecated" in out and "import beam_agents" in out, out
     assert f"warned: {old} is deprecated" in out and MOVED[old] in out and "0.3.0" in out, out
-    assert out.strip().endswith("True"), out
+    assert out.strip().endswith("True True"), out
 
 
 def test_a_model_zip_naming_an_old_class_path_loads_safely(tmp_path):
-    """The shipped tier agents' zips name ``agents.sb3_gated.GatedMlpPolicy``: the safe loader takes the
+    """The shipped tier agents' zips name ``beam_agents.sb3_gated.GatedMlpPolicy``: the safe loader takes the
     class at its new home."""
-    from agents.registry import load_policy
+    from beam_agents.registry import load_policy
 
     policy = load_policy("ppo", "beam_env/SlidingMassVibration-v0")
-    assert type(policy.model.policy).__module__ == "agents.learned.sb3_gated"
-    assert importlib.import_module("agents.learned.sb3_gated").GatedMlpPolicy is type(policy.model.policy)
+    assert type(policy.model.policy).__module__ == "beam_agents.learned.sb3_gated"
+    assert importlib.import_module("beam_agents.learned.sb3_gated").GatedMlpPolicy is type(
+        policy.model.policy
+    )
 
 
 def test_the_reference_classes_are_named_for_their_command_line_names_and_the_old_names_warn():
-    from agents.references import lqr, oracle
-    from agents.registry import POLICIES
+    from beam_agents.references import lqr, oracle
+    from beam_agents.registry import POLICIES
 
     assert {"oracle-lqr", "oracle-mpc", "oracle-rollout", "oracle"} <= set(POLICIES)
     for module, old, new in (
@@ -124,4 +135,4 @@ def test_the_reference_classes_are_named_for_their_command_line_names_and_the_ol
         with pytest.warns(DeprecationWarning, match=f"0.3.0; it is {module.__name__}.{new}"):
             assert getattr(module, old) is getattr(module, new)
     with pytest.warns(DeprecationWarning, match="MPCOracle"):
-        assert agents.RecedingHorizonOracle is oracle.MPCOracle
+        assert beam_agents.RecedingHorizonOracle is oracle.MPCOracle

@@ -7,9 +7,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from agents.base import Lookahead
-from agents.references.lqr import LQROracle, episode_loads, lqr_speeds
-from agents.registry import load_policy
+from beam_agents.base import Lookahead
+from beam_agents.references.lqr import LQROracle, episode_loads, lqr_speeds
+from beam_agents.registry import load_policy
 from beam_env.physics import PhysicsOptions
 
 ENV = "beam_env/SlidingMassVibration-v0"
@@ -141,7 +141,7 @@ def test_predict_before_reset_says_so():
 def test_dagger_rollouts_follow_the_single_env_teacher():
     """labelled_rollouts with the teacher driving plays what oracle-lqr plays on single envs, and its
     labels are the teacher's speeds over the student's largest, clipped."""
-    from agents.training.imitation import labelled_rollouts
+    from beam_agents.training.imitation import labelled_rollouts
 
     kw = {"observe_vibration": True, "horizon": 0.2}
     rel = 0.03
@@ -164,7 +164,7 @@ def test_smooth_riccati_pass_equals_the_least_squares_solution():
     """lqr_speeds_smooth: the first speed is that of the stacked least-squares minimizer of
     sum_j (c z_{j+1} + e_j)^2 + rho u_j^2 + rho_change (u_j - u_{j-1})^2, u_{-1} the speed now (an
     independent route), and with rho_change -> 0 it is lqr_speeds'."""
-    from agents.references.lqr import lqr_speeds_smooth
+    from beam_agents.references.lqr import lqr_speeds_smooth
 
     h, rho, rc, u_prev = 6, 0.03, 0.02, 0.3
     args, loads, y_ref, rows, offsets = _least_squares_problem(h)
@@ -182,7 +182,7 @@ def test_smooth_riccati_pass_equals_the_least_squares_solution():
 def test_on_v1_it_reads_the_true_plant_and_smooths_for_the_drive():
     """On -v1 (randomized plants, built on first use) the teacher builds the episode's plant, and
     its default rho_change is the drive's (0 on -v0)."""
-    from agents.references.lqr import RHO_CHANGE
+    from beam_agents.references.lqr import RHO_CHANGE
 
     env = gym.make("beam_env/SlidingMassVibration-v1", n_grid=101)
     obs, _ = env.reset(seed=5)
@@ -207,7 +207,7 @@ def test_v1_labels_make_the_students_command_the_teachers():
     distance from it to the block, so that ``obs[x0] + relative label`` is the teacher's command
     (where neither is clipped); with park='best-constant' the teacher parks at each episode's best
     constant command."""
-    from agents.training.imitation import DaggerSettings, _teacher, labelled_rollouts
+    from beam_agents.training.imitation import DaggerSettings, _teacher, labelled_rollouts
 
     env_id, kw, rel = "beam_env/SlidingMassVibration-v1", {"n_grid": 101, "horizon": 0.2}, 0.05
     seeds = np.array([30_011, 30_012])

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import beam_env  # noqa: F401
-from agents.references.lqr_identify import IdentifyLQR
+from beam_agents.references.lqr_identify import IdentifyLQR
 
 V1 = "beam_env/SlidingMassVibration-v1"
 SMALL = {"n_grid": 101, "horizon": 0.5}

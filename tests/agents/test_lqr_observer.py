@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import beam_env  # noqa: F401
-from agents.references.lqr_observer import ObserverLQR
-from agents.registry import load_policy
+from beam_agents.references.lqr_observer import ObserverLQR
+from beam_agents.registry import load_policy
 
 V1 = "beam_env/SlidingMassVibration-v1"
 SMALL = {"n_grid": 101, "horizon": 0.5}

@@ -1,4 +1,4 @@
-"""agents.native_vec_env.NativeVecEnv: the same numbers as DummyVecEnv over single envs, step by step.
+"""beam_agents.native_vec_env.NativeVecEnv: the same numbers as DummyVecEnv over single envs, step by step.
 
 The reference is what train.py and make_vec_env build: ``DummyVecEnv`` of ``Monitor(gym.make(id))``
 (inside ``ActionRepeat`` when decisions hold ``repeat`` steps), env i reset(seed=s + i) first. Short
@@ -14,7 +14,7 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import beam_env  # noqa: F401 - registers the ids
-from agents.native_vec_env import NativeVecEnv, has_native_vector_env
+from beam_agents.native_vec_env import NativeVecEnv, has_native_vector_env
 from beam_env.envs.wrappers import ActionRepeat
 
 SUPPORT = "beam_env/MovableSupportBeam-v0"

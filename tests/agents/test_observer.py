@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import beam_env  # noqa: F401
-from agents.observer import ModalObserver
+from beam_agents.observer import ModalObserver
 
 V1 = {"support": "beam_env/MovableSupportVibration-v1", "mass": "beam_env/SlidingMassVibration-v1"}
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from agents import (
+from beam_agents import (
     BestFixedPolicy,
     CEMOracle,
     FixedPolicy,
@@ -20,8 +20,8 @@ from agents import (
     policy_names,
     register_policy,
 )
-from agents.references.oracle import knot_commands
-from agents.registry import POLICIES
+from beam_agents.references.oracle import knot_commands
+from beam_agents.registry import POLICIES
 
 
 def run(env, policy, seed):
@@ -173,7 +173,7 @@ def test_the_stepwise_optimizer_beats_holding_the_start(maneuver_env):
 
 
 def test_path_loaders_are_tried_for_existing_paths(tmp_path):
-    import agents.registry as registry
+    import beam_agents.registry as registry
 
     model = tmp_path / "model.zip"
     model.write_bytes(b"not really a model")

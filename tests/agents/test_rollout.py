@@ -10,10 +10,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from agents.evaluation.episodes import run_episode
-from agents.references.rollout import MOVES, RolloutBatch, RolloutOracle
-from agents.registry import load_policy
-from agents.training.imitation import labelled_rollouts
+from beam_agents.evaluation.episodes import run_episode
+from beam_agents.references.rollout import MOVES, RolloutBatch, RolloutOracle
+from beam_agents.registry import load_policy
+from beam_agents.training.imitation import labelled_rollouts
 
 ENV = "beam_env/MovableSupportVibration-v0"
 SHORT = {"horizon": 0.1}  # 20-step episodes

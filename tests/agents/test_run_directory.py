@@ -1,4 +1,5 @@
-"""agents.files.run_directory: the run layout train.py writes and agents.learned.sb3_policy reads back."""
+"""beam_agents.files.run_directory: the run layout train.py writes and beam_agents.learned.sb3_policy reads
+back."""
 
 from __future__ import annotations
 
@@ -7,12 +8,12 @@ from pathlib import Path
 import pytest
 import yaml
 
-from agents.files.atomic import atomic_write
-from agents.files.run_directory import RunDirectory, RunFileError
-from agents.files.safe_loading import ModelFileError
-from agents.learned.sb3_files import run_config as _run_config
-from agents.learned.sb3_files import stats_candidates
-from agents.learned.sb3_policy import _resolve_path
+from beam_agents.files.atomic import atomic_write
+from beam_agents.files.run_directory import RunDirectory, RunFileError
+from beam_agents.files.safe_loading import ModelFileError
+from beam_agents.learned.sb3_files import run_config as _run_config
+from beam_agents.learned.sb3_files import stats_candidates
+from beam_agents.learned.sb3_policy import _resolve_path
 
 
 def test_atomic_write_keeps_the_old_file_on_failure(tmp_path: Path) -> None:
@@ -91,7 +92,7 @@ def test_a_damaged_config_is_named(tmp_path: Path) -> None:
     with pytest.raises(RunFileError, match=r"config\.yml: damaged run config") as info:
         run.read_config()
     assert info.value.reason.endswith("Error")
-    # agents.learned.sb3_policy reads the same file through it and names it too
+    # beam_agents.learned.sb3_policy reads the same file through it and names it too
     with pytest.raises(ModelFileError, match=r"config\.yml: damaged run config .*train\.py writes"):
         _run_config(tmp_path / "model.zip")
 

@@ -12,11 +12,16 @@ from pathlib import Path
 import gymnasium as gym
 import pytest
 
-import agents.files.vecnormalize as vecnormalize
-import agents.learned.catalogue as catalogue
-from agents.files.safe_loading import ModelFileError, SpaceMismatchError, UnsafeFileError, read_model_file
-from agents.learned.catalogue import shipped_files
-from agents.learned.sb3_policy import WrongEnvError, load_sb3_policy
+import beam_agents.files.vecnormalize as vecnormalize
+import beam_agents.learned.catalogue as catalogue
+from beam_agents.files.safe_loading import (
+    ModelFileError,
+    SpaceMismatchError,
+    UnsafeFileError,
+    read_model_file,
+)
+from beam_agents.learned.catalogue import shipped_files
+from beam_agents.learned.sb3_policy import WrongEnvError, load_sb3_policy
 
 MASS = "beam_env/SlidingMassBeam-v0"
 SUPPORT = "beam_env/MovableSupportBeam-v0"
@@ -171,7 +176,7 @@ def test_a_zip_that_is_not_a_model_is_named(tmp_path: Path) -> None:
 
 
 def test_trusted_pickled_statistics_convert_to_json(mass_zip: Path, capsys) -> None:
-    from agents.files.vecnormalize import main
+    from beam_agents.files.vecnormalize import main
 
     stats_json = mass_zip.with_name("model_vecnormalize.json")
     expected = load_sb3_policy(mass_zip, MASS)
@@ -179,7 +184,7 @@ def test_trusted_pickled_statistics_convert_to_json(mass_zip: Path, capsys) -> N
     pkl.write_bytes(pickle.dumps(vecnormalize.load_vecnormalize_json(stats_json)))
     stats_json.unlink()
     with pytest.raises(
-        UnsafeFileError, match=r"python -m agents\.files\.vecnormalize .*model_vecnormalize\.pkl"
+        UnsafeFileError, match=r"python -m beam_agents\.files\.vecnormalize .*model_vecnormalize\.pkl"
     ):
         load_sb3_policy(mass_zip, MASS)
     assert main([str(pkl)]) == 0 and "model_vecnormalize.json" in capsys.readouterr().out

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 import yaml
 
-from agents.files.run_directory import RunDirectory
-from agents.files.safe_loading import UnsafeFileError
-from agents.learned.es_policy import ESPolicy, MLPParams, save_es_policy
-from agents.learned.sb3_gated import GatedMlpPolicy, copy_es_weights, gated_policy_kwargs
-from agents.learned.sb3_policy import load_model, load_sb3_policy
+from beam_agents.files.run_directory import RunDirectory
+from beam_agents.files.safe_loading import UnsafeFileError
+from beam_agents.learned.es_policy import ESPolicy, MLPParams, save_es_policy
+from beam_agents.learned.sb3_gated import GatedMlpPolicy, copy_es_weights, gated_policy_kwargs
+from beam_agents.learned.sb3_policy import load_model, load_sb3_policy
 
 ROOT = Path(__file__).resolve().parents[2]
 ENV = "beam_env/SlidingMassVibration-v0"
@@ -142,7 +142,7 @@ def _train(*args: str) -> int:
 def test_train_py_starts_ppo_from_an_es_file_and_from_dagger(tmp_path):
     """``init``: the run's student.json is the file's MLP, and the zero-learning-rate model acts as it;
     ``imitate``: DAgger teaches the student first. Both runs load back by path in evaluate's loader."""
-    from agents.learned.es_policy import load_es_policy
+    from beam_agents.learned.es_policy import load_es_policy
 
     es = _es(hidden=4, relative=0.03)
     src = save_es_policy(tmp_path / "start.json", es)
@@ -200,7 +200,7 @@ def test_init_for_other_env_keywords_is_refused(tmp_path, capsys):
 def _sac(es: ESPolicy, **extra):
     from stable_baselines3 import SAC
 
-    from agents.learned.sb3_gated import GatedSACPolicy
+    from beam_agents.learned.sb3_gated import GatedSACPolicy
 
     env = gym.make(ENV, **KW)
     model = SAC(GatedSACPolicy, env, learning_starts=20, batch_size=16, seed=0,
@@ -212,7 +212,7 @@ def _sac(es: ESPolicy, **extra):
 def test_sac_deterministic_action_is_the_es_policys_and_loads_without_pickles(tmp_path):
     """SAC squashes by tanh: its mean is atanh of the ES command, so its deterministic action is the
     command (to float32 rounding, and within 1e-4 of the ends)."""
-    from agents.learned.sb3_gated import GatedSACPolicy
+    from beam_agents.learned.sb3_gated import GatedSACPolicy
 
     es = _es()
     model, env = _sac(es)
@@ -338,7 +338,7 @@ def test_train_py_starts_sac_from_an_es_file(tmp_path):
 
 def test_policies_save_and_load_on_their_own(tmp_path):
     """``policy.save`` / ``Policy.load`` (SB3's policy-only files) rebuild the same network."""
-    from agents.learned.sb3_gated import GatedSACPolicy
+    from beam_agents.learned.sb3_gated import GatedSACPolicy
 
     es = _es()
     obs = _observations(es, 8)
@@ -384,7 +384,7 @@ def test_sac_actor_lr_scale_scales_the_actors_steps_only():
 def test_the_shipped_tier_ppo_is_a_gated_policy_that_beats_holding_still():
     """``ppo`` on SlidingMassVibration-v0 loads safely by name (its provenance records the DAgger start)
     and, on two held-out seeds, does better than holding the block where it starts."""
-    from agents.evaluation.batch import episode_returns_batch
+    from beam_agents.evaluation.batch import episode_returns_batch
 
     env_id = "beam_env/SlidingMassVibration-v0"
     policy = load_sb3_policy("ppo", env_id)
@@ -403,9 +403,9 @@ def test_the_shipped_tier_sac_is_an_anchored_gated_policy_that_beats_holding_sti
 
     import torch
 
-    from agents.evaluation.batch import episode_returns_batch
-    from agents.learned.es_policy import load_es_policy
-    from agents.learned.sb3_gated import GatedSACPolicy
+    from beam_agents.evaluation.batch import episode_returns_batch
+    from beam_agents.learned.es_policy import load_es_policy
+    from beam_agents.learned.sb3_gated import GatedSACPolicy
 
     env_id = "beam_env/SlidingMassVibration-v0"
     policy = load_sb3_policy("sac", env_id)

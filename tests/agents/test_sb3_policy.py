@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 import yaml
 
-from agents.action_repeat import action_repeat_of, env_wrapper_specs
-from agents.files.safe_loading import ModelFileError
-from agents.learned.sb3_policy import SB3Policy, load_sb3_policy
+from beam_agents.action_repeat import action_repeat_of, env_wrapper_specs
+from beam_agents.files.safe_loading import ModelFileError
+from beam_agents.learned.sb3_policy import SB3Policy, load_sb3_policy
 from beam_env.envs import ActionRepeat
 
 ENV_ID = "beam_env/SlidingMassBeam-v0"
@@ -119,7 +119,7 @@ def test_shipped_agents_decide_as_they_were_trained(tmp_path, monkeypatch) -> No
     says so, and a missing or corrupt JSON is an error rather than an agent acting at the wrong rate."""
     import shutil
 
-    import agents.learned.catalogue as catalogue
+    import beam_agents.learned.catalogue as catalogue
 
     for name in ("ppo", "sac"):
         model_path, _ = catalogue.shipped_files(name, ENV_ID)

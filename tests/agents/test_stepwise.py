@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq, minimize_scalar
 
-from agents.baselines.stepwise import StepwiseOptimizer
+from beam_agents.baselines.stepwise import StepwiseOptimizer
 from beam_env.physics import BeamModel
 
 

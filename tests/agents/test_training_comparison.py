@@ -1,11 +1,11 @@
-"""agents.training.comparison: what the final comparison of a run prints (its numbers: tests/scripts)."""
+"""beam_agents.training.comparison: what the final comparison of a run prints (its numbers: tests/scripts)."""
 
 from __future__ import annotations
 
 import pytest
 
-from agents.evaluation.episodes import relative_gains
-from agents.training.comparison import compare_with_baselines, print_comparison
+from beam_agents.evaluation.episodes import relative_gains
+from beam_agents.training.comparison import compare_with_baselines, print_comparison
 
 
 def results(with_best_fixed: bool) -> dict:

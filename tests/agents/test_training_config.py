@@ -1,4 +1,4 @@
-"""agents.training: the seeds, the zoo hyperparameters and the frozen run config (config.yml)."""
+"""beam_agents.training: the seeds, the zoo hyperparameters and the frozen run config (config.yml)."""
 
 from __future__ import annotations
 
@@ -7,11 +7,11 @@ from pathlib import Path
 
 import pytest
 
-from agents.files.run_directory import RunDirectory
-from agents.training.errors import UsageError
-from agents.training.hyperparams import check_hyperparams, normalize_kwargs, zoo_eval
-from agents.training.run_config import CONFIG_DIR, RunConfig
-from agents.training.seeds import MAX_SEED_BLOCK, RESERVED_SEEDS, seed_plan, train_seed, validation_seeds
+from beam_agents.files.run_directory import RunDirectory
+from beam_agents.training.errors import UsageError
+from beam_agents.training.hyperparams import check_hyperparams, normalize_kwargs, zoo_eval
+from beam_agents.training.run_config import CONFIG_DIR, RunConfig
+from beam_agents.training.seeds import MAX_SEED_BLOCK, RESERVED_SEEDS, seed_plan, train_seed, validation_seeds
 
 ENV_ID = "beam_env/SlidingMassBeam-v0"
 

@@ -1,12 +1,12 @@
-"""agents.training.envs: the training envs keep the run's seeds whatever SB3 passes them."""
+"""beam_agents.training.envs: the training envs keep the run's seeds whatever SB3 passes them."""
 
 from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
 
-from agents.training.envs import TrainingSeeds
-from agents.training.seeds import train_seed
+from beam_agents.training.envs import TrainingSeeds
+from beam_agents.training.seeds import train_seed
 
 ENV_ID = "beam_env/SlidingMassBeam-v0"
 

@@ -64,3 +64,19 @@ def test_exaggeration_factor_is_round():
     assert exaggeration_factor(3.97e-4, 1.0) == 200.0
     assert exaggeration_factor(1e-3, 1.0) == 100.0
     assert exaggeration_factor(2.6e-4, 1.0) == 200.0
+
+
+def test_record_video_with_the_video_extra(tmp_path):
+    """``pip install beam_env[video]`` (moviepy) is what Gymnasium's RecordVideo needs."""
+    pytest.importorskip("moviepy")
+    env = gym.make("beam_env/SlidingMassBeam-v0", render_mode="rgb_array", horizon=0.2, n_grid=101)
+    env = gym.wrappers.RecordVideo(
+        env, str(tmp_path), episode_trigger=lambda episode: True, disable_logger=True
+    )
+    env.reset(seed=0)
+    truncated = False
+    while not truncated:
+        _, _, _, truncated, _ = env.step(env.action_space.sample())
+    env.close()
+    videos = list(tmp_path.glob("*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000

@@ -13,8 +13,8 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 import evaluate  # noqa: E402 - the script: its command line, end to end
-from agents.evaluation.args import parse_seeds  # noqa: E402
-from agents.evaluation.envs import env_kwargs  # noqa: E402
+from beam_agents.evaluation.args import parse_seeds  # noqa: E402
+from beam_agents.evaluation.envs import env_kwargs  # noqa: E402
 
 TINY = ["--scenario", "paper-fig5", "--env-kwargs", '{"n_grid": 101, "horizon": 0.05}']
 """The paper's Fig 5 case (one payload), a coarse x0 grid and 10 steps: a run takes a second."""
@@ -188,7 +188,7 @@ def test_an_es_agent_runs_under_a_label_on_its_own_env(tmp_path, capsys):
     """LABEL=PATH reports a saved ES policy under LABEL; it runs on the env keywords it was trained with."""
     import numpy as np
 
-    from agents.learned.es_policy import ESPolicy, MLPParams, save_es_policy
+    from beam_agents.learned.es_policy import ESPolicy, MLPParams, save_es_policy
 
     env_id = "beam_env/SlidingMassVibration-v0"
     trained = {"observe_vibration": True, "preview": 2, "horizon": 0.05}

@@ -48,8 +48,8 @@ def test_zoo_trains_with_the_project_config(tmp_path: Path) -> None:
     assert (run / "beam_env-SlidingMassBeam-v0" / "vecnormalize.pkl").is_file()
     import numpy as np
 
-    from agents.files.safe_loading import UnsafeFileError
-    from agents.learned.sb3_policy import load_sb3_policy
+    from beam_agents.files.safe_loading import UnsafeFileError
+    from beam_agents.learned.sb3_policy import load_sb3_policy
 
     with pytest.raises(UnsafeFileError, match=r"vecnormalize\.pkl: refused.*trust_pickle=True"):
         load_sb3_policy(run, ENV_ID)  # the zoo pickles its statistics: read only when trusted

@@ -14,7 +14,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import tier_agent_probe as probe  # noqa: E402
 
-from agents.native_vec_env import NativeVecEnv  # noqa: E402
+from beam_agents.native_vec_env import NativeVecEnv  # noqa: E402
 
 ENV_ID = "beam_env/SlidingMassVibration-v0"
 KW = {"horizon": 0.5, "n_grid": 201}  # 100 steps (the first move starts by 0.25 s) on a coarse grid

@@ -24,11 +24,11 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 import train  # noqa: E402 - the script: its command line, end to end
-from agents.action_repeat import action_repeat_of  # noqa: E402
-from agents.files.run_directory import RunDirectory  # noqa: E402
-from agents.training.comparison import episode_returns  # noqa: E402
-from agents.training.hyperparams import read_hyperparams  # noqa: E402
-from agents.training.seeds import EVAL_SEED_BASE, VALIDATION_SEED_BASE  # noqa: E402
+from beam_agents.action_repeat import action_repeat_of  # noqa: E402
+from beam_agents.files.run_directory import RunDirectory  # noqa: E402
+from beam_agents.training.comparison import episode_returns  # noqa: E402
+from beam_agents.training.hyperparams import read_hyperparams  # noqa: E402
+from beam_agents.training.seeds import EVAL_SEED_BASE, VALIDATION_SEED_BASE  # noqa: E402
 
 ENV_ID = "beam_env/SlidingMassBeam-v0"
 VIBRATION_IDS = ["beam_env/SlidingMassVibration-v0", "beam_env/MovableSupportVibration-v0"]
@@ -106,7 +106,7 @@ def test_ppo_smoke_run_directory(ppo_run: Path) -> None:
 def test_ppo_run_loads_as_policy(ppo_run: Path) -> None:
     import gymnasium as gym
 
-    from agents.learned.sb3_policy import SB3Policy, load_sb3_policy
+    from beam_agents.learned.sb3_policy import SB3Policy, load_sb3_policy
 
     policy = load_sb3_policy(ppo_run, ENV_ID)
     assert isinstance(policy, SB3Policy) and policy.path.name == "best_model.zip"
@@ -129,7 +129,7 @@ def test_ppo_run_decides_as_configured_on_the_plain_env(ppo_run: Path) -> None:
     returns of the same model replayed by SB3Policy on the plain env (the seeds 10000+k)."""
     import csv
 
-    from agents.learned.sb3_policy import load_sb3_policy
+    from beam_agents.learned.sb3_policy import load_sb3_policy
 
     cfg = yaml.safe_load((ppo_run / "config.yml").read_text())
     repeat = action_repeat_of(cfg["hyperparams"])
@@ -158,7 +158,7 @@ def test_native_vec_env_run_equals_the_dummy_vec_env_run(ppo_run: Path, tmp_path
 
     import torch
 
-    from agents.learned.sb3_policy import load_model
+    from beam_agents.learned.sb3_policy import load_model
 
     out = tmp_path / "dummy"
     rc = run_train(
@@ -201,8 +201,8 @@ def test_sac_smoke(tmp_path: Path) -> None:
         "model_replay_buffer_200_steps.npz"
     ]
     assert (out / "best_model.zip").is_file() and not (out / "comparison.json").exists()
-    from agents.learned.sb3_files import detect_algo
-    from agents.learned.sb3_policy import load_sb3_policy
+    from beam_agents.learned.sb3_files import detect_algo
+    from beam_agents.learned.sb3_policy import load_sb3_policy
 
     assert detect_algo(out / "model.zip") == "sac"
     action, _ = load_sb3_policy(out, ENV_ID).predict(np.zeros(9, dtype=np.float32))
@@ -252,7 +252,7 @@ def test_interrupt_then_resume_loses_no_steps(tmp_path: Path) -> None:
     n = state["num_timesteps"]
     assert state["status"] == "interrupted" and 0 < n < 100000 and n % 128 == 0  # whole rollouts only
     assert state["checkpoint"]["num_timesteps"] == n and (out / state["checkpoint"]["model"]).is_file()
-    from agents.learned.sb3_policy import load_model
+    from beam_agents.learned.sb3_policy import load_model
 
     assert load_model(out / "model.zip").num_timesteps == n
 
@@ -277,8 +277,8 @@ def test_interrupt_then_resume_loses_no_steps(tmp_path: Path) -> None:
 
 
 def test_corrupt_or_missing_model_gives_a_clear_error(ppo_run: Path, tmp_path: Path) -> None:
-    from agents.files.safe_loading import ModelFileError
-    from agents.learned.sb3_policy import load_sb3_policy
+    from beam_agents.files.safe_loading import ModelFileError
+    from beam_agents.learned.sb3_policy import load_sb3_policy
 
     garbage = tmp_path / "garbage.zip"
     garbage.write_bytes(b"this is not a zip file")
@@ -362,7 +362,7 @@ def test_out_must_be_new(ppo_run: Path, capsys) -> None:
 
 
 def test_ship_copies_the_best_model_with_provenance(ppo_run: Path, tmp_path: Path, monkeypatch) -> None:
-    import agents.learned.catalogue as catalogue
+    import beam_agents.learned.catalogue as catalogue
 
     monkeypatch.setattr(catalogue, "PRETRAINED_DIR", tmp_path)
     assert run_train("--resume", ppo_run, "--ship") == 0  # a finished run: ship it, train nothing
@@ -372,8 +372,8 @@ def test_ship_copies_the_best_model_with_provenance(ppo_run: Path, tmp_path: Pat
     meta = json.loads((tmp_path / "ppo-SlidingMassBeam-v0.json").read_text())
     assert meta["algo"] == "ppo" and meta["env_id"] == ENV_ID and meta["num_timesteps"] == 384
     assert meta["command"].startswith("python train.py") and meta["wall_s"] > 0
-    from agents.files.safe_loading import ModelFileError
-    from agents.learned.sb3_policy import load_sb3_policy
+    from beam_agents.files.safe_loading import ModelFileError
+    from beam_agents.learned.sb3_policy import load_sb3_policy
 
     policy = load_sb3_policy("ppo", ENV_ID)
     assert policy.name == "ppo" and policy.vecnormalize is not None
@@ -388,9 +388,9 @@ def test_ship_copies_the_best_model_with_provenance(ppo_run: Path, tmp_path: Pat
 def test_shipped_agents_load_and_act(name: str, env_id: str) -> None:
     import gymnasium as gym
 
-    from agents.files.safe_loading import ModelFileError
-    from agents.learned.catalogue import NOT_SHIPPED, shipped_files
-    from agents.learned.sb3_policy import load_sb3_policy
+    from beam_agents.files.safe_loading import ModelFileError
+    from beam_agents.learned.catalogue import NOT_SHIPPED, shipped_files
+    from beam_agents.learned.sb3_policy import load_sb3_policy
 
     model_path, stats_path = shipped_files(name, env_id)
     if (name, env_id) in NOT_SHIPPED:  # deliberately not shipped: a clear error that says why
@@ -496,7 +496,7 @@ def test_es_run_resumes_bit_for_bit_and_loads_as_policy(tmp_path: Path, monkeypa
     """4 generations (one generation is 5 x 2 x 20 = 200 env steps), then 6 more by --resume, equal
     to 10 in one go (the first segment ends on an evaluation, so both evaluate the same centres); the
     run directory loads as a policy and ships to agents/pretrained/es-*.json."""
-    from agents.registry import load_policy
+    from beam_agents.registry import load_policy
 
     cfg = es_config(tmp_path)
     common = ("--algo", "es", "--env", ES_ENV, "--config", cfg, "--eval-episodes", 2)
@@ -516,7 +516,7 @@ def test_es_run_resumes_bit_for_bit_and_loads_as_policy(tmp_path: Path, monkeypa
         policy.env_kwargs["horizon"] == 0.1
         and policy.provenance["best_generation"] == a["best"]["generation"]
     )
-    import agents.learned.catalogue as catalogue
+    import beam_agents.learned.catalogue as catalogue
 
     monkeypatch.setattr(catalogue, "PRETRAINED_DIR", tmp_path / "pretrained")
     assert run_train("--resume", run.path, "--ship", "--compare-episodes", 0) == 0
