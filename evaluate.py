@@ -30,6 +30,7 @@ the two combine (``1-3,10``). Policy names: see ``beam_agents.registry`` (``--li
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import shlex
 import sys
@@ -38,8 +39,9 @@ from pathlib import Path
 
 from beam_agents.evaluation.args import check_writable, parse_seeds
 from beam_agents.evaluation.envs import env_kwargs, policy_envs
-from beam_agents.evaluation.episodes import paired_difference, run_episode, summarize
+from beam_agents.evaluation.episodes import episode_in_worker, paired_difference, run_episode, summarize
 from beam_agents.evaluation.report import print_table, save_bar_chart, save_plot
+from beam_agents.workers import make_executor
 
 
 # ---------------------------------------------------------------------- arguments
@@ -79,6 +81,19 @@ def make_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="let model files given as paths unpickle what they carry (runs their code: only for\n"
         "files you trust; without it anything that needs a pickle is refused)",
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="run the policy x seed episodes in this many processes (default 1: in this one)",
+    )
+    p.add_argument(
+        "--ray-address",
+        default=None,
+        metavar="ADDR",
+        help="run the episodes as Ray tasks on this cluster (auto, host:6379, or local: a Ray on this "
+        "machine with --workers CPUs); a task whose worker is lost runs again (pip install '.[ray]')",
     )
     p.add_argument("--list", action="store_true", help="list the policies, envs and scenarios and exit")
     return p
@@ -128,9 +143,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--policies: a name repeats or is empty in {args.policies!r}")
     try:
         trust = {"trust_pickle": True} if args.trust_pickle else {}
-        policies = {}
+        policies, trusted = {}, {}
         for name, source in sources.items():
-            policies[name] = load_policy(source, args.env, **(trust if Path(source).exists() else {}))
+            trusted[name] = trust if Path(source).exists() else {}
+            policies[name] = load_policy(source, args.env, **trusted[name])
             if source != name:
                 policies[name].name = name
     except ValueError as e:
@@ -159,13 +175,26 @@ def main(argv: list[str] | None = None) -> int:
     env = where.env
     scenario = env.unwrapped.scenario.name
 
-    # 2. the episodes
+    # 2. the episodes: here, or every (policy, seed) at once in worker processes or Ray tasks
+    try:
+        executor = make_executor(args.workers, args.ray_address)
+    except ValueError as e:
+        parser.error(str(e))
     print(f"{args.env} (scenario {scenario!r}), {len(seeds)} seeds {seeds[0]}..{seeds[-1]}")
+    pending = {}
+    if executor is not None:
+        for name in policies:
+            make = functools.partial(load_policy, sources[name], args.env, **trusted[name])
+            spec = where.of(name).spec
+            pending[name] = [executor.submit(episode_in_worker, make, spec, s, name) for s in seeds]
     histories: dict[str, dict] = {}
     results: dict[str, dict] = {}
     for name, policy in policies.items():
         t0 = time.perf_counter()
-        episodes = [run_episode(where.of(name), policy, seed) for seed in seeds]
+        if executor is None:
+            episodes = [run_episode(where.of(name), policy, seed) for seed in seeds]
+        else:  # finished episodes are kept; Ray runs a task again whose worker was lost
+            episodes = [future.result() for future in pending[name]]
         results[name] = summarize(episodes)
         results[name]["wall_time_s"] = time.perf_counter() - t0
         # env steps each decision holds its action (agents trained through ActionRepeat; else 1)
@@ -175,6 +204,9 @@ def main(argv: list[str] | None = None) -> int:
             results[name]["trained_env_kwargs"] = where.trained[name]
         histories[name] = episodes[0]
         print(f"  {name}: {len(seeds)} episodes in {results[name]['wall_time_s']:.1f} s", flush=True)
+
+    if executor is not None:
+        executor.shutdown()
 
     # 3. paired differences from the reference, the table
     if reference:

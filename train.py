@@ -103,6 +103,20 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         default=1,
         help="torch CPU threads (default 1: small networks run slower with more on a shared machine)",
     )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="ES: pieces each generation is split over, one process or Ray task each (default: the "
+        "config's workers; the search's numbers do not depend on it, a DAgger start's do)",
+    )
+    p.add_argument(
+        "--ray-address",
+        default=None,
+        metavar="ADDR",
+        help="ES: run the pieces as Ray tasks on this cluster (auto, host:6379, or local: a Ray on this "
+        "machine); a task whose worker is lost runs again (pip install '.[ray]')",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
         "--dummy-vec-env",
@@ -134,7 +148,7 @@ def new_run(args: argparse.Namespace) -> tuple[RunDirectory, RunConfig]:
         algo=args.algo, env_id=args.env, config_file=args.config, timesteps=args.timesteps,
         n_envs=args.n_envs, seed=args.seed, eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
         save_freq=args.save_freq, compare_episodes=args.compare_episodes, device=args.device,
-        command=command_line(),
+        workers=args.workers, command=command_line(),
     )  # fmt: skip
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     path = (args.out or Path("runs") / f"{cfg.algo}-{env_name(cfg.env_id)}-s{cfg.seed}-{stamp}").resolve()
@@ -149,7 +163,7 @@ def resumed_run(args: argparse.Namespace) -> tuple[RunDirectory, RunConfig, dict
     run_dir = RunDirectory(args.resume.resolve())
     cfg = RunConfig.load(RunDirectory(args.resume))
     given = {"--algo": args.algo, "--env": args.env, "--seed": args.seed, "--n-envs": args.n_envs,
-             "--config": args.config, "--out": args.out}  # fmt: skip
+             "--config": args.config, "--out": args.out, "--workers": args.workers}  # fmt: skip
     cfg.check_unchanged(given, args.resume)
     cfg = cfg.resumed(timesteps=args.timesteps, device=args.device, compare_episodes=args.compare_episodes)
     try:
@@ -194,10 +208,19 @@ def train(args: argparse.Namespace) -> int:
         run_dir, cfg = new_run(args)
         state = RunDirectory.new_state()
     run_dir.write_config(cfg.to_dict(), cfg.env_id, cfg.hyperparams)
+    if args.ray_address and cfg.algo != "es":
+        raise UsageError(f"--ray-address is for ES runs (--algo es); this run is {cfg.algo}")
     if cfg.algo == "es":  # evolution strategies: its own learner, the same report
         from beam_agents.training import es_run
+        from beam_agents.workers import make_executor
 
-        es_run.learn(run_dir, cfg, state, resuming)
+        workers = int(cfg.hyperparams.get("workers", 1))
+        executor = make_executor(workers, args.ray_address) if args.ray_address else None
+        try:
+            es_run.learn(run_dir, cfg, state, resuming, executor=executor)
+        finally:
+            if executor is not None:
+                executor.shutdown()
         report(run_dir, cfg, state)
         return ship_if_asked(args, run_dir, cfg, state)
 

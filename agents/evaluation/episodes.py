@@ -15,12 +15,42 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["mean_ci", "paired_difference", "relative_gains", "run_episode", "summarize"]
+__all__ = ["episode_in_worker", "mean_ci", "paired_difference", "relative_gains", "run_episode", "summarize"]
+
+
+def episode_in_worker(make_policy: Callable[[], Any], spec: Any, seed: int, name: str) -> dict[str, Any]:
+    """:func:`run_episode` in a worker process (evaluate.py's ``--workers`` / ``--ray-address``): the env
+    made again from its spec, the policy from ``make_policy()`` (a fresh one; every policy of the
+    project resets fully at ``policy.reset(env)``, so the episode is the one this process would play).
+
+    Parameters
+    ----------
+    make_policy
+        Makes the policy (a picklable callable, e.g. ``functools.partial(load_policy, name, env_id)``).
+    spec
+        The env's ``gymnasium.envs.registration.EnvSpec`` (``env.spec``: the id and every keyword).
+    seed
+        The episode's seed.
+    name
+        The name the policy is reported under.
+    """
+    import gymnasium as gym
+
+    import beam_env  # noqa: F401 - registers the ids in this process
+
+    policy = make_policy()
+    policy.name = name
+    env = gym.make(spec)
+    try:
+        return run_episode(env, policy, seed)
+    finally:
+        env.close()
 
 
 def run_episode(env: Any, policy: Any, seed: int) -> dict[str, Any]:

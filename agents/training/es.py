@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -84,7 +84,9 @@ class ESSettings:
     eval_every : int
         Generations between evaluations of the centre on the evaluation seeds.
     workers : int
-        Processes the generation's beams are split over (1: this process).
+        Pieces the generation's beams are split over, each run by a worker process (1: this process)
+        or, with an executor given to the trainer, a Ray task (:mod:`beam_agents.workers`). The
+        numbers do not depend on where the pieces run, nor (but for a DAgger start) on how many.
     fitness : str
         How the members are ranked: ``"episode-ranks"`` (each member's mean over the episodes of its
         rank among the members on that episode: every episode weighs alike, and one episode with a
@@ -254,12 +256,20 @@ class ESTrainer:
         A state from :meth:`state_dict` to continue from.
     log : callable, optional
         Called with one line per evaluation.
+    imitation_seeds : list of int, optional
+        The DAgger episodes' seeds (default: the training seeds).
+    executor : concurrent.futures.Executor, optional
+        Where the pieces run (:func:`beam_agents.workers.make_executor`, e.g. a
+        :class:`~beam_agents.workers.RayExecutor`); default: ``workers`` local processes. The caller
+        shuts it down. The search's numbers depend on neither; a DAgger start's depend on ``workers``
+        (how its rollouts are split), not on the executor.
     """
 
     def __init__(
         self, env_id: str, env_kwargs: dict[str, Any], settings: ESSettings, train_seeds: list[int],
         eval_seeds: list[int], seed: int = 0, state: dict[str, Any] | None = None,
         log: Callable[[str], None] = print, imitation_seeds: list[int] | None = None,
+        executor: Executor | None = None,
     ) -> None:  # fmt: skip
         if len(train_seeds) != settings.pool:
             raise ValueError(f"train_seeds must hold pool={settings.pool} seeds, got {len(train_seeds)}")
@@ -271,7 +281,8 @@ class ESTrainer:
         """The observation's entries of the achieved x0 and of theta_dot."""
         self.train_seeds, self.eval_seeds = [int(x) for x in train_seeds], [int(x) for x in eval_seeds]
         self.log = log
-        self._pool: ProcessPoolExecutor | None = None
+        self._pool: Executor | None = executor
+        self._own_pool = executor is None
         self.imitation: list[dict[str, Any]] = []
         """The DAgger rounds' record (``imitate``), empty without one."""
         if state is not None:
@@ -334,16 +345,18 @@ class ESTrainer:
         return p.mean.copy(), p.std.copy(), p.flat().copy()
 
     # -------------------------------------------------------------- references, in parallel if asked
-    def _executor(self) -> ProcessPoolExecutor | None:
+    def _executor(self) -> Executor | None:
+        """The given executor (a Ray one: :mod:`beam_agents.workers`), else a pool of ``workers``
+        processes, else None (this process)."""
         if self.s.workers > 1 and self._pool is None:
             self._pool = ProcessPoolExecutor(self.s.workers)
         return self._pool
 
     def close(self) -> None:
-        """Stop the worker processes."""
-        if self._pool is not None:
+        """Stop the worker processes (an executor given to the trainer is its owner's to stop)."""
+        if self._pool is not None and self._own_pool:
             self._pool.shutdown()
-            self._pool = None
+        self._pool = None if self._own_pool else self._pool
 
     def _split_over_workers(self, fn: Callable[..., NDArray], items: NDArray, *rest: Any) -> NDArray:
         """``fn(env_id, env_kwargs, items, *rest)``, with ``items`` split over the workers (if any) and
@@ -351,7 +364,7 @@ class ESTrainer:
         pool = self._executor()
         if pool is None:
             return fn(self.env_id, self._make_kwargs, items, *rest)
-        parts = [p for p in np.array_split(np.asarray(items), self.s.workers) if len(p)]
+        parts = [p for p in np.array_split(np.asarray(items), max(1, self.s.workers)) if len(p)]
         futures = [pool.submit(fn, self.env_id, self._make_kwargs, p, *rest) for p in parts]
         return np.concatenate([f.result() for f in futures])
 

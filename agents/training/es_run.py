@@ -17,6 +17,7 @@ import datetime as _dt
 import json
 import os
 import platform
+from concurrent.futures import Executor
 from pathlib import Path
 from typing import Any
 
@@ -93,8 +94,17 @@ def _provenance(
     }
 
 
-def learn(run_dir: RunDirectory, cfg: RunConfig, state: dict[str, Any], resuming: bool) -> ESTrainer:
+def learn(
+    run_dir: RunDirectory,
+    cfg: RunConfig,
+    state: dict[str, Any],
+    resuming: bool,
+    executor: Executor | None = None,
+) -> ESTrainer:
     """Run (or continue) the search; saves the files after every evaluation and at the end.
+
+    ``executor`` (:func:`beam_agents.workers.make_executor`: Ray with ``--ray-address``) runs the
+    generation's pieces; default: the config's ``workers`` processes.
 
     Raises
     ------
@@ -112,7 +122,7 @@ def learn(run_dir: RunDirectory, cfg: RunConfig, state: dict[str, Any], resuming
     try:
         trainer = ESTrainer(
             cfg.env_id, cfg.env_kwargs, settings, train_seeds, evaluation_seeds(cfg.eval_episodes),
-            seed=cfg.seed, state=saved, log=print,
+            seed=cfg.seed, state=saved, log=print, executor=executor,
         )  # fmt: skip
     except ValueError as exc:
         where = f"--resume {run_dir.path}: {run_dir.es_state.name}" if resuming else "the es hyperparameters"

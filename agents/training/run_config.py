@@ -209,6 +209,7 @@ class RunConfig:
         device: str = "cpu",
         command: str = "",
         config_dir: Path = CONFIG_DIR,
+        workers: int | None = None,
     ) -> RunConfig:
         """The settings of a new run; each None is the default (``train.py --help`` lists them).
 
@@ -237,6 +238,8 @@ class RunConfig:
             The command line, recorded.
         config_dir
             Where the default hyperparameter files are (default: the repository's ``configs/``).
+        workers
+            ES only: override the file's ``workers`` (the pieces a generation is split over).
 
         Raises
         ------
@@ -263,7 +266,12 @@ class RunConfig:
             from beam_agents.training.es import ESSettings
 
             hp["n_envs"] = int(hp.get("pool", ESSettings.pool))
-        else:
+            if workers is not None:
+                _positive("--workers", workers)
+                hp["workers"] = int(workers)
+        elif workers is not None:
+            raise UsageError(f"--workers is for ES runs (--algo es); this run is {algo}")
+        if algo != "es":
             if n_envs is not None:
                 hp["n_envs"] = int(n_envs)
             hp.setdefault("n_envs", 1)

@@ -19,7 +19,7 @@ PACKAGE = Path(beam_agents.__file__).parent
 
 ROOMS = ("files", "baselines", "references", "learned", "evaluation", "training")
 """Each room may import the rooms before it (and the top-level modules), never one after it."""
-TOP = {"base", "checks", "action_repeat", "observer", "native_vec_env", "_moved"}
+TOP = {"base", "checks", "action_repeat", "observer", "native_vec_env", "_moved", "workers"}
 """The top-level modules below every room; ``registry`` and the package's ``__init__`` list the rooms."""
 
 

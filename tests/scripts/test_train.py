@@ -525,6 +525,28 @@ def test_es_run_resumes_bit_for_bit_and_loads_as_policy(tmp_path: Path, monkeypa
     assert shipped["w1"] == json.loads(run.es_best_model.read_text())["w1"]
 
 
+def test_es_run_split_over_processes_or_ray_tasks_is_the_same_run(tmp_path: Path, capsys) -> None:
+    """--workers 2 as Ray tasks (--ray-address local) is the same run as --workers 2 in processes, DAgger
+    start included (the DAgger student depends on the split, configs/es.yml says; where the pieces run
+    does not matter); the flags are refused where they would mean nothing."""
+    pytest.importorskip("ray")
+    cfg = es_config(tmp_path)
+    common = ("--algo", "es", "--env", ES_ENV, "--config", cfg, "--eval-episodes", 2, "--timesteps", 800)
+    common = (*common, "--compare-episodes", 0, "--workers", 2)
+    assert run_train(*common, "--out", tmp_path / "one") == 0
+    assert run_train(*common, "--out", tmp_path / "ray", "--ray-address", "local") == 0
+    a, b = (json.loads((tmp_path / r / "es_state.json").read_text()) for r in ("one", "ray"))
+    assert a["theta"] == b["theta"] and a["best"] == b["best"] and a["generation"] == b["generation"] == 4
+    capsys.readouterr()
+    ppo = ("--algo", "ppo", "--env", "beam_env/SlidingMassBeam-v0", "--timesteps", 64)
+    assert run_train(*ppo, "--workers", 2, "--out", tmp_path / "p1") == 2
+    assert "--workers is for ES runs" in capsys.readouterr().err
+    assert run_train(*ppo, "--ray-address", "local", "--out", tmp_path / "p2") == 2
+    assert "--ray-address is for ES runs" in capsys.readouterr().err
+    assert run_train("--resume", tmp_path / "one", "--workers", 2) == 2
+    assert "--workers cannot change when resuming" in capsys.readouterr().err
+
+
 def test_es_usage_errors(tmp_path: Path, capsys) -> None:
     hp = yaml.safe_load(es_config(tmp_path).read_text())
     hp[ES_ENV]["population"] = 3
