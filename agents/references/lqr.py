@@ -70,7 +70,7 @@ def episode_loads(
     ----------
     batch : beam_env.envs.base.BeamBatch
         A batch of the env's config (its steppers give the nodes, its config gravity and dt).
-    episode : beam_env.envs.scenarios.Episode
+    episode : beam_env.envs.episode_draw.Episode
         The episode's draw (its ``arm``).
     group : int
         The episode's payload group (whose stepper is used).

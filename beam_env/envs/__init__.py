@@ -3,8 +3,9 @@
 from beam_env._deprecation import variant_classes
 
 from .base import BeamEnv
+from .episode_draw import Episode
 from .movable_support import MovableSupportBeamEnv
-from .scenarios import DEFAULT_SCENARIO, SCENARIOS, Episode, Scenario, get_scenario, register_scenario
+from .scenarios import DEFAULT_SCENARIO, SCENARIOS, Scenario, get_scenario, register_scenario
 from .sliding_mass import SlidingMassBeamEnv
 from .state import BatchState
 from .uncertainty import Plant, Randomization

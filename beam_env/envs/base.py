@@ -25,8 +25,9 @@ from beam_env.physics import BeamParams
 
 from .config import BeamConfig
 from .engine import BeamBatch
+from .episode_draw import Episode
 from .rendering import TRACE_LENGTH, BeamRenderer
-from .scenarios import DEFAULT_SCENARIO, Episode, Scenario
+from .scenarios import DEFAULT_SCENARIO, Scenario
 
 __all__ = ["BeamEnv", "ConfigProperties", "check_action", "check_rng_state", "check_trace"]
 

@@ -44,13 +44,13 @@ from beam_env.physics.table import TabulatedStepper
 from . import episodes, loads, outputs
 from .actuator import Actuator, Grid
 from .config import BeamConfig
+from .episode_draw import Episode
 from .episodes import NO_EVENT
 from .loads import CHUNK_STEPS
 from .loop import ControlLoop
 from .observation import STATE_ENTRIES, ObservationScaling, References, raw_observation
 from .plants import build_table, plant_stack, plant_stepper, plant_table, stacked, stepper
 from .scalar_path import ScalarPath
-from .scenarios import Episode
 from .state import ENGINE_ARRAYS, LOOP_ARRAYS, BatchState, check_state
 from .uncertainty import Randomization
 

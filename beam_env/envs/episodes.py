@@ -16,8 +16,8 @@ from numpy.typing import NDArray
 from beam_env.physics.table import payload_projection
 
 from . import loads
+from .episode_draw import Episode
 from .plants import payload_static_state
-from .scenarios import Episode
 
 __all__ = ["NO_EVENT", "check_x0", "draw_x0", "event_step", "payload_events", "start_episode"]
 

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .config import BeamConfig
-from .scenarios import Episode
+from .episode_draw import Episode
 from .uncertainty import Plant
 
 __all__ = ["ENGINE_ARRAYS", "LOOP_ARRAYS", "BatchState", "check_state"]

@@ -24,7 +24,7 @@ then cached on disk). EI and the damping ratio need no new modes (:meth:`~beam_e
 ModeTable.with_stiffness`, exact), the payload does; so it has fewer levels. EI and payload levels
 are evenly spaced, the damping's geometrically (its range is a ratio).
 
-The true values of an episode are in its :class:`~beam_env.envs.scenarios.Episode`
+The true values of an episode are in its :class:`~beam_env.envs.episode_draw.Episode`
 (``episode.plant``) and in ``info`` (``flexural_rigidity``, ``damping_ratio``, ``tip_mass``, with
 ``tip_mass_nominal`` the value the controller is told); the observation carries only nominal values.
 """

@@ -71,12 +71,12 @@ def test_record_video_with_the_video_extra(tmp_path):
     pytest.importorskip("moviepy")
     env = gym.make("beam_env/SlidingMassBeam-v0", render_mode="rgb_array", horizon=0.2, n_grid=101)
     env = gym.wrappers.RecordVideo(
-        env, str(tmp_path), episode_trigger=lambda episode: True, disable_logger=True
+        env, str(tmp_path / "videos"), episode_trigger=lambda episode: True, disable_logger=True
     )
     env.reset(seed=0)
     truncated = False
     while not truncated:
         _, _, _, truncated, _ = env.step(env.action_space.sample())
     env.close()
-    videos = list(tmp_path.glob("*.mp4"))
+    videos = list((tmp_path / "videos").glob("*.mp4"))
     assert len(videos) == 1 and videos[0].stat().st_size > 1000
