@@ -32,7 +32,6 @@ One control step of length ``dt`` (see :class:`~.base.BeamEnv` for the reasons b
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import Any
 
 import numpy as np
@@ -49,7 +48,7 @@ from .episodes import NO_EVENT
 from .loads import CHUNK_STEPS
 from .loop import ControlLoop
 from .observation import STATE_ENTRIES, ObservationScaling, References, raw_observation
-from .plants import build_table, plant_stack, plant_stepper, plant_table, stacked, stepper
+from .plants import PlantGroups, build_table, plant_stack, stacked, stepper
 from .scalar_path import ScalarPath
 from .state import ENGINE_ARRAYS, LOOP_ARRAYS, BatchState, check_state
 from .uncertainty import Randomization
@@ -57,7 +56,7 @@ from .uncertainty import Randomization
 __all__ = ["BeamBatch"]
 
 
-class BeamBatch:
+class BeamBatch(PlantGroups):
     """N beams of one model stepped as arrays (the engine of the single and the vector envs).
 
     The beams may carry different payloads and, with ``randomize``, different plants (one mode table
@@ -197,73 +196,6 @@ class BeamBatch:
         self._scalar_observation = self.scalar is not None and not (
             c.observe_modes or c.observe_vibration or c.preview or self.loop is not None
         )
-
-    # ------------------------------------------------------------------ randomized plants
-    def _plant_groups(self, r: Randomization) -> None:
-        """One group per (nominal payload, EI level, damping level, payload level), built on first use."""
-        c = self.cfg
-        self._plant_shape = shape = (len(self.payloads), *r.shape)
-        total = math.prod(shape)
-        p_i, e_i, d_i, m_i = np.unravel_index(np.arange(total), shape)
-        self.group_nominal_payload = self._payload_masses[p_i]
-        self.group_payload = self._payload_masses[p_i] * r.grid("payload")[m_i]
-        self.group_ei = r.grid("ei")[e_i]
-        self.group_damping = c.params.damping_ratio * r.grid("damping")[d_i]
-        self.group_params = [None] * total  # type: ignore[list-item]
-        self.tables = [None] * total  # type: ignore[list-item]
-        self.steppers = [None] * total  # type: ignore[list-item]
-        self._built: set[int] = set()  # the groups whose stepper this batch holds
-        # the plants of one true payload have its modes (EI and damping do not change them)
-        self._plant_family = np.unique(self.group_payload, return_inverse=True)[1]
-
-    def group_of(self, ep: Episode) -> int:
-        """The group (stepper index) of an episode's plant at its start, its stepper built if new."""
-        if self.randomization is None:
-            return ep.initial_index
-        g = self.plant_group_index(ep)
-        self.ensure_group(g)
-        return g
-
-    def plant_group_index(self, ep: Episode) -> int:
-        """The group of a randomized episode's plant at its start (nothing built)."""
-        return int(np.ravel_multi_index((ep.initial_index, *ep.plant.levels), self._plant_shape))  # type: ignore[union-attr]
-
-    def ensure_group(self, g: int) -> None:
-        """Build group g's table and stepper if they are not yet (randomized plants are built on
-        first use; a no-op for the nominal groups, which exist from the start)."""
-        if self.steppers[g] is not None:
-            return
-        if self.stack is not None and self.stack.steppers[g] is not None:  # built by a batch before
-            st = self.stack.steppers[g]
-            self.steppers[g], self.tables[g], self.group_params[g] = st, st.table, st.table.params
-            self._built.add(g)
-            return
-        c = self.cfg
-        base = c.params.replace(tip_mass=float(self.group_payload[g]))  # nominal EI and damping
-        ei, zeta = float(self.group_ei[g]), float(self.group_damping[g])  # type: ignore[index]
-        key = (base, c.kind, c.x0_bounds, c.n_modes, c.n_grid, ei, zeta)
-        self.tables[g] = plant_table(*key)
-        self.steppers[g] = plant_stepper(*key, c.h, c.options)
-        self.group_params[g] = self.tables[g].params
-        self._built.add(g)
-        if self.stack is not None:
-            self.stack.fill(g, self.steppers[g])
-
-    def _regroup(self) -> None:
-        """Index the beams by group (which stepper each steps on)."""
-        if self.randomization is not None:  # many possible groups, few present
-            present = np.unique(self.group)
-            self._groups = [(int(g), np.flatnonzero(self.group == g)) for g in present]
-            if self.stack is None:
-                # hold only the plants of the present episodes (a single env would otherwise keep
-                # every plant it met, up to 225 of about 9 MB); the in-process cache, bounded in bytes
-                # (memory_cache), keeps the recent ones for the episodes that draw them again
-                for g in self._built - set(present.tolist()):
-                    self.steppers[g] = self.tables[g] = None  # type: ignore[call-overload]
-                self._built &= set(present.tolist())
-            return
-        self._groups = [(g, np.flatnonzero(self.group == g)) for g in range(len(self.payloads))]
-        self._groups = [(g, sel) for g, sel in self._groups if sel.size]
 
     # ------------------------------------------------------------------ episodes (:mod:`.episodes`)
     def draw_x0(self, rng: np.random.Generator, episode: Episode) -> float:
