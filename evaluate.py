@@ -184,7 +184,9 @@ def main(argv: list[str] | None = None) -> int:
     pending = {}
     if executor is not None:
         for name in policies:
-            make = functools.partial(load_policy, sources[name], args.env, **trusted[name])
+            source = sources[name]  # a model path made absolute: a worker's directory may be another
+            source = str(Path(source).resolve()) if Path(source).exists() else source
+            make = functools.partial(load_policy, source, args.env, **trusted[name])
             spec = where.of(name).spec
             pending[name] = [executor.submit(episode_in_worker, make, spec, s, name) for s in seeds]
     histories: dict[str, dict] = {}

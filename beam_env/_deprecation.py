@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import importlib
+import sys
 import warnings
 from collections.abc import Callable
 from typing import Any
@@ -107,7 +108,7 @@ def variant_classes(
             )
         return _VARIANTS[name]
 
-    def __dir__() -> list[str]:
-        return sorted(variants)
+    def __dir__() -> list[str]:  # the module's own names and the deprecated ones
+        return sorted(set(vars(sys.modules[old])) | set(variants))
 
     return __getattr__, __dir__

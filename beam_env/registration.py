@@ -159,7 +159,7 @@ def env_kwargs(env_id: str) -> dict[str, Any]:
     ValueError
         An id that is not one of :data:`ENV_IDS`.
     """
-    name = env_id.split(":", 1)[-1] if isinstance(env_id, str) else env_id
+    name = env_id.split(":", 1)[-1] if isinstance(env_id, str) else None
     if name not in ENV_KWARGS:
         raise ValueError(f"env_id must be one of {list(ENV_IDS)}, got {env_id!r}")
     return dict(ENV_KWARGS[name])

@@ -56,6 +56,21 @@ def test_evaluate_in_worker_processes_gives_the_same_returns(tmp_path):
     assert _evaluate(tmp_path, "processes", "--workers", "2") == here  # exactly: the same episodes
 
 
+def test_evaluate_a_model_path_in_worker_processes(tmp_path, monkeypatch):
+    """A model given as a relative path is found by the workers too (made absolute first)."""
+    sys.path.insert(0, str(ROOT))
+    import evaluate
+
+    monkeypatch.chdir(ROOT)
+    returns = []
+    for extra in ([], ["--workers", "2"]):
+        out = tmp_path / f"path{len(extra)}.json"
+        argv = ["--policies", "agent=agents/pretrained/ppo-SlidingMassBeam-v0.zip", "--seeds", "3-4"]
+        assert evaluate.main([*argv, "--json", str(out), "--no-plots", *extra]) == 0
+        returns.append(json.loads(out.read_text())["policies"]["agent"]["returns"])
+    assert returns[0] == returns[1] and len(returns[0]) == 2
+
+
 def test_evaluate_on_ray_gives_the_same_returns(tmp_path, local_ray):
     here = _evaluate(tmp_path, "here")
     assert _evaluate(tmp_path, "ray", "--ray-address", "local", "--workers", "2") == here

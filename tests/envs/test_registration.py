@@ -32,8 +32,9 @@ def test_an_id_is_its_class_with_the_registered_keywords(env_id):
 def test_the_v1_keywords_are_the_instruments_figures():
     assert V1_KWARGS["actuator_accel"] == DRIVE_ACCEL
     assert V1_SETTINGS is V1_KWARGS
-    with pytest.raises(ValueError, match="env_id must be one of"):
-        env_kwargs("beam_env/Nothing-v0")
+    for bad in ("beam_env/Nothing-v0", ["beam_env/SlidingMassBeam-v0"], None):
+        with pytest.raises(ValueError, match="env_id must be one of"):
+            env_kwargs(bad)
     assert env_kwargs(f"beam_env:{SUPPORT_TIER}") == ENV_KWARGS[SUPPORT_TIER]
 
 
@@ -87,5 +88,7 @@ def test_the_old_tier_classes_warn_and_make_the_id(name, module, env_id):
             assert type(clone) is cls and clone.config == env.config
     env.close()
     made.close()
+    base = CLASSES[env_id].__name__.replace("Env", "VectorEnv" if vector else "Env")
+    assert name in dir(home) and base in dir(home)  # dir() lists the module's names and the old ones
     with pytest.raises(AttributeError, match="has no attribute"):
         home.__getattr__("NoSuchEnv")
