@@ -21,7 +21,8 @@ accel x0.5          ``actuator_accel`` halved (ids with a finite limit only)
     python benchmarks/robustness.py --table
 
 Raw output: ``benchmarks/results/robustness/{EnvName}.json`` (per row, seed and policy the return,
-and best-fixed's); ``--table`` writes ``benchmarks/results/robustness.md``. Resumable: finished
+and best-fixed's); ``--table`` writes ``benchmarks/results/robustness.md`` and a plot per id,
+``docs/figures/robustness_{EnvName}.png`` (the gain against each perturbation). Resumable: finished
 (row, seed, policy) entries are kept.
 """
 
@@ -157,8 +158,41 @@ def table() -> None:
                 cells.append(f"{100 * g['mean']:+.1f} % ({g['wins']}/{g['n']})")
             lines.append(f"| {row} | " + " | ".join(cells) + " |")
         lines.append("")
+        figure = plot(env_id, summary[env_id], names, len(seeds))
+        lines += [f"![gain over best-fixed against each perturbation, {env_id}](../../{figure})", ""]
     (ROOT / "benchmarks" / "results" / "robustness.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+
+
+def plot(env_id: str, rows: dict[str, dict[str, dict]], names: list[str], n_seeds: int) -> str:
+    """``docs/figures/robustness_{EnvName}.png``: each policy's mean per-seed gain over best-fixed (its
+    95 % interval as a bar) on every row, the row's name on the left; returns its path in the repo."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = list(rows)
+    fig, ax = plt.subplots(figsize=(8, 0.35 * len(labels) + 1.5))
+    height = 0.8 / max(1, len(names))
+    for j, name in enumerate(names):
+        y = [i + (j - (len(names) - 1) / 2) * height for i in range(len(labels))]
+        gains = [rows[r].get(name) for r in labels]
+        mean = [100 * g["mean"] if g else math.nan for g in gains]
+        low = [100 * (g["mean"] - g["ci95"][0]) if g else 0 for g in gains]
+        high = [100 * (g["ci95"][1] - g["mean"]) if g else 0 for g in gains]
+        ax.barh(y, mean, height=height, xerr=[low, high], label=name, capsize=2)
+    ax.axvline(0.0, color="black", linewidth=0.8)
+    ax.set_yticks(range(len(labels)), labels)
+    ax.invert_yaxis()
+    ax.set_xlabel("mean per-seed gain over best-fixed of the same perturbed episode, % (95 % interval)")
+    ax.set_title(f"{env_id}: robustness ({n_seeds} seeds)")
+    ax.legend(loc="lower right", fontsize="small")
+    fig.tight_layout()
+    path = Path("docs") / "figures" / f"robustness_{env_id.split('/')[-1]}.png"
+    fig.savefig(ROOT / path, dpi=100)
+    plt.close(fig)
+    return path.as_posix()
 
 
 def main() -> None:
