@@ -85,3 +85,26 @@ beam_env/SlidingMassVibration-v1:
   imitate_rounds: 4
   imitate_episodes: 192
   imitate_epochs: 15
+
+beam_env/MovableSupportVibration-v1:
+  # The support's -v1 tier, observed as the block's -v1 entry (the instruments one step late, the
+  # robot's plan, the nominal payload, history=8). No teacher beats best-fixed here: oracle-rollout
+  # parked at the high bound, the support's -v0 teacher, loses by 92 % on -v1 (the drive cannot
+  # dither the support; benchmarks/results/tier_agents_v1/README.md). So the search starts from
+  # random weights, with the -v0 support's command range (relative 0.05) and the block's -v1 budget
+  # (20 generations). What it measured: benchmarks/results/tier_agents_v1/README.md.
+  env_kwargs:
+    history: 8
+  n_timesteps: 9408000   # 20 generations of 49 x 32 episodes of 300 steps
+  population: 48
+  episodes: 32
+  sigma: 0.02
+  learning_rate: 0.003
+  hidden: 128
+  relative: 0.05
+  pool: 500
+  constants: 21
+  eval_every: 5
+  workers: 2
+  fitness: episode-ranks
+
