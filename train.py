@@ -142,6 +142,18 @@ def command_line() -> str:
     return shlex.join([*(["beam-env-train"] if installed() else ["python", "train.py"]), *sys.argv[1:]])
 
 
+def check_ray(args: argparse.Namespace, cfg: RunConfig) -> None:
+    """Refuse ``--ray-address`` before any file is written: it is for ES runs, and needs Ray."""
+    if not args.ray_address:
+        return
+    if cfg.algo != "es":
+        raise UsageError(f"--ray-address is for ES runs (--algo es); this run is {cfg.algo}")
+    import importlib.util
+
+    if importlib.util.find_spec("ray") is None:
+        raise UsageError("--ray-address needs Ray: pip install -c constraints.txt '.[ray]'")
+
+
 def new_run(args: argparse.Namespace) -> tuple[RunDirectory, RunConfig]:
     """The settings and (empty) directory of a new run."""
     cfg = RunConfig.create(
@@ -150,6 +162,7 @@ def new_run(args: argparse.Namespace) -> tuple[RunDirectory, RunConfig]:
         save_freq=args.save_freq, compare_episodes=args.compare_episodes, device=args.device,
         workers=args.workers, command=command_line(),
     )  # fmt: skip
+    check_ray(args, cfg)
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     path = (args.out or Path("runs") / f"{cfg.algo}-{env_name(cfg.env_id)}-s{cfg.seed}-{stamp}").resolve()
     if path.exists() and any(path.iterdir()):
@@ -165,6 +178,7 @@ def resumed_run(args: argparse.Namespace) -> tuple[RunDirectory, RunConfig, dict
     given = {"--algo": args.algo, "--env": args.env, "--seed": args.seed, "--n-envs": args.n_envs,
              "--config": args.config, "--out": args.out, "--workers": args.workers}  # fmt: skip
     cfg.check_unchanged(given, args.resume)
+    check_ray(args, cfg)
     cfg = cfg.resumed(timesteps=args.timesteps, device=args.device, compare_episodes=args.compare_episodes)
     try:
         state = run_dir.read_state()
@@ -208,8 +222,6 @@ def train(args: argparse.Namespace) -> int:
         run_dir, cfg = new_run(args)
         state = RunDirectory.new_state()
     run_dir.write_config(cfg.to_dict(), cfg.env_id, cfg.hyperparams)
-    if args.ray_address and cfg.algo != "es":
-        raise UsageError(f"--ray-address is for ES runs (--algo es); this run is {cfg.algo}")
     if cfg.algo == "es":  # evolution strategies: its own learner, the same report
         from beam_agents.training import es_run
         from beam_agents.workers import make_executor

@@ -56,12 +56,17 @@ class RayExecutor(Executor):
         self._started = not ray.is_initialized()
         if self._started:
             local = address == "local"
-            ray.init(
-                address=None if local else address,
-                num_cpus=workers if local and workers and workers > 0 else None,
-                include_dashboard=False,
-                log_to_driver=False,
-            )
+            try:
+                ray.init(
+                    address=None if local else address,
+                    num_cpus=workers if local and workers and workers > 0 else None,
+                    include_dashboard=False,
+                    log_to_driver=False,
+                )
+            except Exception as exc:  # no cluster there, a bad address: Ray's own error, named
+                raise ValueError(
+                    f"--ray-address {address!r}: cannot start or join Ray ({type(exc).__name__}: {exc})"
+                ) from None
         self._ray, self.max_retries = ray, int(max_retries)
         self._remote: dict[Callable[..., Any], Any] = {}
 
@@ -84,7 +89,8 @@ def make_executor(workers: int = 1, ray_address: str | None = None) -> Executor 
     Raises
     ------
     ValueError
-        ``workers`` is not a positive integer, or Ray is asked for and not installed.
+        ``workers`` is not a positive integer, or Ray is asked for and not installed or not reachable
+        at ``ray_address``.
     """
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"--workers must be an integer >= 1, got {workers!r}")

@@ -543,6 +543,7 @@ def test_es_run_split_over_processes_or_ray_tasks_is_the_same_run(tmp_path: Path
     assert "--workers is for ES runs" in capsys.readouterr().err
     assert run_train(*ppo, "--ray-address", "local", "--out", tmp_path / "p2") == 2
     assert "--ray-address is for ES runs" in capsys.readouterr().err
+    assert not (tmp_path / "p1").exists() and not (tmp_path / "p2").exists()  # refused before any file
     assert run_train("--resume", tmp_path / "one", "--workers", 2) == 2
     assert "--workers cannot change when resuming" in capsys.readouterr().err
 
