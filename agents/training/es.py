@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -43,6 +43,7 @@ from beam_agents.learned.es_policy import (
     obs_layout,
     split_weights,
 )
+from beam_agents.workers import make_executor
 
 __all__ = [
     "ESSettings",
@@ -348,15 +349,15 @@ class ESTrainer:
     def _executor(self) -> Executor | None:
         """The given executor (a Ray one: :mod:`beam_agents.workers`), else a pool of ``workers``
         processes, else None (this process)."""
-        if self.s.workers > 1 and self._pool is None:
-            self._pool = ProcessPoolExecutor(self.s.workers)
+        if self._pool is None:
+            self._pool = make_executor(self.s.workers)
         return self._pool
 
     def close(self) -> None:
         """Stop the worker processes (an executor given to the trainer is its owner's to stop)."""
         if self._pool is not None and self._own_pool:
             self._pool.shutdown()
-        self._pool = None if self._own_pool else self._pool
+            self._pool = None
 
     def _split_over_workers(self, fn: Callable[..., NDArray], items: NDArray, *rest: Any) -> NDArray:
         """``fn(env_id, env_kwargs, items, *rest)``, with ``items`` split over the workers (if any) and

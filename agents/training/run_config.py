@@ -269,9 +269,9 @@ class RunConfig:
             if workers is not None:
                 _positive("--workers", workers)
                 hp["workers"] = int(workers)
-        elif workers is not None:
-            raise UsageError(f"--workers is for ES runs (--algo es); this run is {algo}")
-        if algo != "es":
+        else:
+            if workers is not None:
+                raise UsageError(f"--workers is for ES runs (--algo es); this run is {algo}")
             if n_envs is not None:
                 hp["n_envs"] = int(n_envs)
             hp.setdefault("n_envs", 1)
