@@ -52,11 +52,18 @@ import beam_env
 from beam_agents import BestFixedPolicy, CEMOracle, FixedPolicy, StepwiseOptimizer
 from beam_agents.evaluation.episodes import relative_gains, run_episode
 from beam_agents.references.oracle import VIBRATION_BUDGET
+from beam_env.physics import PhysicsOptions
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results" / "vibration_tier"
 POLICIES = ("fixed", "best-fixed", "baseline", "oracle")
 COMPARISONS = (("oracle", "best-fixed"), ("oracle", "baseline"), ("baseline", "best-fixed"))
+ENV_VARIANTS = {
+    "transport1": {"n_substeps": 1, "options": PhysicsOptions(moving_support=True)},
+    "transport2": {"n_substeps": 2, "options": PhysicsOptions(moving_support=True)},
+}
+"""``--variant``: the support tier with the moving support's transport step (``moving_support``) and
+one or two substeps instead of 8; its raw files are ``{variant}_{EnvName}_*.json.gz``."""
 
 
 def env_name(env_id: str) -> str:
@@ -129,10 +136,11 @@ BUDGETS = {
 }
 
 
-def env_records(name: str) -> dict:
-    """The env phase's records of a tier id: ``{name}_env*.json.gz`` and its parts (``--part``) merged."""
+def env_records(name: str, prefix: str = "") -> dict:
+    """The env phase's records of a tier id (or a variant's, ``prefix``): ``{prefix}{name}_env*.json.gz``
+    and its parts (``--part``) merged."""
     merged: dict = {}
-    for path in sorted(OUT.glob(f"{name}_env*.json.gz")):
+    for path in sorted(OUT.glob(f"{prefix}{name}_env*.json.gz")):
         data = load_raw(path)
         if not merged:
             merged = {**data, "seeds": {}}
@@ -140,10 +148,15 @@ def env_records(name: str) -> dict:
     return merged
 
 
-def phase_env(env_id: str, seeds: list[int], command: str, part: str = "", budget: str = "tier") -> None:
-    path = OUT / f"{env_name(env_id)}_env{part}.json.gz"
+def phase_env(
+    env_id: str, seeds: list[int], command: str, part: str = "", budget: str = "tier", variant: str = ""
+) -> None:
+    prefix = f"{variant}_" if variant else ""
+    path = OUT / f"{prefix}{env_name(env_id)}_env{part}.json.gz"
     data = load_raw(path) or {"command": command, "env": env_id, "budget": BUDGETS[budget], "seeds": {}}
-    env = gym.make(env_id)
+    if variant:
+        data["variant"] = variant
+    env = gym.make(env_id, **ENV_VARIANTS.get(variant, {}))
     policies = {name: make_policy(name, BUDGETS[budget]) for name in POLICIES}
     for seed in seeds:
         if str(seed) in data["seeds"]:
@@ -334,16 +347,21 @@ def phase_scenarios(command: str) -> None:
     save_raw(OUT / "scenarios_fem.json.gz", data)
 
 
-def phase_fem(env_id: str, command: str, fem_kwargs: dict, prefix: str = "", agents: bool = False) -> None:
-    """Replay the env phase's records (or, with ``agents``, the agents phase's) on the FEM."""
+def phase_fem(
+    env_id: str, command: str, fem_kwargs: dict, prefix: str = "", agents: bool = False, variant: str = ""
+) -> None:
+    """Replay the env phase's records (or, with ``agents``, the agents phase's) on the FEM (a
+    ``variant``'s records on its env's actuator path)."""
+    if variant:
+        prefix = f"{variant}_"
     name = env_name(env_id)
     if agents:
         src, path = load_raw(OUT / f"{name}_agents.json.gz"), OUT / f"{name}_agents_fem.json.gz"
     else:
-        src = load_raw(OUT / f"{prefix}{name}_env.json.gz") if prefix else env_records(name)
+        src = env_records(name, prefix)
         path = OUT / f"{prefix}{name}_fem.json.gz"
     data = load_raw(path) or {"command": command, "env": env_id, "fem": fem_kwargs, "seeds": {}}
-    env = gym.make(env_id)
+    env = gym.make(env_id, **ENV_VARIANTS.get(variant, {}))
     inner = env.unwrapped
     for seed, row in src["seeds"].items():
         out = data["seeds"].get(seed, {})
@@ -404,6 +422,12 @@ VARIANTS = (
     ("MovableSupportVibration-v0", "", "the tier's settings (n_substeps=8); oracle budget 21x30 + 81x60"),
     ("MovableSupportVibration-v0", "ns1_", "evidence: one substep per step"),
     ("MovableSupportVibration-v0", "fullbudget_", "the tier's settings with the tier's full oracle budget"),
+    (
+        "MovableSupportVibration-v0",
+        "transport1_",
+        "one substep with the moving support's transport step (moving_support); the tier's full "
+        "oracle budget",
+    ),
 )
 
 
@@ -531,7 +555,7 @@ def phase_table(env_ids: list[str], command: str) -> None:
     summary: dict = {"command": command, "envs": {}, "agents": {}, "budget": {}, "shares": {}}
     lines: list[str] = ["## Headroom", ""]
     for name, prefix, what in VARIANTS:
-        env_data = env_records(name) if not prefix else load_raw(OUT / f"{prefix}{name}_env.json.gz")
+        env_data = env_records(name, prefix)
         if not env_data:
             continue
         entry = summarize(env_data, load_raw(OUT / f"{prefix}{name}_fem.json.gz"))
@@ -622,6 +646,12 @@ def main() -> None:
     ap.add_argument(
         "--prefix", default="", help="fem phase: replay {PREFIX}{EnvName}_env.json.gz (a variant)"
     )
+    ap.add_argument(
+        "--variant",
+        default="",
+        choices=("", *ENV_VARIANTS),
+        help="env and fem phases: the env with these settings (ENV_VARIANTS), raw files {VARIANT}_*",
+    )
     ap.add_argument("--fem-dt", type=float, default=None)
     ap.add_argument("--fem-elements", type=int, default=None)
     args = ap.parse_args()
@@ -638,7 +668,7 @@ def main() -> None:
         return
     for env_id in env_ids:
         if args.phase == "env":
-            phase_env(env_id, parse_seeds(args.seeds), command, args.part, args.budget)
+            phase_env(env_id, parse_seeds(args.seeds), command, args.part, args.budget, args.variant)
         elif args.phase == "agents":
             phase_agents(env_id, parse_seeds(args.seeds), command, args.agents.split(","))
         elif args.phase == "budget":
@@ -649,7 +679,8 @@ def main() -> None:
                 kw["dt"] = args.fem_dt
             if args.fem_elements is not None:
                 kw["n_elements"] = args.fem_elements
-            phase_fem(env_id, command, kw, args.prefix, agents=args.phase == "agents-fem")
+            agents = args.phase == "agents-fem"
+            phase_fem(env_id, command, kw, args.prefix, agents=agents, variant=args.variant)
 
 
 if __name__ == "__main__":

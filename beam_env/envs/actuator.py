@@ -40,7 +40,11 @@ class Grid:
     def index(self, x0: NDArray[np.float64]) -> NDArray[np.int64]:
         """The nearest grid point of positions inside the grid's range (ties round up), shaped as ``x0``."""
         # x0 stays inside x0_bounds, the table's range, so the index needs no clipping
-        return ((x0 - self.first) * self.inv_spacing + 0.5).astype(np.int64)
+        return (self.position(x0) + 0.5).astype(np.int64)
+
+    def position(self, x0: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Positions in grid cells from the first grid point (fractional), shaped as ``x0``."""
+        return (x0 - self.first) * self.inv_spacing
 
 
 class ActuatorPath(NamedTuple):
@@ -54,6 +58,8 @@ class ActuatorPath(NamedTuple):
         The grid index of the position at every substep's midpoint.
     x0_dot, x0_ddot : ndarray, shape (ns, N), or None
         The velocity and acceleration in every substep, where asked for.
+    offsets : ndarray, shape (ns, N), or None
+        Where asked for: the midpoint's offset from its grid point, in grid cells (in [-1/2, 1/2]).
     """
 
     x: NDArray[np.float64]
@@ -61,6 +67,7 @@ class ActuatorPath(NamedTuple):
     targets: NDArray[np.int64]
     x0_dot: NDArray[np.float64] | None
     x0_ddot: NDArray[np.float64] | None
+    offsets: NDArray[np.float64] | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -167,6 +174,7 @@ class Actuator:
         grid: Grid,
         x0_dot: bool,
         x0_ddot: bool,
+        offsets: bool = False,
     ) -> ActuatorPath:
         """The actuator over one control step of ``ns`` substeps from ``(x, v)`` toward ``command``.
 
@@ -182,6 +190,8 @@ class Actuator:
             The grid the substeps' midpoints are mapped onto.
         x0_dot, x0_ddot : bool
             Whether to return the substeps' velocities and accelerations.
+        offsets : bool, optional
+            Whether to return the midpoints' offsets from their grid points.
         """
         inv_h = 1.0 / self.h
         xs_a, vs_a = [x], [v]
@@ -190,10 +200,12 @@ class Actuator:
             xs_a.append(x)
             vs_a.append(v)
         x_path = np.stack(xs_a)  # (ns + 1, N)
-        targets = grid.index(0.5 * (x_path[:-1] + x_path[1:]))  # (ns, N)
+        at = grid.position(0.5 * (x_path[:-1] + x_path[1:]))  # (ns, N), in grid cells
+        targets = (at + 0.5).astype(np.int64)
         xd = (x_path[1:] - x_path[:-1]) * inv_h if x0_dot else None
         xdd = None
         if x0_ddot:
             v_path = np.stack(vs_a)
             xdd = (v_path[1:] - v_path[:-1]) * inv_h
-        return ActuatorPath(x, v, targets, xd, xdd)
+        off = np.minimum(np.maximum(at, 0.0), float(grid.last)) - targets if offsets else None
+        return ActuatorPath(x, v, targets, xd, xdd, off)

@@ -299,6 +299,8 @@ class BeamConfig:
             raise ValueError(f"options must be a PhysicsOptions, got {options!r}")
         if kind == "support" and (options.coriolis or options.moving_mass):
             raise ValueError("options coriolis and moving_mass apply to the sliding-mass model only")
+        if kind == "mass" and options.moving_support:
+            raise ValueError("option moving_support applies to the movable-support model only")
         put("options", options)
         if not isinstance(self.objective, str) or self.objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")

@@ -94,7 +94,9 @@ class BeamBatch(PlantGroups):
         """The physics of each group's plant (its payload in ``tip_mass``, its EI and damping)."""
         self._keys = [(p, c.kind, c.x0_bounds, c.n_modes, c.n_grid) for p in self.group_params]
         self.tables = [build_table(*k) for k in self._keys]
-        self.steppers = [stepper(*k, c.h, c.options) for k in self._keys]
+        self.transport_speed = c.actuator_speed if c.options.moving_support else None
+        """The speed the moving-support option's step is tabulated up to (m/s), None without it."""
+        self.steppers = [stepper(*k, c.h, c.options, self.transport_speed) for k in self._keys]
         self.nominal_steppers: tuple[TabulatedStepper, ...] = tuple(self.steppers)
         """The nominal plant's stepper of each payload (what a controller's model is)."""
         # mixed payloads step as one gather on the steppers stacked (not with the options whose
@@ -116,7 +118,7 @@ class BeamBatch(PlantGroups):
         if self.randomization is not None:
             self._plant_groups(self.randomization)
             if stackable:  # slots for every plant, filled as the plants appear (ensure_group)
-                key = (tuple(self._keys), c.h, c.options, self.randomization)
+                key = (tuple(self._keys), c.h, c.options, self.transport_speed, self.randomization)
                 self.stack = plant_stack(key, self._plant_family, self.nominal_steppers[0])
         elif stackable and len(self.steppers) > 1:
             self.stack = stacked(tuple(self.steppers))
@@ -125,7 +127,8 @@ class BeamBatch(PlantGroups):
         self.n_nodes = self.nodes.size
         # what the options need of the loads and the actuator
         self.need_theta_dot = c.options.centrifugal or c.options.coriolis
-        self.need_x0_dot = c.options.coriolis or c.options.moving_mass
+        self.need_x0_dot = c.options.coriolis or c.options.moving_mass or c.options.moving_support
+        self.transport = c.options.moving_support  # the moving support's step: no projections
         self.need_x0_ddot = c.options.moving_mass
         self.coriolis = c.options.coriolis
         self.objective = c.objective
@@ -318,8 +321,8 @@ class BeamBatch(PlantGroups):
             groups = [(self.steppers[g], sel[active[sel]], 0) for g, sel in self._groups]
             groups = [e for e in groups if e[1].size]
         self.x0_command = command if active is None else np.where(active, command, self.x0_command)
-        x, v, targets, x0_dot_sub, x0_ddot_sub = self.actuator.path(
-            self.x0, self.x0_dot, command, ns, self.grid, self.need_x0_dot, self.need_x0_ddot
+        x, v, targets, x0_dot_sub, x0_ddot_sub, offsets = self.actuator.path(
+            self.x0, self.x0_dot, command, ns, self.grid, self.need_x0_dot, self.need_x0_ddot, self.transport
         )
         whole = active is None and len(groups) == 1
         need_thd = self.need_theta_dot
@@ -328,14 +331,18 @@ class BeamBatch(PlantGroups):
                 q, qdot, idx, tg = self.q, self.qdot, self.idx + rows, targets + rows
                 xd = x0_dot_sub
                 xdd = x0_ddot_sub
+                off = offsets
             else:
                 q, qdot, idx, tg = self.q[sel], self.qdot[sel], self.idx[sel] + rows, targets[:, sel] + rows
                 xd = None if x0_dot_sub is None else x0_dot_sub[:, sel]
                 xdd = None if x0_ddot_sub is None else x0_ddot_sub[:, sel]
+                off = None if offsets is None else offsets[:, sel]
             proj = None
             for j in range(ns):
                 tgt = tg[j]
-                if (idx != tgt).any():
+                if self.transport:  # the step at the substep's midpoint carries the move
+                    idx = tgt
+                elif (idx != tgt).any():
                     # before the first substep the energy is the one the last step reported
                     e0 = None if j else (self.energy if whole else self.energy[sel])
                     q, qdot, de = st.move(idx, tgt, q, qdot, e0)
@@ -362,7 +369,10 @@ class BeamBatch(PlantGroups):
                     thd,
                     x0_dot=None if xd is None else xd[j],
                     x0_ddot=None if xdd is None else xdd[j],
+                    x0_offset=None if off is None else off[j],
                 )
+            if self.transport:  # the modes follow the support: the state is in those at its end
+                idx = self.grid.index(x if whole else x[sel]) + rows
             # the loads at the step's end: the last node of the last substep
             accel_end, theta_ddot_end = acc[:, -1].copy(), thdd[:, -1].copy()
             if whole:

@@ -70,9 +70,12 @@ def stepper(
     n_grid: int,
     h: float,
     options: PhysicsOptions,
+    max_speed: float | None = None,
 ) -> TabulatedStepper:
-    """The stepper (substep ``h``, s) of :func:`build_table`'s table."""
-    return TabulatedStepper(build_table(params, kind, x0_bounds, n_modes, n_grid), h, options=options)
+    """The stepper (substep ``h``, s) of :func:`build_table`'s table (``max_speed``, m/s: the
+    moving-support option's)."""
+    table = build_table(params, kind, x0_bounds, n_modes, n_grid)
+    return TabulatedStepper(table, h, options=options, max_speed=max_speed)
 
 
 @bounded_cache
@@ -153,12 +156,13 @@ def plant_stepper(
     damping_ratio: float,
     h: float,
     options: PhysicsOptions,
+    max_speed: float | None = None,
 ) -> TabulatedStepper:
-    """The stepper (substep ``h``, s) of :func:`plant_table`'s table."""
+    """The stepper (substep ``h``, s) of :func:`plant_table`'s table (``max_speed`` as :func:`stepper`'s)."""
     table = plant_table(params, kind, x0_bounds, n_modes, n_grid, ei_scale, damping_ratio)
     # the plants of one payload have the same modes: they share the move products of its nominal stepper
-    like = stepper(params, kind, x0_bounds, n_modes, n_grid, h, options)
-    return TabulatedStepper(table, h, options=options, like=like)
+    like = stepper(params, kind, x0_bounds, n_modes, n_grid, h, options, max_speed)
+    return TabulatedStepper(table, h, options=options, like=like, max_speed=max_speed)
 
 
 def payload_static_state(
@@ -229,7 +233,7 @@ class PlantGroups:
         ei, zeta = float(self.group_ei[g]), float(self.group_damping[g])  # type: ignore[index]
         key = (base, c.kind, c.x0_bounds, c.n_modes, c.n_grid, ei, zeta)
         self.tables[g] = plant_table(*key)
-        self.steppers[g] = plant_stepper(*key, c.h, c.options)
+        self.steppers[g] = plant_stepper(*key, c.h, c.options, self.transport_speed)
         self.group_params[g] = self.tables[g].params
         self._built.add(g)
         if self.stack is not None:

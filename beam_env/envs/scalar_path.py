@@ -82,12 +82,18 @@ class ScalarPath:
         q, qdot, idx = b.q, b.qdot, b.idx
         i_now = int(idx[0])
         proj = 0.0
-        xd_last = 0.0
+        xd_last = offset = 0.0
+        last = float(b.grid.last)
         need_thd = b.need_theta_dot
         for j in range(ns):
             x_new, v_new = move(x, v, command)
-            target = int((0.5 * (x + x_new) - grid0) * inv_spacing + 0.5)
-            if target != i_now:
+            at = (0.5 * (x + x_new) - grid0) * inv_spacing
+            target = int(at + 0.5)
+            if b.transport:  # the step at the substep's midpoint carries the move
+                offset = min(max(at, 0.0), last) - target
+                if target != i_now:
+                    idx, i_now = np.array([target]), target
+            elif target != i_now:
                 tgt = np.array([target])
                 # before the first substep the energy is the one the last step reported
                 q, qdot, de = st.move(idx, tgt, q, qdot, b.energy if j == 0 else None)
@@ -99,13 +105,17 @@ class ScalarPath:
             xd_last = (x_new - x) * inv_h
             if self._advance_one:
                 thd0 = None if thd is None else thd[0]
-                z = st.advance_one(i_now, q[0], qdot[0], acc[0], thdd[0], thd0, xd_last)
+                z = st.advance_one(i_now, q[0], qdot[0], acc[0], thdd[0], thd0, xd_last, offset)
                 q, qdot = z[None, :nm], z[None, nm:]
             else:
                 xd = np.array([(x_new - x) * inv_h]) if b.need_x0_dot else None
                 xdd = np.array([(v_new - v) * inv_h]) if b.need_x0_ddot else None
                 q, qdot = st.advance(idx, q, qdot, acc, thdd, thd, x0_dot=xd, x0_ddot=xdd)
             x, v = x_new, v_new
+        if b.transport:  # the modes follow the support: the state is in those at its end
+            end = int((x - grid0) * inv_spacing + 0.5)
+            if end != i_now:
+                idx = np.array([end])
         b.q, b.qdot, b.idx = q, qdot, idx
         b.projection_energy[0] = proj
         b.accel[0] = acc[0, -1]

@@ -13,6 +13,9 @@ are integrated without error; smooth loads with an interpolation error of order
 
 The coupled variant (:func:`coupled_step`) handles the optional moving-mass terms of model 2, which
 couple the modes: ``z' = A z + b(t)`` with a polynomial ``b``, propagated with a matrix exponential.
+:func:`transport_step` tabulates the step of model 1 with a moving support, whose modes follow the
+support (``q' = u - x0_dot G q``, ``u' = -x0_dot G u - omega^2 q - 2 zeta omega u + f``), as a
+polynomial in the support's speed.
 """
 
 from __future__ import annotations
@@ -25,7 +28,10 @@ from numpy.typing import NDArray
 
 from .blas_threads import one_blas_thread
 
-__all__ = ["LOBATTO_DEGREE", "lobatto_nodes", "oscillator_step", "propagate", "coupled_step"]
+__all__ = [
+    "LOBATTO_DEGREE", "TRANSPORT_DEGREE", "TRANSPORT_SUBSTEPS",
+    "lobatto_nodes", "oscillator_step", "propagate", "coupled_step", "transport_step",
+]  # fmt: skip
 
 LOBATTO_DEGREE = 4
 
@@ -227,3 +233,181 @@ def coupled_step(
     z0 = np.concatenate([q, v])
     z1 = scipy.linalg.expm(a * h) @ (z0 - b[0]) + sum(b[: p + 1])
     return z1[:n], z1[n:]
+
+
+TRANSPORT_DEGREE = 4
+"""Degree in the support's speed of :func:`transport_step`'s polynomial."""
+
+TRANSPORT_SUBSTEPS = 8
+"""Pieces of the step :func:`transport_step` composes, each with its coefficients frozen."""
+
+
+def _local_fits(values: NDArray[np.float64], half_width: int, degree: int = 4) -> NDArray[np.float64]:
+    """Least-squares polynomials of ``values`` (G, ...) around every grid point, in the offset from it.
+
+    Row g's polynomial takes g's value at offset 0 and fits the others of the ``2 half_width + 1``
+    grid points around g (the window shifted inward at the ends) by least squares; returns its
+    coefficients, shape (G, degree + 1, ...), constant first, the offset in grid cells. Smooth in the
+    offset, so that a step's matrix, whose pieces sit at offsets proportional to the speed, is smooth
+    in the speed (linear interpolation would put kinks in it), and exact for a held support.
+    """
+    g_pts = values.shape[0]
+    width = 2 * half_width + 1
+    if g_pts < width:
+        raise ValueError(f"the grid needs at least {width} points for the moving-support step, got {g_pts}")
+    start = np.clip(np.arange(g_pts) - half_width, 0, g_pts - width)
+    out = np.empty((g_pts, degree + 1) + values.shape[1:])
+    flat = values.reshape(g_pts, -1)
+    for shift in np.unique(start - np.arange(g_pts)):  # one fit per window position relative to g
+        rows = np.flatnonzero(start - np.arange(g_pts) == shift)
+        offsets = shift + np.arange(width, dtype=float)
+        others = offsets != 0.0
+        # (degree, width - 1): the least-squares fit of the other points' differences from g's value
+        fit = np.linalg.pinv(offsets[others, None] ** np.arange(1, degree + 1)[None, :])
+        window = flat[rows[:, None] + shift + np.arange(width)[None, :]]  # (R, width, F)
+        centre = flat[rows]
+        coef = np.einsum("pw,rwf->rpf", fit, window[:, others] - centre[:, None])
+        out[rows] = np.concatenate([centre[:, None], coef], axis=1).reshape(
+            (rows.size, degree + 1) + values.shape[1:]
+        )
+    return out
+
+
+def _evaluate(fits: NDArray[np.float64], offset: float) -> NDArray[np.float64]:
+    """The polynomials of :func:`_local_fits` at one offset (grid cells), shape (G, ...)."""
+    acc = fits[:, -1]
+    for p in range(fits.shape[1] - 2, -1, -1):
+        acc = fits[:, p] + offset * acc
+    return acc
+
+
+def transport_step(
+    omega: NDArray[np.float64],
+    zeta: float,
+    coupling: NDArray[np.float64],
+    gamma: NDArray[np.float64],
+    spacing: float,
+    h: float,
+    max_speed: float,
+    degree: int = TRANSPORT_DEGREE,
+    n_sub: int = TRANSPORT_SUBSTEPS,
+    p: int = LOBATTO_DEGREE,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The step of model 1's modes while the support moves, per grid point, as a polynomial in its speed.
+
+    With the modes following the support (``y = sum_k q_k phi_k(x; x0(t))``, mass-normalized), the
+    velocity field's modal coordinates are ``u = q' + x0_dot G q`` with ``G_kj = <phi_k, d phi_j /
+    d x0>`` (skew), and Lagrange's equations of the truncated modes are (the modes' own inertia outside
+    their span dropped, as the paper's projection drops it)
+
+        q' = u - x0_dot G q,    u' = -x0_dot G u - omega^2 q - 2 zeta omega u + f(t),
+
+    with ``f = -gamma @ [accel, theta_ddot]`` and G, omega, gamma taken where the support is. The
+    quasi-static procedure (Eqs 90-93) is a split form of this system: the modes held, then the
+    state projected (``P ~ I - dx0 G`` on both q and u) at once.
+
+    Row g is the step of a support that crosses grid point g at the step's middle with constant
+    speed ``v``: ``z(t + h) = M_g(v) [q, u, accel(nodes), theta_ddot(nodes)]``. It is the product of
+    ``n_sub`` pieces, each exact for its coefficients frozen at its middle (interpolated linearly
+    between grid points; the support passes 5 mm in a 5 ms step at 1 m/s, over which G changes by a
+    fifth), under the loads' polynomial (the system augmented with the loads' Taylor chains, so the
+    loads run on through the pieces), and is tabulated as ``M_g(v) = M_g(0) + sum_m (v /
+    max_speed)^m C_m`` from its values at ``degree`` Chebyshev speeds in ``[-max_speed, max_speed]``.
+
+    Parameters
+    ----------
+    omega : ndarray, shape (G, n)
+        Natural frequencies at each grid point, rad/s.
+    zeta : float
+        Damping ratio.
+    coupling : ndarray, shape (G, n, n)
+        G at each grid point, 1/m.
+    gamma : ndarray, shape (G, n, 2)
+        Participations of accel and theta_ddot.
+    spacing : float
+        The grid's spacing, m (> 0).
+    h : float
+        Step, s (> 0).
+    max_speed : float
+        The largest support speed the polynomial serves, m/s (> 0).
+    degree : int, optional
+        Degree of the polynomial in the speed (>= 1).
+    n_sub : int, optional
+        Pieces of the step (>= 1).
+    p : int, optional
+        Degree of the loads' polynomial inside the step.
+
+    Returns
+    -------
+    base : ndarray, shape (G, 2n, 2n + 2(p + 1))
+        M_g(0), by the same matrix exponential (the caller may keep its closed-form step instead).
+    coefs : ndarray, shape (G, degree, 2n, 2n + 2(p + 1))
+        C_1 .. C_degree.
+
+    Raises
+    ------
+    ValueError
+        If ``spacing``, ``h`` or ``max_speed`` is not a finite number > 0, or ``degree`` or
+        ``n_sub`` is < 1.
+    """
+    for name, value in (("spacing", spacing), ("h", h), ("max_speed", max_speed)):
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    for name, value in (("degree", degree), ("n_sub", n_sub)):
+        if int(value) != value or value < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+    omega = np.asarray(omega, dtype=float)
+    g_pts, n = omega.shape
+    m = p + 1
+    width = 2 * n + 2 * m
+    eye = np.eye(n)
+    # node values -> Taylor chain: f(h s_j) = sum_k c_k s^k (c = inv f), chain_k = c_k k! / h^k
+    vander = lobatto_nodes(p)[:, None] ** np.arange(m)[None, :]
+    to_chain = np.diag([math.factorial(k) / h**k for k in range(m)]) @ np.linalg.inv(vander)
+    # everything in the energy coordinates of grid point g, [omega_g q, u], where the system's
+    # matrix has the norm omega h (not omega^2 h)
+    scale = np.concatenate([omega, np.ones_like(omega)], axis=1)
+
+    # the coefficients along the path: local polynomials in the offset from each grid point, over a
+    # window a little wider than the path at max_speed
+    half = max(4, math.ceil(0.5 * max_speed * h / spacing) + 2)
+    fit_omega, fit_coupling = _local_fits(omega, half), _local_fits(coupling, half)
+    fit_gamma = _local_fits(np.asarray(gamma, dtype=float), half)
+
+    def piece(v: float, offset: float) -> NDArray[np.float64]:
+        """The augmented exponentials (G, W, W) of the piece with its middle ``offset`` cells from g."""
+        w_ = _evaluate(fit_omega, offset)
+        c_ = _evaluate(fit_coupling, offset)
+        gam = _evaluate(fit_gamma, offset)
+        r = w_ / omega  # this piece's omega in grid point g's energy coordinates
+        a = np.zeros((g_pts, width, width))
+        a[:, :n, n : 2 * n] = omega[:, :, None] * eye  # (omega_g q)' = omega_g u
+        a[:, n : 2 * n, :n] = -(w_ * r)[:, :, None] * eye  # u' = -w^2 q = -(w^2 / omega_g) (omega_g q)
+        a[:, n : 2 * n, n : 2 * n] = -2.0 * zeta * w_[:, :, None] * eye
+        a[:, n : 2 * n, 2 * n] = -gam[:, :, 0]
+        a[:, n : 2 * n, 2 * n + m] = -gam[:, :, 1]
+        for j in range(p):
+            a[:, 2 * n + j, 2 * n + j + 1] = 1.0
+            a[:, 2 * n + m + j, 2 * n + m + j + 1] = 1.0
+        a[:, :n, :n] = -v * omega[:, :, None] * c_ / omega[:, None, :]
+        a[:, n : 2 * n, n : 2 * n] -= v * c_
+        with one_blas_thread():
+            return scipy.linalg.expm(a * (h / n_sub))
+
+    def step(v: float) -> NDArray[np.float64]:
+        e = None
+        for k in range(n_sub):
+            ek = piece(v, v * h * ((k + 0.5) / n_sub - 0.5) / spacing)
+            e = ek if e is None else ek @ e
+        out = np.empty((g_pts, 2 * n, width))
+        out[:, :, : 2 * n] = e[:, : 2 * n, : 2 * n] / scale[:, :, None] * scale[:, None, :]  # type: ignore[index]
+        out[:, :, 2 * n : 2 * n + m] = e[:, : 2 * n, 2 * n : 2 * n + m] @ to_chain / scale[:, :, None]  # type: ignore[index]
+        out[:, :, 2 * n + m :] = e[:, : 2 * n, 2 * n + m :] @ to_chain / scale[:, :, None]  # type: ignore[index]
+        return out
+
+    base = step(0.0)
+    speeds = np.cos(np.pi * (np.arange(degree) + 0.5) / degree)  # Chebyshev, in units of max_speed
+    diffs = np.stack([step(float(s) * max_speed) - base for s in speeds])  # (degree, G, 2n, width)
+    inv = np.linalg.inv(speeds[:, None] ** np.arange(1, degree + 1)[None, :])
+    coefs = np.einsum("mi,igrc->gmrc", inv, diffs)
+    return base, np.ascontiguousarray(coefs)

@@ -177,6 +177,13 @@ class PhysicsOptions:
         2 x0_dot G q_dot``, linear in time over the substep between its values at the start and at a
         predicted end, on the fast path: second order in the substep, a few times faster).
         :class:`~beam_env.physics.model.BeamModel` always steps exactly.
+    moving_support : bool
+        Model 1: the moving support's transport. The modes follow the support, so a moving support
+        carries the material's velocity ``y_t(x0) = -x0_dot y_x(x0)`` at the pin and couples the
+        modes through ``G = <phi, d phi / d x0>`` (:func:`~beam_env.physics.modal_step.transport_step`).
+        The environments' stepper then steps each substep exactly for the support's mean speed in it,
+        with no projection, instead of the paper's quasi-static procedure (Eqs 90-93: held, then
+        projected), which drops that term and needs short substeps where the support moves fast.
 
     Raises
     ------
@@ -188,6 +195,7 @@ class PhysicsOptions:
     coriolis: bool = False
     moving_mass: bool = False
     moving_mass_step: str = "exact"
+    moving_support: bool = False
 
     def __post_init__(self) -> None:
         if self.moving_mass_step not in ("exact", "perturbation"):

@@ -54,6 +54,7 @@ def _fits(a: TabulatedStepper, b: TabulatedStepper) -> bool:
         and a.options == b.options
         and a._kmax == b._kmax
         and a._m.shape == b._m.shape
+        and a.max_speed == b.max_speed
     )
 
 
@@ -138,6 +139,11 @@ class StackedStepper(TabulatedStepper):
         self._static_tip = np.zeros((rows, 2))
         self._static_coriolis = np.zeros(rows)
         self._mm_force = first._mm_force
+        self.max_speed = first.max_speed
+        self._transport = None
+        if first._transport is not None:  # the moving support's step (13 MB per slot of 1001 points)
+            self._transport = np.zeros((rows, *first._transport.shape[1:]))
+            self._inv_speed = first._inv_speed
         self._g = np.zeros((rows, *first._g.shape[1:])) if first._mm_force else None  # type: ignore[union-attr]
         # jumps[kmax + k, f * G + i]: family f's move from i to i + k (garbage where i + k leaves
         # the grid, which a move inside the grid never reads)
@@ -185,6 +191,8 @@ class StackedStepper(TabulatedStepper):
         self._static_tip[r], self._static_coriolis[r] = stepper._static_tip, stepper._static_coriolis
         if self._g is not None:
             self._g[r] = stepper._g
+        if self._transport is not None:
+            self._transport[r] = stepper._transport
         # a stepper that owns its step matrices reads them from the slot from now on (the same
         # numbers), so that the largest per-plant arrays are held once, not twice; one already
         # reading another stack's slot is left as it is (a copy here), so that no stack's memory is
@@ -193,6 +201,8 @@ class StackedStepper(TabulatedStepper):
             stepper._m = self._m[r]
             if self._g is not None and stepper._g.base is None:  # type: ignore[union-attr]
                 stepper._g = self._g[r]
+            if self._transport is not None and stepper._transport.base is None:  # type: ignore[union-attr]
+                stepper._transport = self._transport[r]
         self.slot_damping[slot] = st.params.damping_ratio
         self.steppers[slot] = stepper
 

@@ -400,6 +400,33 @@ class ModeTable:
         object.__setattr__(source, "_block_matrices", held)
         return held
 
+    def transport_matrix(self) -> NDArray[np.float64]:
+        """The modes' transport matrix ``G_kj = <phi_k, d phi_j / d x0>`` (mass inner product) at every
+        grid point, 1/m (the moving-support option, :func:`~beam_env.physics.modal_step.transport_step`).
+
+        From the projections between neighbouring grid points: ``p_up[i] = I - dx G(x_{i + 1/2}) +
+        O(dx^2)`` with an O(dx^2) part that is symmetric, so ``G(x_{i + 1/2}) = -(p_up - p_up^T) /
+        (2 dx)`` to O(dx^2); a grid point takes the mean of its two cells (an end its one cell). G
+        depends on the mode shapes and masses only: a :meth:`with_stiffness` table shares its
+        source's. Computed once per table (kept on it).
+
+        Returns
+        -------
+        ndarray, shape (G, n, n)
+            Skew-symmetric at every grid point.
+        """
+        source = self.__dict__.get("_shape_source", self)
+        held = source.__dict__.get("_transport_matrix")
+        if held is not None:
+            return held
+        cells = -(source.p_up - np.swapaxes(source.p_up, 1, 2)) / (2.0 * source.spacing)
+        g = np.empty((source.x0.size, source.n_modes, source.n_modes))
+        g[1:-1] = 0.5 * (cells[1:] + cells[:-1])
+        g[0], g[-1] = cells[0], cells[-1]
+        g.setflags(write=False)
+        object.__setattr__(source, "_transport_matrix", g)
+        return g
+
     def with_stiffness(self, params: BeamParams) -> ModeTable:
         """The exact table of this beam with another flexural rigidity and damping ratio.
 
@@ -692,11 +719,16 @@ class TabulatedStepper:
         :meth:`ModeTable.with_stiffness`): its move products, which depend on the projections only,
         are shared instead of computed again (the same numbers; 9 MB less for each randomized plant
         of a payload).
+    max_speed : float, optional
+        The largest support speed, m/s: needed by the moving-support option, whose step is tabulated
+        as a polynomial in the speed up to it (:func:`~beam_env.physics.modal_step.transport_step`;
+        13 MB per table of 1001 points and 8 modes).
 
     Raises
     ------
     ValueError
         If ``h`` is not a finite number > 0, the Coriolis or moving-mass option is asked of model 1,
+        the moving-support option of model 2, with the centrifugal option or without ``max_speed``,
         or ``like``'s table has other modes.
     """
 
@@ -709,6 +741,7 @@ class TabulatedStepper:
         h: float,
         options: PhysicsOptions | None = None,
         like: TabulatedStepper | None = None,
+        max_speed: float | None = None,
     ) -> None:
         if like is not None and not _same_projections(like.table, table):
             raise ValueError("like must be a stepper of a table with the same modes (the same projections)")
@@ -719,6 +752,15 @@ class TabulatedStepper:
         self.options = options or PhysicsOptions()
         if table.kind == "support" and (self.options.coriolis or self.options.moving_mass):
             raise ValueError("options coriolis and moving_mass apply to kind='mass' only")
+        if self.options.moving_support:
+            if table.kind != "support":
+                raise ValueError("option moving_support applies to kind='support' only")
+            if self.options.centrifugal:
+                raise ValueError("option moving_support does not combine with the centrifugal option")
+            if max_speed is None or not (np.isfinite(max_speed) and max_speed > 0):
+                raise ValueError(
+                    f"option moving_support needs max_speed, a finite speed > 0 in m/s, got {max_speed!r}"
+                )
         self.nodes = modal_step.lobatto_nodes()
         phi, g = table.step_matrices(self.h)
         # the moving-mass terms as a force on the fast path (PhysicsOptions.moving_mass_step)
@@ -744,6 +786,22 @@ class TabulatedStepper:
             self._kmax, self._jumps = like._kmax, like._jumps
         else:
             self._kmax, self._jumps = self._jump_products(table)
+        # the moving support's step, M(v) = M(0) + sum_m (v / max_speed)^m C_m: the C_m stacked as
+        # rows (m, 2n) of one matrix per grid point, M(0) the closed-form step self._m
+        self._transport: NDArray[np.float64] | None = None
+        self.max_speed = None if max_speed is None else float(max_speed)
+        if self.options.moving_support:
+            _, coefs = modal_step.transport_step(
+                table.omega,
+                table.params.damping_ratio,
+                table.transport_matrix(),
+                table.gamma,
+                table.spacing,
+                self.h,
+                self.max_speed,  # type: ignore[arg-type]
+            )
+            self._transport = coefs.reshape(g_pts, -1, coefs.shape[-1])
+            self._inv_speed = 1.0 / self.max_speed  # type: ignore[operator]
         self._block_first = self._block_second = None
         if self.options.moving_mass:
             self._block_first, self._block_second = table.block_matrices()
@@ -861,6 +919,7 @@ class TabulatedStepper:
         theta_dot_nodes: NDArray[np.float64] | None = None,
         x0_dot: NDArray[np.float64] | None = None,
         x0_ddot: NDArray[np.float64] | None = None,
+        x0_offset: NDArray[np.float64] | None = None,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Advance every beam by one substep h with its support or block at grid point idx.
 
@@ -875,7 +934,12 @@ class TabulatedStepper:
         theta_dot_nodes : ndarray, shape (N, p + 1), optional
             Needed by the centrifugal and Coriolis options.
         x0_dot, x0_ddot : ndarray, shape (N,), optional
-            Actuator velocity and acceleration (Coriolis and moving-mass options).
+            Actuator velocity and acceleration (Coriolis and moving-mass options); with the
+            moving-support option, x0_dot is the substep's mean speed.
+        x0_offset : ndarray, shape (N,), optional
+            The moving-support option: the support's position at the substep's middle, in grid cells
+            from idx (in [-1/2, 1/2]); a moving support's step is interpolated linearly between idx
+            and its neighbour there (default 0: at idx).
 
         Returns
         -------
@@ -894,7 +958,8 @@ class TabulatedStepper:
         if not (opts.centrifugal or opts.moving_mass) or (self._mm_force and not opts.centrifugal):
             n = q.shape[1]
             if q.shape[0] == 1 and not self._mm_force:
-                xd = float(np.asarray(x0_dot).reshape(-1)[0]) if opts.coriolis else 0.0
+                moving = opts.coriolis or self._transport is not None
+                xd = float(np.asarray(x0_dot).reshape(-1)[0]) if moving and x0_dot is not None else 0.0
                 z = self.advance_one(
                     int(idx[0]),
                     q[0],
@@ -903,12 +968,16 @@ class TabulatedStepper:
                     theta_ddot_nodes[0],
                     None if theta_dot_nodes is None else theta_dot_nodes[0],
                     xd,
+                    0.0 if x0_offset is None else float(np.asarray(x0_offset).reshape(-1)[0]),
                 )
                 return z[None, :n], z[None, n:]
             parts = [q, qdot, accel_nodes, theta_ddot_nodes]
             if opts.coriolis:
                 parts.append(theta_dot_nodes * np.asarray(x0_dot)[:, None])  # type: ignore[operator]
-            z = (self._m[idx] @ np.concatenate(parts, axis=1)[:, :, None])[:, :, 0]
+            w = np.concatenate(parts, axis=1)[:, :, None]
+            z = (self._m[idx] @ w)[:, :, 0]
+            if self._transport is not None and x0_dot is not None:
+                self._add_transport(z, idx, w, np.asarray(x0_dot, dtype=np.float64), x0_offset)
             if self._mm_force:
                 self._add_mm_force(z, idx, q, qdot, x0_dot, x0_ddot)
             return z[:, :n], z[:, n:]
@@ -952,6 +1021,49 @@ class TabulatedStepper:
                 phi, g = modal_step.oscillator_step(w, zeta * omega / w, self.h)
                 q_out[b], v_out[b] = modal_step.propagate(q[b], qdot[b], phi, g, force[b])
         return q_out, v_out
+
+    def _transport_rows(
+        self, rows: NDArray[np.int64], w: NDArray[np.float64], s: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """The step (M, 2n) at grid rows ``rows`` of supports moving at ``s`` max_speed: the held step
+        ``self._m`` plus ``sum_m s^m C_m`` (Horner), applied to ``w`` (M, W, 1)."""
+        held = (self._m[rows] @ w)[:, :, 0]
+        y = (self._transport[rows] @ w)[:, :, 0].reshape(rows.size, -1, held.shape[1])  # type: ignore[index]
+        acc = y[:, -1]
+        for m in range(y.shape[1] - 2, -1, -1):
+            acc = y[:, m] + s[:, None] * acc
+        return held + s[:, None] * acc
+
+    def _add_transport(
+        self,
+        z: NDArray[np.float64],
+        idx: NDArray[np.int64],
+        w: NDArray[np.float64],
+        xd: NDArray[np.float64],
+        offset: NDArray[np.float64] | None,
+    ) -> None:
+        """Replace the held step ``z`` (N, 2n) of the beams whose support moves by the moving support's
+        step, in place (``w``: (N, W, 1)): at idx, or interpolated linearly toward the neighbour on
+        the offset's side."""
+        moving = np.flatnonzero(xd != 0.0)
+        if moving.size == 0:
+            return
+        s = xd[moving] * self._inv_speed
+        if not (np.abs(s) <= 1.0 + 1e-9).all():
+            raise ValueError(
+                f"x0_dot exceeds the moving-support step's max_speed {self.max_speed} m/s: "
+                f"got {float(np.abs(xd).max())!r}"
+            )
+        rows, wm = idx[moving], w[moving]
+        step = self._transport_rows(rows, wm, s)
+        if offset is not None:
+            a = np.asarray(offset, dtype=np.float64)[moving]
+            side = np.flatnonzero(a != 0.0)
+            if side.size:
+                other = self._transport_rows(rows[side] + np.where(a[side] > 0.0, 1, -1), wm[side], s[side])
+                fa = np.abs(a[side])[:, None]
+                step[side] = step[side] + fa * (other - step[side])
+        z[moving] = step
 
     def _mm_modal_force(
         self, gm: NDArray, hm: NDArray, xd: NDArray, xdd: NDArray, q: NDArray, qdot: NDArray
@@ -1006,6 +1118,7 @@ class TabulatedStepper:
         theta_ddot_nodes: NDArray[np.float64],
         theta_dot_nodes: NDArray[np.float64] | None = None,
         x0_dot: float = 0.0,
+        x0_offset: float = 0.0,
     ) -> NDArray[np.float64]:
         """:meth:`advance` of one beam at grid point i (no centrifugal or moving-mass option).
 
@@ -1018,7 +1131,9 @@ class TabulatedStepper:
         accel_nodes, theta_ddot_nodes, theta_dot_nodes : ndarray, shape (p + 1,)
             The loads.
         x0_dot : float, optional
-            Actuator velocity.
+            Actuator velocity, m/s (the Coriolis and moving-support options; the substep's mean).
+        x0_offset : float, optional
+            The moving-support option's offset of the substep's midpoint from i (see :meth:`advance`).
 
         Returns
         -------
@@ -1031,7 +1146,28 @@ class TabulatedStepper:
             w = np.concatenate((q, qdot, accel_nodes, theta_ddot_nodes, theta_dot_nodes * x0_dot))
         else:
             w = np.concatenate((q, qdot, accel_nodes, theta_ddot_nodes))
-        return self._m[i] @ w
+        if self._transport is None or x0_dot == 0.0:
+            return self._m[i] @ w
+        # the operations of _add_transport on one beam
+        s = x0_dot * self._inv_speed
+        if not abs(s) <= 1.0 + 1e-9:
+            raise ValueError(
+                f"x0_dot exceeds the moving-support step's max_speed {self.max_speed} m/s: got {x0_dot!r}"
+            )
+        z = self._transport_one(i, w, s)
+        if x0_offset != 0.0:
+            other = self._transport_one(i + (1 if x0_offset > 0.0 else -1), w, s)
+            z = z + abs(x0_offset) * (other - z)
+        return z
+
+    def _transport_one(self, i: int, w: NDArray[np.float64], s: float) -> NDArray[np.float64]:
+        """:meth:`_transport_rows` of one beam."""
+        held = self._m[i] @ w
+        y = (self._transport[i] @ w).reshape(-1, held.shape[0])  # type: ignore[index]
+        acc = y[-1]
+        for m in range(y.shape[0] - 2, -1, -1):
+            acc = y[m] + s * acc
+        return held + s * acc
 
     # ------------------------------------------------------------------ outputs
     def tip_deflection(

@@ -118,6 +118,25 @@ def test_vector_env_equals_single_envs_long_episodes(env_id, tools):
     _vector_vs_single(env_id, 3, 530, 3, tools, scenario="paper-fig5", horizon=2.7)
 
 
+@pytest.mark.parametrize("accel", [float("inf"), 40.0])
+def test_vector_env_equals_single_envs_with_the_moving_support_step(env_id, tools, accel):
+    # the transport step: no projections, each beam's own speed per substep; mixed payloads stacked
+    if "Support" not in env_id:
+        pytest.skip("the moving-support option is model 1's")
+    _vector_vs_single(
+        env_id,
+        4,
+        60,
+        11,
+        tools,
+        horizon=0.1,
+        n_substeps=1,
+        actuator_accel=accel,
+        options=PhysicsOptions(moving_support=True),
+        n_grid=101,
+    )
+
+
 def test_vector_env_equals_single_envs_with_options(kind, env_id, tools):
     # the optional physics, substeps and the acceleration-limited actuator take other code paths;
     # a coarse grid keeps the moving-mass matrices (computed on demand) cheap

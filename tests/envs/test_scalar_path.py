@@ -44,6 +44,14 @@ CASES = {
         "beam_env/MovableSupportBeam-v0",
         {"options": PhysicsOptions(centrifugal=True), "scenario": "random-maneuver"},
     ),
+    "support-transport": (
+        "beam_env/MovableSupportVibration-v0",
+        {"options": PhysicsOptions(moving_support=True), "n_substeps": 1},
+    ),
+    "support-transport-accel-v1": (
+        "beam_env/MovableSupportVibration-v1",
+        {"options": PhysicsOptions(moving_support=True), "n_substeps": 2},
+    ),
 }
 
 
