@@ -36,7 +36,9 @@ beats it; the study and its check on the continuous FEM are in
   ``y_t(x0) = -x0_dot y_x(x0)``) dominates with one substep: policies that move the support fast
   score 2-10 times less vibration in the env than on the continuous FEM. With 8 substeps every
   policy's mean return is within 0.3 % of the FEM's (40 seeds, ``benchmarks/results/vibration_tier.md``),
-  at a sixth of the speed.
+  at a sixth of the speed. ``n_substeps=1, options=PhysicsOptions(moving_support=True)`` carries the
+  term instead (within 0.1 % of the FEM, 3.9x faster; ``benchmarks/results/support_transport.md``);
+  the id keeps 8 substeps so that its published numbers stand.
 
 ## The -v1 loop (``*Vibration-v1``; the tier's keywords and :data:`V1_KWARGS`)
 

@@ -77,7 +77,9 @@ def phase_replay() -> dict:
             }
             for p, rec in row.items()
         }
-        print(f"seed {seed}: " + ", ".join(f"{p} {v['transport']:.4g} (FEM {v['fem']:.4g})" for p, v in returns[seed].items()), flush=True)
+        got = returns[seed].items()
+        row_text = ", ".join(f"{p} {v['transport']:.4g} (FEM {v['fem']:.4g})" for p, v in got)
+        print(f"seed {seed}: {row_text}", flush=True)
     policies = list(returns[seeds[0]])
     summary: dict = {"mean_return": {}, "gains": {}}
     for p in policies:
@@ -88,7 +90,9 @@ def phase_replay() -> dict:
                 f"{k}_vs_fem": float((col[k].mean() - col["fem"].mean()) / abs(col["fem"].mean()))
                 for k in ("transport", "quasi_static")
             },
-            "transport_vs_fem_worst_seed": float(np.max(np.abs(col["transport"] - col["fem"]) / np.abs(col["fem"]))),
+            "transport_vs_fem_worst_seed": float(
+                np.max(np.abs(col["transport"] - col["fem"]) / np.abs(col["fem"]))
+            ),
         }
     for a, b in (("oracle", "best-fixed"), ("oracle", "baseline"), ("baseline", "best-fixed")):
         entry = {}
@@ -134,7 +138,10 @@ def phase_speed(rounds: int = 5, burst: int = 3000) -> dict:
             rates[name].append(_burst(env, actions[name]))
     pend = np.array(rates["Pendulum-v1"])
     single = {
-        name: {"steps_per_s_cpu_median": float(np.median(r)), "ratio_to_pendulum": float(np.median(np.array(r) / pend))}
+        name: {
+            "steps_per_s_cpu_median": float(np.median(r)),
+            "ratio_to_pendulum": float(np.median(np.array(r) / pend)),
+        }
         for name, r in rates.items()
     }
     vector = {}

@@ -93,6 +93,13 @@ class Actuator:
     h: float
 
     @property
+    def mean_speed_bound(self) -> float:
+        """The largest mean speed over a substep, ``|x_new - x| / h``, m/s: ``speed``, or with an
+        acceleration limit ``max(speed, 2.5 accel h)`` (a snap onto the command from ``|v| <= a h``
+        covers at most ``2.5 a h^2``)."""
+        return self.speed if math.isinf(self.accel) else max(self.speed, 2.5 * self.accel * self.h)
+
+    @property
     def speed_only(self) -> bool:
         """Whether the acceleration is unlimited."""
         return math.isinf(self.accel)

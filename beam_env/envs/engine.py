@@ -94,7 +94,9 @@ class BeamBatch(PlantGroups):
         """The physics of each group's plant (its payload in ``tip_mass``, its EI and damping)."""
         self._keys = [(p, c.kind, c.x0_bounds, c.n_modes, c.n_grid) for p in self.group_params]
         self.tables = [build_table(*k) for k in self._keys]
-        self.transport_speed = c.actuator_speed if c.options.moving_support else None
+        lo, hi = c.x0_bounds
+        self.actuator = Actuator(lo, hi, c.actuator_speed, c.actuator_accel, c.h)
+        self.transport_speed = self.actuator.mean_speed_bound if c.options.moving_support else None
         """The speed the moving-support option's step is tabulated up to (m/s), None without it."""
         self.steppers = [stepper(*k, c.h, c.options, self.transport_speed) for k in self._keys]
         self.nominal_steppers: tuple[TabulatedStepper, ...] = tuple(self.steppers)
@@ -132,8 +134,6 @@ class BeamBatch(PlantGroups):
         self.need_x0_ddot = c.options.moving_mass
         self.coriolis = c.options.coriolis
         self.objective = c.objective
-        lo, hi = c.x0_bounds
-        self.actuator = Actuator(lo, hi, c.actuator_speed, c.actuator_accel, c.h)
         self.grid = Grid(float(self.table.x0[0]), 1.0 / self.table.spacing, self.table.x0.size - 1)
         self.refs = References.of(c, self.payloads)
         self.scaling = ObservationScaling.build(c, self.refs)

@@ -117,7 +117,10 @@ class MovableSupportBeamEnv(BeamEnv):
       near-continuous sweep (``benchmarks/env_speed.py``), with a new random command every step
       (the actuator always at full speed): 1.6-2.1% RMS error of the tip deflection (0.9-1.5% of
       y_ref at most) with 1 substep, 0.6-0.7% with 2 (at 0.6 of the speed); the mode table's
-      quantization of x0 alone costs 0.3-0.7%.
+      quantization of x0 alone costs 0.3-0.7%. With ``options=PhysicsOptions(moving_support=True)``
+      each substep carries the moving support exactly (its transport term, no projection), and one
+      substep keeps the vibration tier within 0.1% of the continuous FEM
+      (``benchmarks/results/support_transport.md``).
     * ``x0_bounds``: (low, high) in metres, default (0.10 l, 0.95 l); or ``x0_bounds_fraction``:
       the same as fractions of l (``x0_bounds`` wins when both are given).
     * ``actuator_speed``, ``actuator_accel``: m/s and m/s^2 (default: the scenario's, 1 m/s and
@@ -138,7 +141,7 @@ class MovableSupportBeamEnv(BeamEnv):
       once per payload, cached on disk under ``$BEAM_ENV_CACHE`` or ``~/.cache/beam_env`` and
       in-process; the first build takes seconds).
     * ``options``: :class:`~beam_env.physics.PhysicsOptions`, terms the paper drops (default: the
-      scenario's, all off).
+      scenario's, all off); for this model ``centrifugal`` and ``moving_support``.
     * The -v1 loop's stages (off here; on by default on the ``*Vibration-v1`` ids): ``sensors``
       (False: observe what the instruments measure, the table and the instruments' figures in
       :mod:`beam_env.envs.instruments`), ``sensor_noise`` (1.0: factor on every instrument's stated
@@ -186,7 +189,8 @@ class MovableSupportBeamEnv(BeamEnv):
     * v0: initial version; later, without changing its default behaviour or numbers: the
       ``objective`` keyword and the ``tip_static`` / ``tip_vibration`` info keys; the
       ``observe_vibration``, ``preview`` and ``preview_stride`` keywords (off by default); the
-      -v1 loop's keywords (off by default).
+      -v1 loop's keywords (off by default); ``PhysicsOptions(moving_support=True)`` (off by
+      default).
     """
 
     kind: ClassVar[str] = "support"

@@ -728,8 +728,9 @@ class TabulatedStepper:
     ------
     ValueError
         If ``h`` is not a finite number > 0, the Coriolis or moving-mass option is asked of model 1,
-        the moving-support option of model 2, with the centrifugal option or without ``max_speed``,
-        or ``like``'s table has other modes.
+        the moving-support option of model 2, with the centrifugal option, without ``max_speed`` or
+        with a support that turns the modes too far in a substep (``max |G| max_speed h > 0.8``), or
+        ``like``'s table has other modes.
     """
 
     MAX_JUMP = 8
@@ -791,14 +792,16 @@ class TabulatedStepper:
         self._transport: NDArray[np.float64] | None = None
         self.max_speed = None if max_speed is None else float(max_speed)
         if self.options.moving_support:
+            coupling = table.transport_matrix()
             _, coefs = modal_step.transport_step(
                 table.omega,
                 table.params.damping_ratio,
-                table.transport_matrix(),
+                coupling,
                 table.gamma,
                 table.spacing,
                 self.h,
                 self.max_speed,  # type: ignore[arg-type]
+                degree=self._transport_degree(coupling),
             )
             self._transport = coefs.reshape(g_pts, -1, coefs.shape[-1])
             self._inv_speed = 1.0 / self.max_speed  # type: ignore[operator]
@@ -812,6 +815,19 @@ class TabulatedStepper:
         w2 = table.omega**2
         self._static_tip = table.residual - np.einsum("gn,gnc->gc", table.tip, table.gamma / w2[:, :, None])
         self._static_coriolis = -(table.tip * table.block_gamma / w2).sum(axis=1)
+
+    def _transport_degree(self, coupling: NDArray[np.float64]) -> int:
+        """The moving-support step's degree in the speed, from ``kappa = max |G| max_speed h`` (the
+        largest rotation of the modes in a substep; 0.14 on the support tier at 1 m/s and 5 ms, where
+        degree 4 fits to 7e-4 of the speed's share and 6 to 1e-5)."""
+        kappa = float(np.linalg.norm(coupling, 2, axis=(1, 2)).max()) * self.max_speed * self.h  # type: ignore[operator]
+        for limit, degree in ((0.2, modal_step.TRANSPORT_DEGREE), (0.4, 6), (0.8, 8)):
+            if kappa <= limit:
+                return degree
+        raise ValueError(
+            f"option moving_support: the support moves too far in a substep for its step's polynomial "
+            f"(max |G| x max_speed x h = {kappa:.2f} > 0.8); use more n_substeps"
+        )
 
     def _jump_products(self, table: ModeTable) -> tuple[int, NDArray[np.float64]]:
         """(kmax, jumps): the products of up to ``MAX_JUMP`` neighbouring projections."""

@@ -8,7 +8,7 @@
   (:func:`~beam_env.physics.reference.fem_replay.replay_on_fem`), where the quasi-static step with
   one substep is far off.
 
-The 40-seed study on the FEM is ``benchmarks/support_transport.md``.
+The 40-seed study on the FEM is ``benchmarks/results/support_transport.md``.
 """
 
 from __future__ import annotations
@@ -145,3 +145,23 @@ def test_invalid_uses_name_the_option(table):
         st.advance(np.array([5]), z, z, np.zeros((1, 5)), np.zeros((1, 5)), x0_dot=np.array([1.5]))
     with pytest.raises(ValueError, match="moving_support applies to the movable-support model"):
         gym.make("beam_env/SlidingMassBeam-v0", options=TRANSPORT)
+
+
+def test_degree_follows_the_travel_per_substep(table):
+    # the tier: 1 m/s x 5 ms; kappa = max |G| v h = 0.14: degree 4; 2.5 m/s: 0.36, degree 6
+    assert TabulatedStepper(table, 0.005, options=TRANSPORT, max_speed=1.0)._transport.shape[1] == 4 * 16
+    assert TabulatedStepper(table, 0.005, options=TRANSPORT, max_speed=2.5)._transport.shape[1] == 6 * 16
+    with pytest.raises(ValueError, match="use more n_substeps"):
+        TabulatedStepper(table, 0.005, options=TRANSPORT, max_speed=10.0)
+
+
+def test_mean_speed_bound_holds_for_the_drive():
+    from beam_env.envs.actuator import Actuator
+
+    rng = np.random.default_rng(0)
+    for h, accel in ((0.005, 100.0), (0.005, 1000.0), (0.000625, 100.0), (0.005, float("inf"))):
+        act = Actuator(0.04, 0.2, 1.0, accel, h)
+        x, v = rng.uniform(0.04, 0.2, 20000), rng.uniform(-1.0, 1.0, 20000)
+        cmd = np.clip(x + rng.uniform(-3.0, 3.0, 20000) * min(accel * h * h, 0.05), 0.04, 0.2)
+        x_new, _ = act.move(x, v, cmd)
+        assert (np.abs(x_new - x) / h <= act.mean_speed_bound * (1 + 1e-12)).all()
