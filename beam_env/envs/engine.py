@@ -25,7 +25,11 @@ One control step of length ``dt`` (see :class:`~.base.BeamEnv` for the reasons b
 3. in every substep of length ``h = dt / n_substeps`` the support or block is moved (the state is
    projected cell by cell, ``TabulatedStepper.move``) to the grid point nearest the actuator's
    position at the substep's midpoint, held there (the paper's quasistatic procedure, Eqs 90-93),
-   and the state advanced exactly under the loads sampled at the substep's Lobatto nodes;
+   and the state advanced exactly under the loads sampled at the substep's Lobatto nodes; with the
+   moving-support option (``PhysicsOptions(moving_support=True)``) instead, the state is not
+   projected: the substep is the step of the modes that follow the support, at its mean speed there
+   (:func:`beam_env.physics.modal_step.transport_step`), and ends in the modes of the support's
+   position at the step's end (``projection_energy`` stays 0);
 4. the outputs (tip deflection with the static correction, energy) are taken at the step's end.
 """
 
