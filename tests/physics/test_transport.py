@@ -16,6 +16,8 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import beam_env  # noqa: F401  (registers the ids)
 from beam_env.physics import BeamParams, PhysicsOptions
@@ -47,13 +49,13 @@ def test_coupling_is_the_derivative_of_the_modes(table):
 
 
 def test_held_step_is_the_closed_form_step(table):
-    st = TabulatedStepper(table, 0.005)
+    held = TabulatedStepper(table, 0.005)
     base, coefs = transport_step(
         table.omega, P.damping_ratio, table.transport_matrix(), table.gamma, table.spacing, 0.005, 1.0
     )
     assert coefs.shape == (1001, 4, 16, 26)
-    scale = np.abs(st._m).max(axis=2, keepdims=True)  # row by row: q and u differ by omega
-    assert (np.abs(base - st._m) / scale).max() < 1e-9  # measured 1e-13
+    scale = np.abs(held._m).max(axis=2, keepdims=True)  # row by row: q and u differ by omega
+    assert (np.abs(base - held._m) / scale).max() < 1e-9  # measured 1e-13
 
 
 def _move(table, ns, transport, reverse_every=0, steps=60):
@@ -61,7 +63,7 @@ def _move(table, ns, transport, reverse_every=0, steps=60):
     n, dt = table.n_modes, 0.005
     h = dt / ns
     opts = TRANSPORT if transport else PhysicsOptions()
-    st = TabulatedStepper(table, h, options=opts, max_speed=1.0 if transport else None)
+    stepper = TabulatedStepper(table, h, options=opts, max_speed=1.0 if transport else None)
 
     def grid(x):
         return int((x - table.x0[0]) / table.spacing + 0.5)
@@ -80,12 +82,12 @@ def _move(table, ns, transport, reverse_every=0, steps=60):
             mid = np.array([grid(0.5 * (x + x_new))])
             if transport:
                 at = offset(0.5 * (x + x_new))
-                q, u = st.advance(mid, q, u, loads, loads, x0_dot=np.array([v]), x0_offset=at)
+                q, u = stepper.advance(mid, q, u, loads, loads, x0_dot=np.array([v]), x0_offset=at)
             else:
                 if mid[0] != i[0]:
-                    q, u, _ = st.move(i, mid, q, u)
+                    q, u, _ = stepper.move(i, mid, q, u)
                 i = mid
-                q, u = st.advance(mid, q, u, loads, loads)
+                q, u = stepper.advance(mid, q, u, loads, loads)
             x = x_new
         tips.append(float(table.tip[grid(x) if transport else i[0]] @ q[0]))
     return np.array(tips)
@@ -139,10 +141,10 @@ def test_invalid_uses_name_the_option(table):
     with pytest.raises(ValueError, match="centrifugal"):
         both = PhysicsOptions(moving_support=True, centrifugal=True)
         TabulatedStepper(table, 0.005, options=both, max_speed=1.0)
-    st = TabulatedStepper(table, 0.005, options=TRANSPORT, max_speed=1.0)
+    stepper = TabulatedStepper(table, 0.005, options=TRANSPORT, max_speed=1.0)
     z = np.zeros((1, 8))
     with pytest.raises(ValueError, match="max_speed"):
-        st.advance(np.array([5]), z, z, np.zeros((1, 5)), np.zeros((1, 5)), x0_dot=np.array([1.5]))
+        stepper.advance(np.array([5]), z, z, np.zeros((1, 5)), np.zeros((1, 5)), x0_dot=np.array([1.5]))
     with pytest.raises(ValueError, match="moving_support applies to the movable-support model"):
         gym.make("beam_env/SlidingMassBeam-v0", options=TRANSPORT)
 
@@ -165,3 +167,28 @@ def test_mean_speed_bound_holds_for_the_drive():
         cmd = np.clip(x + rng.uniform(-3.0, 3.0, 20000) * min(accel * h * h, 0.05), 0.04, 0.2)
         x_new, _ = act.move(x, v, cmd)
         assert (np.abs(x_new - x) / h <= act.mean_speed_bound * (1 + 1e-12)).all()
+
+
+@pytest.fixture(scope="module")
+def undamped() -> TabulatedStepper:
+    table = ModeTable.build(P.replace(damping_ratio=0.0), "support", (0.1, 0.5), n_modes=8, n_grid=1001)
+    return TabulatedStepper(table, 0.005, options=TRANSPORT, max_speed=1.0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    g=st.integers(20, 980),
+    v=st.floats(-1.0, 1.0).filter(lambda v: v != 0.0),
+    seed=st.integers(0, 2**16),
+)
+def test_undamped_step_is_reversible(undamped, g, v, seed):
+    # Lagrange's equations are time-reversible: run back (u -> -u) along the reversed path (v -> -v)
+    # and the state returns; measured 1.6e-6 in the energy norm (the polynomial's fit)
+    n, om = 8, undamped.table.omega[g]
+    rng = np.random.default_rng(seed)
+    q0, u0 = rng.normal(size=n) / om, rng.normal(size=n)
+    loads, idx = np.zeros((1, 5)), np.array([g])
+    q1, u1 = undamped.advance(idx, q0[None], u0[None], loads, loads, x0_dot=np.array([v]))
+    q2, u2 = undamped.advance(idx, q1, -u1, loads, loads, x0_dot=np.array([-v]))
+    err = np.concatenate([om * (q2[0] - q0), -u2[0] - u0])
+    assert np.linalg.norm(err) < 1e-5 * np.linalg.norm(np.concatenate([om * q0, u0]))
