@@ -83,6 +83,21 @@ def env_kwargs(
     return kwargs
 
 
+def _differences(a: Any, b: Any, prefix: str = "") -> list[str]:
+    """The fields in which two dataclasses of one type differ, ``name (a trained, b asked)``; a field
+    that is itself a dataclass (``options``, ``params``) is listed by its own fields."""
+    out = []
+    for f in dataclasses.fields(a):
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        if x == y:
+            continue
+        if dataclasses.is_dataclass(x) and type(x) is type(y):
+            out.extend(_differences(x, y, f"{prefix}{f.name}."))
+        else:
+            out.append(f"{prefix}{f.name} ({x!r:.60} trained, {y!r:.60} asked)")
+    return out
+
+
 def agent_env(env_id: str, name: str, trained: dict[str, Any], asked: dict[str, Any]) -> gym.Env:
     """The env an agent was trained for, ``gym.make(env_id, **trained)``, checked against ``asked``.
 
@@ -118,11 +133,7 @@ def agent_env(env_id: str, name: str, trained: dict[str, Any], asked: dict[str, 
     if a != b:
         env.close()
         if dataclasses.is_dataclass(a) and type(a) is type(b):
-            diff = [
-                f"{f.name} ({getattr(a, f.name)!r:.60} trained, {getattr(b, f.name)!r:.60} asked)"
-                for f in dataclasses.fields(a)
-                if getattr(a, f.name) != getattr(b, f.name)
-            ]
+            diff = _differences(a, b)
         else:
             diff = ["its keywords"]
         raise ValueError(

@@ -172,6 +172,9 @@ def test_an_agent_is_evaluated_on_the_env_it_was_trained_for(tmp_path, capsys):
     assert f"policy '{run}' was trained on" in err and "actuator_speed (0.2 trained, 1.0 asked)" in err
     err = _error([*argv, "--env-kwargs", '{"observe_modes": false}'], capsys)
     assert "observe_modes (True trained, False asked)" in err
+    # a field of the physics options is named as such (not cut off in the options' repr)
+    err = _error([*argv, "--env-kwargs", '{"options": {"centrifugal": true}}'], capsys)
+    assert "options.centrifugal (False trained, True asked)" in err
     # the trained values themselves are fine
     assert evaluate.main([*argv, "--env-kwargs", '{"actuator_speed": 0.2}']) == 0
 
