@@ -15,21 +15,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import vibration_tier  # the study script beside this one: its recorded episodes and FEM replay
 
 import beam_env  # noqa: F401  (registers the ids)
 from beam_agents import BestFixedPolicy
 from beam_agents.evaluation.episodes import relative_gains
 from beam_agents.registry import load_policy
 from beam_env.physics import PhysicsOptions
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import vibration_tier  # noqa: E402  (its recorded episodes and FEM replay)
 
 ENV_ID = "beam_env/MovableSupportVibration-v0"
 RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "results"

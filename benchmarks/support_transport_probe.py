@@ -11,19 +11,16 @@ section 4; output ``benchmarks/results/support_transport_probe.json``):
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import vibration_tier  # the study script beside this one: its recorded episodes
+from support_transport import replay_commands
 
 import beam_env  # noqa: F401  (registers the ids)
 from beam_agents.registry import load_policy
 from beam_env.physics import PhysicsOptions
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import vibration_tier  # noqa: E402  (its recorded episodes)
-from support_transport import replay_commands  # noqa: E402
 
 ENV_ID = "beam_env/MovableSupportVibration-v0"
 TRANSPORT = {"n_substeps": 1, "options": PhysicsOptions(moving_support=True)}
