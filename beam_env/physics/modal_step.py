@@ -308,11 +308,12 @@ def transport_step(
 
     Row g is the step of a support that crosses grid point g at the step's middle with constant
     speed ``v``: ``z(t + h) = M_g(v) [q, u, accel(nodes), theta_ddot(nodes)]``. It is the product of
-    ``n_sub`` pieces, each exact for its coefficients frozen at its middle (interpolated linearly
-    between grid points; the support passes 5 mm in a 5 ms step at 1 m/s, over which G changes by a
-    fifth), under the loads' polynomial (the system augmented with the loads' Taylor chains, so the
-    loads run on through the pieces), and is tabulated as ``M_g(v) = M_g(0) + sum_m (v /
-    max_speed)^m C_m`` from its values at ``degree`` Chebyshev speeds in ``[-max_speed, max_speed]``.
+    ``n_sub`` pieces, each exact for its coefficients frozen at its middle (local polynomials of the
+    grid's values in the offset from g, so that the step is smooth in v; the support passes 5 mm in a
+    5 ms step at 1 m/s, over which G changes by a fifth), under the loads' polynomial (the system
+    augmented with the loads' Taylor chains, so the loads run on through the pieces), and is
+    tabulated as ``M_g(v) = M_g(0) + sum_m (v / max_speed)^m C_m`` from its values at ``degree``
+    Chebyshev speeds in ``[-max_speed, max_speed]``.
 
     Parameters
     ----------
@@ -331,7 +332,7 @@ def transport_step(
     max_speed : float
         The largest support speed the polynomial serves, m/s (> 0).
     degree : int, optional
-        Degree of the polynomial in the speed (>= 1).
+        Degree of the polynomial in the speed (even, >= 2: its Chebyshev speeds then leave out 0).
     n_sub : int, optional
         Pieces of the step (>= 1).
     p : int, optional
@@ -347,15 +348,16 @@ def transport_step(
     Raises
     ------
     ValueError
-        If ``spacing``, ``h`` or ``max_speed`` is not a finite number > 0, or ``degree`` or
-        ``n_sub`` is < 1.
+        If ``spacing``, ``h`` or ``max_speed`` is not a finite number > 0, ``degree`` is not an even
+        integer >= 2 or ``n_sub`` not an integer >= 1.
     """
     for name, value in (("spacing", spacing), ("h", h), ("max_speed", max_speed)):
         if not (np.isfinite(value) and value > 0):
             raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    for name, value in (("degree", degree), ("n_sub", n_sub)):
-        if int(value) != value or value < 1:
-            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+    if int(degree) != degree or degree < 2 or degree % 2:
+        raise ValueError(f"degree must be an even integer >= 2, got {degree!r}")
+    if int(n_sub) != n_sub or n_sub < 1:
+        raise ValueError(f"n_sub must be an integer >= 1, got {n_sub!r}")
     omega = np.asarray(omega, dtype=float)
     g_pts, n = omega.shape
     m = p + 1

@@ -192,3 +192,19 @@ def test_undamped_step_is_reversible(undamped, g, v, seed):
     q2, u2 = undamped.advance(idx, q1, -u1, loads, loads, x0_dot=np.array([-v]))
     err = np.concatenate([om * (q2[0] - q0), -u2[0] - u0])
     assert np.linalg.norm(err) < 1e-5 * np.linalg.norm(np.concatenate([om * q0, u0]))
+
+
+@pytest.mark.parametrize(
+    ("changes", "match"),
+    [
+        ({"degree": 3}, "even integer"),
+        ({"n_sub": 0}, "n_sub"),
+        ({"max_speed": np.nan}, "max_speed"),
+        ({"h": 0.0}, "h"),
+    ],
+)
+def test_transport_step_validates_its_inputs(table, changes, match):
+    kwargs = {"spacing": table.spacing, "h": 0.005, "max_speed": 1.0, **changes}
+    args = (table.omega[:20], P.damping_ratio, table.transport_matrix()[:20], table.gamma[:20])
+    with pytest.raises(ValueError, match=match):
+        transport_step(*args, **kwargs)
