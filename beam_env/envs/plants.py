@@ -98,8 +98,8 @@ def plant_stack(key: Hashable, families: Sequence[int], like: TabulatedStepper) 
     An ES generation, a DAgger round or an evaluation makes a new vector env of the same config
     each time: with the stack shared, each of the up to 225 plants is built and copied into it once
     per process, not once per env. The :data:`MAX_PLANT_STACKS` most recently used configs' stacks
-    are kept (a stack holds about 5 MB per filled plant); :func:`~.memory_cache.clear_memory_cache`
-    drops them.
+    are kept (a stack holds about 5 MB per filled plant, 18 MB with the moving-support option);
+    :func:`~.memory_cache.clear_memory_cache` drops them.
 
     Parameters
     ----------
