@@ -1038,12 +1038,28 @@ class TabulatedStepper:
                 q_out[b], v_out[b] = modal_step.propagate(q[b], qdot[b], phi, g, force[b])
         return q_out, v_out
 
+    def _speed_share(self, x0_dot: Any) -> Any:
+        """``x0_dot / max_speed`` (a float or an array), checked to be at most 1 in size."""
+        s = x0_dot * self._inv_speed
+        if not (abs(s) <= 1.0 + 1e-9 if isinstance(s, float) else (np.abs(s) <= 1.0 + 1e-9).all()):
+            raise ValueError(
+                f"x0_dot exceeds the moving-support step's max_speed {self.max_speed} m/s: "
+                f"got {float(np.abs(x0_dot).max())!r}"
+            )
+        return s
+
     def _transport_rows(
-        self, rows: NDArray[np.int64], w: NDArray[np.float64], s: NDArray[np.float64]
+        self,
+        rows: NDArray[np.int64],
+        w: NDArray[np.float64],
+        s: NDArray[np.float64],
+        held: NDArray[np.float64] | None = None,
     ) -> NDArray[np.float64]:
         """The step (M, 2n) at grid rows ``rows`` of supports moving at ``s`` max_speed: the held step
-        ``self._m`` plus ``sum_m s^m C_m`` (Horner), applied to ``w`` (M, W, 1)."""
-        held = (self._m[rows] @ w)[:, :, 0]
+        ``self._m`` (``held``, if the caller has it) plus ``sum_m s^m C_m`` (Horner), applied to ``w``
+        (M, W, 1)."""
+        if held is None:
+            held = (self._m[rows] @ w)[:, :, 0]
         y = (self._transport[rows] @ w)[:, :, 0].reshape(rows.size, -1, held.shape[1])  # type: ignore[index]
         acc = y[:, -1]
         for m in range(y.shape[1] - 2, -1, -1):
@@ -1064,14 +1080,9 @@ class TabulatedStepper:
         moving = np.flatnonzero(xd != 0.0)
         if moving.size == 0:
             return
-        s = xd[moving] * self._inv_speed
-        if not (np.abs(s) <= 1.0 + 1e-9).all():
-            raise ValueError(
-                f"x0_dot exceeds the moving-support step's max_speed {self.max_speed} m/s: "
-                f"got {float(np.abs(xd).max())!r}"
-            )
+        s = self._speed_share(xd[moving])
         rows, wm = idx[moving], w[moving]
-        step = self._transport_rows(rows, wm, s)
+        step = self._transport_rows(rows, wm, s, z[moving])  # z holds their held step
         if offset is not None:
             a = np.asarray(offset, dtype=np.float64)[moving]
             side = np.flatnonzero(a != 0.0)
@@ -1165,11 +1176,7 @@ class TabulatedStepper:
         if self._transport is None or x0_dot == 0.0:
             return self._m[i] @ w
         # the operations of _add_transport on one beam
-        s = x0_dot * self._inv_speed
-        if not abs(s) <= 1.0 + 1e-9:
-            raise ValueError(
-                f"x0_dot exceeds the moving-support step's max_speed {self.max_speed} m/s: got {x0_dot!r}"
-            )
+        s = self._speed_share(x0_dot)
         z = self._transport_one(i, w, s)
         if x0_offset != 0.0:
             other = self._transport_one(i + (1 if x0_offset > 0.0 else -1), w, s)
