@@ -70,10 +70,16 @@ def _burst(env, actions) -> tuple[float, float]:
     return len(actions) / wall, len(actions) / cpu
 
 
-def single_env_speed(rounds: int, burst: int) -> dict:
+def _variants(variants: dict[str, tuple[str, dict]] | None) -> dict[str, tuple[str, dict]]:
+    """What to time, ``{name: (env_id, gym.make keywords)}``; default every id as registered."""
+    return {env_id: (env_id, {}) for env_id in beam_env.ENV_IDS} if variants is None else variants
+
+
+def single_env_speed(rounds: int, burst: int, variants: dict[str, tuple[str, dict]] | None = None) -> dict:
+    """Steps/s of each variant (:func:`_variants`) and of Pendulum-v1, in alternating bursts."""
     envs = {"Pendulum-v1": gym.make("Pendulum-v1")}
-    for env_id in beam_env.ENV_IDS:
-        envs[env_id] = gym.make(env_id)
+    for name, (env_id, kwargs) in _variants(variants).items():
+        envs[name] = gym.make(env_id, **kwargs)
     actions = {}
     for name, env in envs.items():
         env.reset(seed=0)
@@ -99,15 +105,20 @@ def single_env_speed(rounds: int, burst: int) -> dict:
     return out
 
 
-def vector_env_speed(beams: tuple[int, ...], n_steps: int | None = None, rounds: int = 3) -> dict:
-    """Env-steps/s of the native vector env of each id and beam count: the best of ``rounds`` bursts
-    of ``n_steps`` steps (default: the episode's length, so that every beam resets once in a burst),
-    after a warm-up of one episode and its autoreset (the -v1 ids build a randomized plant the
-    first time one is drawn: that is start-up, not a step)."""
+def vector_env_speed(
+    beams: tuple[int, ...],
+    n_steps: int | None = None,
+    rounds: int = 3,
+    variants: dict[str, tuple[str, dict]] | None = None,
+) -> dict:
+    """Env-steps/s of the native vector env of each variant (:func:`_variants`) and beam count: the
+    best of ``rounds`` bursts of ``n_steps`` steps (default: the episode's length, so that every beam
+    resets once in a burst), after a warm-up of one episode and its autoreset (the -v1 ids build a
+    randomized plant the first time one is drawn: that is start-up, not a step)."""
     out = {}
-    for env_id in beam_env.ENV_IDS:
+    for name, (env_id, kwargs) in _variants(variants).items():
         for n_envs in beams:
-            vec = gym.make_vec(env_id, num_envs=n_envs)
+            vec = gym.make_vec(env_id, num_envs=n_envs, **kwargs)
             vec.reset(seed=0)
             horizon = vec.unwrapped.batch.cfg.n_steps
             steps = n_steps or horizon
@@ -122,7 +133,7 @@ def vector_env_speed(beams: tuple[int, ...], n_steps: int | None = None, rounds:
                     vec.step(a)  # autoresets included
                 best_wall = max(best_wall, n_envs * steps / (time.perf_counter() - w0))
                 best_cpu = max(best_cpu, n_envs * steps / (time.process_time() - c0))
-            out[f"{env_id} x{n_envs}"] = {
+            out[f"{name} x{n_envs}"] = {
                 "env_id": env_id,
                 "num_envs": n_envs,
                 "env_steps_per_s_wall": best_wall,

@@ -11,9 +11,10 @@ on ``MovableSupportVibration-v0`` (``benchmarks/results/vibration_tier.md``). Ph
   the FEM) re-scored on the transport env with one substep, against their FEM returns (the same
   actuator path): does the env now see what the FEM sees?
 * ``--phase speed``: steps/s of the support's tier ids as registered (8 substeps, quasi-static) and
-  with ``n_substeps=1, options=PhysicsOptions(moving_support=True)``: the single env through
-  ``gym.make`` (CPU time, median of alternating bursts, Pendulum-v1 in the same run) and the native
-  vector env with 256 and 1024 beams (resets included).
+  with ``n_substeps=1, options=PhysicsOptions(moving_support=True)``, by ``env_speed.py``'s
+  timings: the single env through ``gym.make`` (CPU time, median of 5 alternating bursts,
+  Pendulum-v1 in the same run) and the native vector env with 256 and 1024 beams (best of 2
+  bursts, resets included).
 
 The oracle's new search on the transport env and its FEM replay are ``vibration_tier.py --variant
 transport1`` (``--phase env``, then ``--phase fem``, then ``--phase table``).
@@ -31,6 +32,7 @@ import sys
 import time
 from pathlib import Path
 
+import env_speed  # the speed study beside this one: its single-env and vector-env timings
 import gymnasium as gym
 import numpy as np
 
@@ -108,64 +110,22 @@ def phase_replay() -> dict:
     return {"seeds": seeds, "returns": returns, "summary": summary}
 
 
-def _burst(env, actions) -> float:
-    """Steps per CPU second over the actions; resets at episode ends (not counted)."""
-    cpu, c0 = 0.0, time.process_time()
-    for a in actions:
-        _, _, term, trunc, _ = env.step(a)
-        if term or trunc:
-            cpu += time.process_time() - c0
-            env.reset()
-            c0 = time.process_time()
-    return len(actions) / (cpu + time.process_time() - c0)
-
-
 def phase_speed(rounds: int = 5, burst: int = 3000) -> dict:
-    variants = {"Pendulum-v1": ("Pendulum-v1", {})}
+    variants = {}
     for env_id in SUPPORT_IDS:
         variants[f"{env_id} (8 substeps, quasi-static)"] = (env_id, {})
         variants[f"{env_id} (1 substep, transport)"] = (env_id, TRANSPORT)
-    envs = {name: gym.make(env_id, **kw) for name, (env_id, kw) in variants.items()}
-    actions = {}
-    for name, env in envs.items():
-        env.reset(seed=0)
-        env.action_space.seed(0)
-        actions[name] = [env.action_space.sample() for _ in range(burst)]
-        _burst(env, actions[name][:400])  # warm up (the -v1 plants are built on first use)
-    rates: dict[str, list[float]] = {name: [] for name in envs}
-    for _ in range(rounds):
-        for name, env in envs.items():
-            rates[name].append(_burst(env, actions[name]))
-    pend = np.array(rates["Pendulum-v1"])
-    single = {
-        name: {
-            "steps_per_s_cpu_median": float(np.median(r)),
-            "ratio_to_pendulum": float(np.median(np.array(r) / pend)),
-        }
-        for name, r in rates.items()
+    single = env_speed.single_env_speed(rounds, burst, variants)
+    vector = env_speed.vector_env_speed((256, 1024), None, rounds=2, variants=variants)
+    for name, entry in vector.items():
+        print(f"{name}: {entry['env_steps_per_s_cpu']:,.0f} env-steps/s", flush=True)
+    return {
+        "single": {
+            name: {k: e[k] for k in ("steps_per_s_cpu_median", "ratio_to_pendulum_cpu")}
+            for name, e in single.items()
+        },
+        "vector_env_steps_per_s_cpu": {name: e["env_steps_per_s_cpu"] for name, e in vector.items()},
     }
-    vector = {}
-    for name, (env_id, kw) in variants.items():
-        if env_id == "Pendulum-v1":
-            continue
-        for n_envs in (256, 1024):
-            vec = gym.make_vec(env_id, num_envs=n_envs, **kw)
-            vec.reset(seed=0)
-            steps = vec.unwrapped.batch.cfg.n_steps
-            rng = np.random.default_rng(0)
-            acts = [rng.uniform(-1, 1, (n_envs, 1)).astype(np.float32) for _ in range(steps)]
-            for k in range(steps + 2):  # warm-up: one episode and its autoreset
-                vec.step(acts[k % steps])
-            best = 0.0
-            for _ in range(2):
-                c0 = time.process_time()
-                for a in acts:
-                    vec.step(a)
-                best = max(best, n_envs * steps / (time.process_time() - c0))
-            vector[f"{name} x{n_envs}"] = best
-            vec.close()
-            print(f"{name} x{n_envs}: {best:,.0f} env-steps/s", flush=True)
-    return {"single": single, "vector_env_steps_per_s_cpu": vector}
 
 
 def main() -> None:
